@@ -1,0 +1,80 @@
+cmake_minimum_required(VERSION 3.18)
+project(granflow VERSION 0.1.0 LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(GRANFLOW_ENABLE_TESTS "Build the test suite" ON)
+option(GRANFLOW_ENABLE_PERF "Build the perf/ benchmarks" ON)
+option(GRANFLOW_ENABLE_MPI "Build with MPI domain decomposition" OFF)
+
+list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
+include(GranflowKokkos)
+
+find_package(yaml-cpp REQUIRED)
+find_package(spdlog REQUIRED)
+find_package(fmt REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(HDF5 REQUIRED COMPONENTS C)
+
+# yaml-cpp 0.7 exports the plain target name; newer releases export yaml-cpp::yaml-cpp.
+if(TARGET yaml-cpp::yaml-cpp)
+  set(GRANFLOW_YAML yaml-cpp::yaml-cpp)
+else()
+  set(GRANFLOW_YAML yaml-cpp)
+endif()
+
+add_library(granflow_warnings INTERFACE)
+target_compile_options(granflow_warnings INTERFACE $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra -Wno-unused-parameter>)
+
+# kernels/: pure functions of Views (header-only), depends on Kokkos and the types header.
+add_library(granflow_kernels INTERFACE)
+target_include_directories(granflow_kernels INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/src ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(granflow_kernels INTERFACE granflow::kokkos)
+
+function(granflow_library name dir)
+  file(GLOB_RECURSE _src CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/*.cpp)
+  if(NOT _src)  # a layer with no sources yet still links as an (empty) library
+    set(_src ${CMAKE_CURRENT_BINARY_DIR}/${name}_empty.cpp)
+    file(WRITE ${_src} "// empty layer\n")
+  endif()
+  add_library(${name} STATIC ${_src})
+  target_include_directories(${name} PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src ${CMAKE_CURRENT_SOURCE_DIR})
+  target_link_libraries(${name} PRIVATE granflow_warnings)
+endfunction()
+
+granflow_library(granflow_core src/core)
+target_link_libraries(granflow_core PUBLIC granflow_kernels granflow::kokkos)
+
+granflow_library(granflow_io src/io)
+target_link_libraries(granflow_io PUBLIC granflow_core ${GRANFLOW_YAML} nlohmann_json::nlohmann_json
+                                         spdlog::spdlog fmt::fmt)
+target_include_directories(granflow_io PRIVATE ${HDF5_INCLUDE_DIRS})
+target_link_libraries(granflow_io PRIVATE ${HDF5_C_LIBRARIES})
+target_compile_definitions(granflow_io PRIVATE ${HDF5_DEFINITIONS})
+
+granflow_library(granflow_models src/models)
+target_link_libraries(granflow_models PUBLIC granflow_core granflow_io granflow::kokkoskernels)
+
+granflow_library(granflow_scenes src/scenes)
+target_link_libraries(granflow_scenes PUBLIC granflow_models granflow_io)
+
+file(GLOB _app_src CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/app/*.cpp)
+add_executable(granflow ${_app_src})
+target_link_libraries(granflow PRIVATE granflow_scenes CLI11::CLI11 granflow_warnings)
+target_compile_definitions(granflow PRIVATE GRANFLOW_VERSION="${PROJECT_VERSION}"
+                                            GRANFLOW_KOKKOS_VERSION="${GRANFLOW_KOKKOS_VERSION}")
+
+if(GRANFLOW_ENABLE_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(GRANFLOW_ENABLE_PERF)
+  add_subdirectory(perf)
+endif()

@@ -1,0 +1,107 @@
+// The face-based unstructured finite-volume mesh (DESIGN §3): device Views for geometry and
+// connectivity, the CSR cell->face map with signs, named boundary patches as contiguous face
+// ranges, and the host-side node connectivity needed for output.
+#pragma once
+
+#include <array>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "core/types.hpp"
+
+namespace granflow {
+
+enum class CellShape : int { Tet = 4, Pyramid = 5, Prism = 6, Hex = 8 };
+
+inline int shape_nodes(CellShape s) {
+  switch (s) {
+    case CellShape::Tet: return 4;
+    case CellShape::Pyramid: return 5;
+    case CellShape::Prism: return 6;
+    case CellShape::Hex: return 8;
+  }
+  return 0;
+}
+
+// How a boundary patch behaves in the transport equations. The scene's case decides the kind
+// per patch name; generators and the Gmsh reader only name the patches.
+enum class BCKind : int { Wall = 0, Symmetry = 1, Inflow = 2, Outflow = 3 };
+
+struct Patch {
+  std::string name;
+  Index face_begin = 0;  // boundary faces of a patch are contiguous: [face_begin, face_end)
+  Index face_end = 0;
+  Index size() const { return face_end - face_begin; }
+};
+
+// Cells and nodes as produced by a generator or a mesh file, before faces exist.
+struct MeshSource {
+  std::string origin = "<generated>";  // file name or generator, for error messages
+  int dim = 3;                          // 1, 2 or 3: what the mesh represents (all meshes are 3D cells)
+  std::vector<std::array<Real, 3>> points;
+  std::vector<CellShape> shapes;
+  std::vector<Index> cell_node_offsets{0};
+  std::vector<Index> cell_nodes;
+  std::vector<int> cell_region;  // optional, per cell; empty means region 0 everywhere
+  std::vector<std::string> region_names{"bulk"};
+  std::vector<std::string> patch_names;
+  // Boundary faces given explicitly (Gmsh physical groups): node lists + patch index.
+  std::vector<std::vector<Index>> tagged_face_nodes;
+  std::vector<int> tagged_face_patch;
+  // Otherwise (generators): patch index from the boundary face centroid and outward normal.
+  std::function<int(const std::array<Real, 3>& centroid, const std::array<Real, 3>& normal)> classify;
+
+  void add_cell(CellShape s, std::initializer_list<Index> nodes, int region = 0);
+  Index n_cells() const { return static_cast<Index>(shapes.size()); }
+};
+
+struct Mesh {
+  std::string origin;
+  int dim = 3;
+  Index n_owned = 0;     // cells [0, n_owned) are owned by this rank
+  Index n_local = 0;     // [n_owned, n_local) are ghosts refreshed by halo exchange
+  Index n_faces = 0;
+  Index n_interior_faces = 0;  // faces [0, n_interior_faces) have two cells; the rest are boundary
+
+  ScalarField cell_volume;
+  VecField cell_centroid;
+  IndexView cell_region;
+  ScalarField face_area;
+  VecField face_normal;  // unit, owner -> neighbour (outward on boundary faces)
+  VecField face_centroid;
+  FaceCellsView face_cells;
+  IndexView cell_face_offsets;  // CSR, n_local+1
+  IndexView cell_faces;
+  SignView cell_face_sign;      // +1 if the cell owns the face (flux leaves it), -1 otherwise
+
+  std::vector<Patch> patches;
+  std::vector<std::string> region_names;
+
+  // Host copies for output and diagnostics.
+  std::vector<std::array<Real, 3>> points;
+  std::vector<CellShape> shapes;
+  std::vector<Index> cell_node_offsets;
+  std::vector<Index> cell_nodes;
+  Kokkos::View<Real* [3], Layout, HostMemSpace> cell_centroid_host;
+  Kokkos::View<Real*, Layout, HostMemSpace> cell_volume_host;
+
+  const Patch* find_patch(const std::string& name) const;
+  const Patch& patch(const std::string& name) const;  // throws MeshError naming the patches
+  Real total_volume() const;
+  // Bytes held by the mesh Views on the device (for the memory-per-cell report).
+  std::size_t device_bytes() const;
+};
+
+// Builds faces (matched by sorted node keys), orientation, geometry, patches and the CSR map.
+// Throws MeshError naming the cell for inverted or degenerate cells, open cells, faces shared by
+// more than two cells, and boundary faces that no patch claims.
+Mesh build_mesh(const MeshSource& src);
+
+// Largest |sum_f sign A n| / sum_f A over all cells (0 for a closed mesh), on the device.
+Real max_cell_closure_error(const Mesh& mesh);
+
+// Renumber cells for locality (reverse Cuthill-McKee on the cell graph) before building faces.
+MeshSource renumber_rcm(const MeshSource& src);
+
+}  // namespace granflow

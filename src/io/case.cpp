@@ -1,0 +1,455 @@
+// Case-file cursor, overrides, resolved copy and unknown-key detection.
+#include "io/case.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <sstream>
+
+#include "core/error.hpp"
+
+namespace granflow {
+
+namespace fs = std::filesystem;
+
+bool Range::contains(double v) const {
+  if (lo_open ? !(v > lo) : !(v >= lo)) return false;
+  if (hi_open ? !(v < hi) : !(v <= hi)) return false;
+  return true;
+}
+
+std::string Range::describe() const {
+  auto num = [](double v) {
+    if (std::isinf(v)) return std::string(v > 0 ? "inf" : "-inf");
+    std::ostringstream os;
+    os << v;
+    return os.str();
+  };
+  return std::string(lo_open || std::isinf(lo) ? "(" : "[") + num(lo) + ", " + num(hi) +
+         (hi_open || std::isinf(hi) ? ")" : "]");
+}
+
+std::string closest_match(const std::string& word, const std::vector<std::string>& candidates) {
+  std::string best;
+  std::size_t best_d = std::string::npos;
+  for (const auto& c : candidates) {
+    std::vector<std::size_t> prev(c.size() + 1), cur(c.size() + 1);
+    for (std::size_t j = 0; j <= c.size(); ++j) prev[j] = j;
+    for (std::size_t i = 1; i <= word.size(); ++i) {
+      cur[0] = i;
+      for (std::size_t j = 1; j <= c.size(); ++j)
+        cur[j] = std::min({prev[j] + 1, cur[j - 1] + 1, prev[j - 1] + (word[i - 1] == c[j - 1] ? 0 : 1)});
+      std::swap(prev, cur);
+    }
+    const std::size_t d = prev[c.size()];
+    if (d < best_d) {
+      best_d = d;
+      best = c;
+    }
+  }
+  const std::size_t limit = std::max<std::size_t>(2, word.size() / 3);
+  return best_d <= limit ? best : "";
+}
+
+namespace {
+
+std::string line_of(const YAML::Node& n) {
+  const YAML::Mark m = n.Mark();
+  if (m.line < 0) return "";
+  return " (line " + std::to_string(m.line + 1) + ")";
+}
+
+const char* type_name(const YAML::Node& n) {
+  switch (n.Type()) {
+    case YAML::NodeType::Null: return "null";
+    case YAML::NodeType::Scalar: return "a scalar";
+    case YAML::NodeType::Sequence: return "a list";
+    case YAML::NodeType::Map: return "a mapping";
+    default: return "undefined";
+  }
+}
+
+void apply_override(YAML::Node& root, const std::string& file, const std::string& ov) {
+  const auto eq = ov.find('=');
+  if (eq == std::string::npos || eq == 0)
+    throw InputError(file + ": --set '" + ov + "': expected key.path=value");
+  const std::string key = ov.substr(0, eq);
+  const std::string value = ov.substr(eq + 1);
+  YAML::Node parsed;
+  try {
+    parsed = YAML::Load(value.empty() ? "''" : value);
+  } catch (const YAML::Exception& e) {
+    throw InputError(file + ": --set '" + key + "': value '" + value + "' is not valid YAML: " + e.msg);
+  }
+  std::vector<std::string> parts;
+  std::stringstream ss(key);
+  for (std::string p; std::getline(ss, p, '.');) {
+    if (p.empty()) throw InputError(file + ": --set '" + key + "': empty key component");
+    parts.push_back(p);
+  }
+  // Walk with references (yaml-cpp Nodes alias the tree), creating mappings as needed.
+  std::vector<YAML::Node> chain{root};
+  for (std::size_t i = 0; i + 1 < parts.size(); ++i) {
+    YAML::Node cur = chain.back();
+    if (cur.IsSequence()) {
+      std::size_t idx = 0;
+      try {
+        idx = std::stoul(parts[i]);
+      } catch (...) {
+        throw InputError(file + ": --set '" + key + "': '" + parts[i] + "' indexes a list and must be a number");
+      }
+      if (idx >= cur.size())
+        throw InputError(file + ": --set '" + key + "': index " + parts[i] + " is outside the list (size " +
+                         std::to_string(cur.size()) + ")");
+      chain.push_back(cur[idx]);
+      continue;
+    }
+    if (!cur.IsMap() && !cur.IsNull())
+      throw InputError(file + ": --set '" + key + "': '" + parts[i] + "' is inside a scalar");
+    if (!cur[parts[i]]) cur[parts[i]] = YAML::Node(YAML::NodeType::Map);
+    chain.push_back(cur[parts[i]]);
+  }
+  YAML::Node last = chain.back();
+  if (last.IsSequence()) {
+    std::size_t idx = std::stoul(parts.back());
+    if (idx >= last.size()) throw InputError(file + ": --set '" + key + "': index outside the list");
+    last[idx] = parsed;
+  } else {
+    last[parts.back()] = parsed;
+  }
+}
+
+}  // namespace
+
+std::shared_ptr<CaseFile> CaseFile::from_string(const std::string& text, const std::string& name,
+                                                const std::vector<std::string>& overrides) {
+  auto cf = std::make_shared<CaseFile>();
+  cf->file_ = name;
+  try {
+    cf->doc_ = YAML::Load(text);
+  } catch (const YAML::ParserException& e) {
+    throw InputError(name + ": YAML syntax error at line " + std::to_string(e.mark.line + 1) + ", column " +
+                     std::to_string(e.mark.column + 1) + ": " + e.msg);
+  } catch (const YAML::Exception& e) {
+    throw InputError(name + ": cannot parse YAML: " + e.msg);
+  }
+  if (!cf->doc_.IsMap()) throw InputError(name + ": the case must be a YAML mapping of keys (got " + type_name(cf->doc_) + ")");
+  for (const auto& ov : overrides) apply_override(cf->doc_, name, ov);
+  cf->resolved_ = YAML::Node(YAML::NodeType::Map);
+  return cf;
+}
+
+std::shared_ptr<CaseFile> CaseFile::load(const std::string& path, const std::vector<std::string>& overrides) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(path + ": cannot open the case file");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  const std::string text = ss.str();
+  if (text.find('\0') != std::string::npos) throw InputError(path + ": the case file is binary, not YAML text");
+  return from_string(text, path, overrides);
+}
+
+CaseNode CaseFile::root() { return CaseNode(this, doc_, ""); }
+
+std::string CaseFile::dir() const {
+  const fs::path p(file_);
+  return p.has_parent_path() ? p.parent_path().string() : std::string(".");
+}
+
+std::string CaseFile::resolved_yaml() const {
+  YAML::Emitter out;
+  out << resolved_;
+  return std::string(out.c_str()) + "\n";
+}
+
+void CaseFile::check_unknown_keys() const {
+  // Walk the document; a mapping whose path was never opened is reported at its parent's key.
+  std::function<void(const YAML::Node&, const std::string&)> walk = [&](const YAML::Node& n, const std::string& path) {
+    if (n.IsMap()) {
+      const auto it = known_.find(path);
+      for (const auto& kv : n) {
+        const std::string k = kv.first.as<std::string>();
+        const std::string kp = path.empty() ? k : path + "." + k;
+        if (it == known_.end() || !it->second.count(k)) {
+          std::vector<std::string> cand;
+          if (it != known_.end()) cand.assign(it->second.begin(), it->second.end());
+          std::string msg = file_ + ": unknown key '" + kp + "'" + line_of(kv.first);
+          const std::string m = closest_match(k, cand);
+          if (!m.empty()) msg += " — did you mean '" + (path.empty() ? m : path + "." + m) + "'?";
+          if (!cand.empty()) {
+            msg += " Allowed here: ";
+            for (std::size_t i = 0; i < cand.size(); ++i) msg += (i ? ", " : "") + cand[i];
+          }
+          throw InputError(msg);
+        }
+        walk(kv.second, kp);
+      }
+    } else if (n.IsSequence()) {
+      for (std::size_t i = 0; i < n.size(); ++i) walk(n[i], path + "." + std::to_string(i));
+    }
+  };
+  walk(doc_, "");
+}
+
+const std::string& CaseNode::file() const { return file_->file_; }
+
+void CaseNode::fail(const std::string& key, const std::string& what) const {
+  const YAML::Node n = node_.IsMap() ? node_[key] : YAML::Node();
+  throw InputError(file() + ": key '" + key_path(key) + "'" + (n ? line_of(n) : "") + ": " + what);
+}
+
+YAML::Node CaseNode::raw(const std::string& key) const {
+  file_->known_[path_].insert(key);
+  if (!node_.IsMap()) return YAML::Node();
+  const YAML::Node& cn = node_;
+  YAML::Node v = cn[key];
+  return v;
+}
+
+void CaseNode::resolve(const std::string& key, const YAML::Node& value) const {
+  // Mirror the path into the resolved document (lists by index).
+  YAML::Node cur = file_->resolved_;
+  std::stringstream ss(path_);
+  std::vector<std::string> parts;
+  for (std::string p; std::getline(ss, p, '.');) parts.push_back(p);
+  std::vector<YAML::Node> chain{cur};
+  for (std::size_t i = 0; i < parts.size(); ++i) {
+    YAML::Node c = chain.back();
+    const bool next_is_index = !parts[i].empty() && std::all_of(parts[i].begin(), parts[i].end(), ::isdigit);
+    if (next_is_index && (c.IsSequence() || c.IsNull())) {
+      const std::size_t idx = std::stoul(parts[i]);
+      while (c.size() <= idx) c.push_back(YAML::Node(YAML::NodeType::Map));
+      chain.push_back(c[idx]);
+    } else {
+      if (!c[parts[i]]) {
+        const bool child_is_index = i + 1 < parts.size() && !parts[i + 1].empty() &&
+                                    std::all_of(parts[i + 1].begin(), parts[i + 1].end(), ::isdigit);
+        c[parts[i]] = YAML::Node(child_is_index ? YAML::NodeType::Sequence : YAML::NodeType::Map);
+      }
+      chain.push_back(c[parts[i]]);
+    }
+  }
+  chain.back()[key] = YAML::Clone(value);
+}
+
+bool CaseNode::has(const std::string& key) const {
+  const YAML::Node v = raw(key);
+  return v && !v.IsNull();
+}
+
+CaseNode CaseNode::child(const std::string& key) const {
+  const YAML::Node v = raw(key);
+  if (!v || v.IsNull()) fail(key, "required section is missing");
+  if (!v.IsMap()) fail(key, std::string("must be a mapping of keys, got ") + type_name(v));
+  return CaseNode(file_, v, key_path(key));
+}
+
+CaseNode CaseNode::section(const std::string& key) const {
+  const YAML::Node v = raw(key);
+  if (v && !v.IsNull() && !v.IsMap()) fail(key, std::string("must be a mapping of keys, got ") + type_name(v));
+  return CaseNode(file_, (v && v.IsMap()) ? v : YAML::Node(YAML::NodeType::Map), key_path(key));
+}
+
+std::vector<CaseNode> CaseNode::items(const std::string& key) const {
+  const YAML::Node v = raw(key);
+  if (!v || v.IsNull()) fail(key, "required list is missing");
+  if (!v.IsSequence()) fail(key, std::string("must be a list, got ") + type_name(v));
+  if (v.size() == 0) fail(key, "must not be empty");
+  std::vector<CaseNode> out;
+  for (std::size_t i = 0; i < v.size(); ++i) {
+    if (!v[i].IsMap())
+      throw InputError(file() + ": key '" + key_path(key) + "." + std::to_string(i) + "'" + line_of(v[i]) +
+                       ": list entry must be a mapping of keys, got " + type_name(v[i]));
+    out.push_back(CaseNode(file_, v[i], key_path(key) + "." + std::to_string(i)));
+  }
+  return out;
+}
+
+std::vector<CaseNode> CaseNode::optional_items(const std::string& key) const {
+  if (!has(key)) return {};
+  return items(key);
+}
+
+std::vector<std::string> CaseNode::keys() const {
+  std::vector<std::string> out;
+  if (!node_.IsMap()) return out;
+  for (const auto& kv : node_) {
+    out.push_back(kv.first.as<std::string>());
+    file_->known_[path_].insert(out.back());
+  }
+  return out;
+}
+
+namespace {
+double scalar_number(const CaseNode& n, const std::string& key, const YAML::Node& v) {
+  if (!v.IsScalar()) n.fail(key, std::string("must be a number, got ") + type_name(v));
+  const std::string s = v.Scalar();
+  double d = 0;
+  try {
+    d = v.as<double>();
+  } catch (const YAML::Exception&) {
+    n.fail(key, "must be a number, got '" + s + "'");
+  }
+  if (!std::isfinite(d)) n.fail(key, "must be a finite number, got '" + s + "'");
+  return d;
+}
+}  // namespace
+
+double CaseNode::number(const std::string& key, const Range& r) const {
+  const YAML::Node v = raw(key);
+  if (!v || v.IsNull()) fail(key, "required number is missing (allowed range " + r.describe() + ")");
+  const double d = scalar_number(*this, key, v);
+  if (!r.contains(d)) {
+    std::ostringstream os;
+    os << "value " << d << " is outside the allowed range " << r.describe();
+    fail(key, os.str());
+  }
+  resolve(key, YAML::Node(d));
+  return d;
+}
+
+double CaseNode::number(const std::string& key, double def, const Range& r) const {
+  const YAML::Node v = raw(key);
+  if (!v || v.IsNull()) {
+    resolve(key, YAML::Node(def));
+    return def;
+  }
+  return number(key, r);
+}
+
+long CaseNode::integer(const std::string& key, long lo, long hi) const {
+  const YAML::Node v = raw(key);
+  if (!v || v.IsNull()) fail(key, "required integer is missing (allowed " + std::to_string(lo) + ".." + std::to_string(hi) + ")");
+  const double d = scalar_number(*this, key, v);
+  if (d != std::floor(d)) fail(key, "must be an integer, got " + v.Scalar());
+  if (d < lo || d > hi)
+    fail(key, "value " + v.Scalar() + " is outside the allowed range " + std::to_string(lo) + ".." + std::to_string(hi));
+  resolve(key, YAML::Node(static_cast<long>(d)));
+  return static_cast<long>(d);
+}
+
+long CaseNode::integer(const std::string& key, long def, long lo, long hi) const {
+  const YAML::Node v = raw(key);
+  if (!v || v.IsNull()) {
+    resolve(key, YAML::Node(def));
+    return def;
+  }
+  return integer(key, lo, hi);
+}
+
+bool CaseNode::boolean(const std::string& key, bool def) const {
+  const YAML::Node v = raw(key);
+  if (!v || v.IsNull()) {
+    resolve(key, YAML::Node(def));
+    return def;
+  }
+  bool b = false;
+  if (!v.IsScalar()) fail(key, std::string("must be true or false, got ") + type_name(v));
+  try {
+    b = v.as<bool>();
+  } catch (const YAML::Exception&) {
+    fail(key, "must be true or false, got '" + v.Scalar() + "'");
+  }
+  resolve(key, YAML::Node(b));
+  return b;
+}
+
+std::string CaseNode::string(const std::string& key) const {
+  const YAML::Node v = raw(key);
+  if (!v || v.IsNull()) fail(key, "required text value is missing");
+  if (!v.IsScalar()) fail(key, std::string("must be a text value, got ") + type_name(v));
+  resolve(key, v);
+  return v.Scalar();
+}
+
+std::string CaseNode::string(const std::string& key, const std::string& def) const {
+  const YAML::Node v = raw(key);
+  if (!v || v.IsNull()) {
+    resolve(key, YAML::Node(def));
+    return def;
+  }
+  return string(key);
+}
+
+std::string CaseNode::choice(const std::string& key, const std::vector<std::string>& allowed) const {
+  const std::string s = string(key);
+  if (std::find(allowed.begin(), allowed.end(), s) == allowed.end()) {
+    std::string msg = "'" + s + "' is not one of: ";
+    for (std::size_t i = 0; i < allowed.size(); ++i) msg += (i ? ", " : "") + allowed[i];
+    const std::string m = closest_match(s, allowed);
+    if (!m.empty()) msg += " (did you mean '" + m + "'?)";
+    fail(key, msg);
+  }
+  return s;
+}
+
+std::string CaseNode::choice(const std::string& key, const std::string& def, const std::vector<std::string>& allowed) const {
+  const YAML::Node v = raw(key);
+  if (!v || v.IsNull()) {
+    resolve(key, YAML::Node(def));
+    return def;
+  }
+  return choice(key, allowed);
+}
+
+std::vector<double> CaseNode::numbers(const std::string& key, const Range& r, std::size_t min_len,
+                                      std::size_t max_len) const {
+  const YAML::Node v = raw(key);
+  if (!v || v.IsNull()) fail(key, "required list of numbers is missing");
+  if (!v.IsSequence()) fail(key, std::string("must be a list of numbers, got ") + type_name(v));
+  if (v.size() < min_len || v.size() > max_len) {
+    std::string want = max_len == std::numeric_limits<std::size_t>::max()
+                           ? "at least " + std::to_string(min_len)
+                           : (min_len == max_len ? "exactly " + std::to_string(min_len)
+                                                 : std::to_string(min_len) + ".." + std::to_string(max_len));
+    fail(key, "has " + std::to_string(v.size()) + " entries, needs " + want);
+  }
+  std::vector<double> out;
+  for (std::size_t i = 0; i < v.size(); ++i) {
+    const std::string ik = key + "[" + std::to_string(i) + "]";
+    if (!v[i].IsScalar()) fail(key, "entry " + std::to_string(i) + " must be a number");
+    double d = 0;
+    try {
+      d = v[i].as<double>();
+    } catch (const YAML::Exception&) {
+      fail(key, "entry " + std::to_string(i) + " must be a number, got '" + v[i].Scalar() + "'");
+    }
+    if (!std::isfinite(d)) fail(key, "entry " + std::to_string(i) + " must be finite, got '" + v[i].Scalar() + "'");
+    if (!r.contains(d)) {
+      std::ostringstream os;
+      os << "entry " << i << " = " << d << " is outside the allowed range " << r.describe();
+      fail(key, os.str());
+    }
+    out.push_back(d);
+  }
+  YAML::Node seq(YAML::NodeType::Sequence);
+  for (double d : out) seq.push_back(d);
+  resolve(key, seq);
+  return out;
+}
+
+std::vector<double> CaseNode::numbers(const std::string& key, const std::vector<double>& def, const Range& r,
+                                      std::size_t min_len, std::size_t max_len) const {
+  const YAML::Node v = raw(key);
+  if (!v || v.IsNull()) {
+    YAML::Node seq(YAML::NodeType::Sequence);
+    for (double d : def) seq.push_back(d);
+    resolve(key, seq);
+    return def;
+  }
+  return numbers(key, r, min_len, max_len);
+}
+
+std::string CaseNode::existing_path(const std::string& key) const {
+  const std::string s = string(key);
+  fs::path p(s);
+  if (p.is_relative()) p = fs::path(file_->dir()) / p;
+  std::error_code ec;
+  if (!fs::exists(p, ec)) fail(key, "file '" + p.string() + "' does not exist");
+  if (fs::is_directory(p, ec)) fail(key, "'" + p.string() + "' is a folder, not a file");
+  return p.string();
+}
+
+}  // namespace granflow

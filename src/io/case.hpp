@@ -1,0 +1,103 @@
+// Case files: YAML (SI units) read through a validating cursor that records every key asked
+// for, fills documented defaults into a resolved copy, and rejects what was never asked for
+// with a "did you mean" hint. Every error names the file, the key path and the allowed range.
+#pragma once
+
+#include <limits>
+#include <map>
+#include <memory>
+#include <optional>
+#include <set>
+#include <string>
+#include <vector>
+
+#include <yaml-cpp/yaml.h>
+
+namespace granflow {
+
+struct Range {
+  double lo = -std::numeric_limits<double>::infinity();
+  double hi = std::numeric_limits<double>::infinity();
+  bool lo_open = false;  // true: value must be > lo (else >= lo)
+  bool hi_open = false;  // true: value must be < hi (else <= hi)
+
+  static Range positive() { return {0.0, std::numeric_limits<double>::infinity(), true, false}; }
+  static Range non_negative() { return {0.0, std::numeric_limits<double>::infinity(), false, false}; }
+  static Range unit() { return {0.0, 1.0, false, false}; }             // [0, 1]
+  static Range open_unit() { return {0.0, 1.0, true, true}; }          // (0, 1)
+  static Range between(double a, double b) { return {a, b, false, false}; }
+  static Range above(double a) { return {a, std::numeric_limits<double>::infinity(), true, false}; }
+  bool contains(double v) const;
+  std::string describe() const;  // e.g. "(0, 1]"
+};
+
+class CaseFile;
+
+// A cursor on one mapping of the case. Cheap to copy; all state lives in the CaseFile.
+class CaseNode {
+ public:
+  const std::string& path() const { return path_; }
+  std::string key_path(const std::string& key) const { return path_.empty() ? key : path_ + "." + key; }
+  const std::string& file() const;
+
+  bool has(const std::string& key) const;  // also registers the key as known
+  CaseNode child(const std::string& key) const;  // required mapping
+  // Mapping that may be absent: an absent one reads as empty, so every default applies.
+  CaseNode section(const std::string& key) const;
+  std::vector<CaseNode> items(const std::string& key) const;  // required sequence of mappings
+  std::vector<CaseNode> optional_items(const std::string& key) const;
+  std::vector<std::string> keys() const;  // keys of this mapping (for maps keyed by name)
+
+  double number(const std::string& key, const Range& r) const;  // required
+  double number(const std::string& key, double def, const Range& r) const;
+  long integer(const std::string& key, long def, long lo, long hi) const;
+  long integer(const std::string& key, long lo, long hi) const;  // required
+  bool boolean(const std::string& key, bool def) const;
+  std::string string(const std::string& key) const;  // required
+  std::string string(const std::string& key, const std::string& def) const;
+  std::string choice(const std::string& key, const std::string& def, const std::vector<std::string>& allowed) const;
+  std::string choice(const std::string& key, const std::vector<std::string>& allowed) const;  // required
+  std::vector<double> numbers(const std::string& key, const Range& r, std::size_t min_len = 1,
+                              std::size_t max_len = std::numeric_limits<std::size_t>::max()) const;
+  std::vector<double> numbers(const std::string& key, const std::vector<double>& def, const Range& r,
+                              std::size_t min_len = 1, std::size_t max_len = std::numeric_limits<std::size_t>::max()) const;
+  // Path of a file relative to the case file's folder (absolute paths unchanged); must exist.
+  std::string existing_path(const std::string& key) const;
+
+  [[noreturn]] void fail(const std::string& key, const std::string& what) const;
+
+ private:
+  friend class CaseFile;
+  CaseNode(CaseFile* f, YAML::Node n, std::string path) : file_(f), node_(std::move(n)), path_(std::move(path)) {}
+  YAML::Node raw(const std::string& key) const;  // registers key; null node if absent
+  void resolve(const std::string& key, const YAML::Node& value) const;
+  CaseFile* file_;
+  YAML::Node node_;
+  std::string path_;
+};
+
+class CaseFile {
+ public:
+  // Parses the file and applies `--set a.b.c=value` overrides. Throws InputError.
+  static std::shared_ptr<CaseFile> load(const std::string& path, const std::vector<std::string>& overrides = {});
+  static std::shared_ptr<CaseFile> from_string(const std::string& text, const std::string& name = "<string>",
+                                               const std::vector<std::string>& overrides = {});
+  CaseNode root();
+  // After a scene has read everything it needs: every key never asked for is an error.
+  void check_unknown_keys() const;
+  std::string resolved_yaml() const;  // the case with every default filled in
+  const std::string& file() const { return file_; }
+  std::string dir() const;
+
+ private:
+  friend class CaseNode;
+  std::string file_;
+  YAML::Node doc_;
+  YAML::Node resolved_;
+  std::map<std::string, std::set<std::string>> known_;  // mapping path -> keys asked for
+};
+
+// Closest candidate by edit distance, or "" if none is close.
+std::string closest_match(const std::string& word, const std::vector<std::string>& candidates);
+
+}  // namespace granflow

@@ -1,0 +1,108 @@
+// Atomic writes, the run folder guard, and the monitor table.
+#include "io/output.hpp"
+
+#include <unistd.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iomanip>
+#include <sstream>
+
+#include "core/error.hpp"
+
+namespace granflow {
+
+namespace fs = std::filesystem;
+
+std::string temp_name(const std::string& path) { return path + ".tmp." + std::to_string(::getpid()); }
+
+std::string join_path(const std::string& dir, const std::string& name) { return (fs::path(dir) / name).string(); }
+
+void commit_temp_file(const std::string& tmp, const std::string& path) {
+  std::error_code ec;
+  fs::rename(tmp, path, ec);
+  if (ec) {
+    fs::remove(tmp, ec);
+    throw OutputError(path + ": cannot move the finished file into place: " + ec.message());
+  }
+}
+
+void write_file_atomic(const std::string& path, const std::function<void(std::ostream&)>& fill) {
+  const std::string tmp = temp_name(path);
+  {
+    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+    if (!out) throw OutputError(path + ": cannot create the file (is the folder writable?)");
+    fill(out);
+    out.flush();
+    if (!out) {
+      out.close();
+      std::error_code ec;
+      fs::remove(tmp, ec);
+      throw OutputError(path + ": write failed (disk full?)");
+    }
+  }
+  commit_temp_file(tmp, path);
+}
+
+void write_text_atomic(const std::string& path, const std::string& text) {
+  write_file_atomic(path, [&](std::ostream& os) { os << text; });
+}
+
+void write_json_atomic(const std::string& path, const Json& j) {
+  write_file_atomic(path, [&](std::ostream& os) { os << j.dump(2) << "\n"; });
+}
+
+void prepare_output_dir(const std::string& dir, bool overwrite) {
+  std::error_code ec;
+  if (fs::exists(dir, ec)) {
+    if (!fs::is_directory(dir, ec)) throw OutputError(dir + ": exists and is not a folder");
+    bool previous = false;
+    for (const auto& e : fs::directory_iterator(dir, ec)) {
+      const std::string n = e.path().filename().string();
+      if (n == "summary.json" || n == "monitors.csv" || n == "fields.xdmf" || n.rfind("checkpoint_", 0) == 0 ||
+          n == "case.resolved.yaml" || n.rfind("fields_", 0) == 0)
+        previous = true;
+    }
+    if (previous && !overwrite)
+      throw OutputError(dir + ": holds a previous run; choose another --out or pass --overwrite");
+    if (previous) {
+      for (const auto& e : fs::directory_iterator(dir, ec)) fs::remove_all(e.path(), ec);
+    }
+  } else {
+    fs::create_directories(dir, ec);
+    if (ec) throw OutputError(dir + ": cannot create the output folder: " + ec.message());
+  }
+  // Probe writability now, before any work, so a read-only folder fails fast and clearly.
+  const std::string probe = join_path(dir, ".granflow_write_probe");
+  {
+    std::ofstream p(probe);
+    if (!p) throw OutputError(dir + ": the output folder is not writable");
+  }
+  fs::remove(probe, ec);
+}
+
+MonitorTable::MonitorTable(std::string path, std::vector<std::string> columns)
+    : path_(std::move(path)), columns_(std::move(columns)) {}
+
+void MonitorTable::add_row(const std::vector<double>& values) {
+  if (values.size() != columns_.size())
+    throw Error("monitor row has " + std::to_string(values.size()) + " values for " +
+                std::to_string(columns_.size()) + " columns");
+  rows_.push_back(values);
+  flush();
+}
+
+void MonitorTable::flush() const {
+  if (path_.empty()) return;
+  write_file_atomic(path_, [&](std::ostream& os) {
+    for (std::size_t i = 0; i < columns_.size(); ++i) os << (i ? "," : "") << columns_[i];
+    os << "\n" << std::setprecision(12);
+    for (const auto& r : rows_) {
+      for (std::size_t i = 0; i < r.size(); ++i) os << (i ? "," : "") << r[i];
+      os << "\n";
+    }
+  });
+}
+
+}  // namespace granflow
