@@ -1,0 +1,45 @@
+// HDF5 cell fields + one XDMF file that ParaView opens as a time series on the unstructured
+// mesh. The mesh goes once into mesh.h5; each output time is fields_NNNNNN.h5 holding every
+// field, the simulated time and the resolved case. All files are written atomically.
+#pragma once
+
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "core/mesh.hpp"
+
+namespace granflow {
+
+struct HostField {
+  std::string name;
+  std::vector<double> values;  // one per owned cell
+};
+
+// Copies a device field (owned cells) to a host vector; a CellField gives one HostField per class
+// named "<name>_<class>" (or the given class names).
+HostField to_host(const std::string& name, const ScalarField& f, Index n_owned);
+std::vector<HostField> to_host(const std::string& name, const CellField& f, Index n_owned,
+                               const std::vector<std::string>& class_names = {});
+
+class FieldWriter {
+ public:
+  FieldWriter() = default;
+  FieldWriter(std::string dir, const Mesh& mesh, std::string resolved_case);
+  // Writes fields_<index>.h5 and rewrites fields.xdmf (all outputs so far). Throws OutputError.
+  void write(double time, const std::vector<HostField>& fields);
+  int outputs() const { return static_cast<int>(times_.size()); }
+
+ private:
+  void write_xdmf() const;
+  std::string dir_;
+  std::string resolved_case_;
+  Index n_cells_ = 0;
+  Index n_points_ = 0;
+  std::string topology_type_;
+  Index topology_len_ = 0;
+  std::vector<double> times_;
+  std::vector<std::vector<std::string>> names_;
+};
+
+}  // namespace granflow

@@ -1,0 +1,30 @@
+// The scenes a case can name. Each scene's header declares its factory.
+#include <map>
+
+#include "core/error.hpp"
+#include "scenes/advect.hpp"
+#include "scenes/scene.hpp"
+
+namespace granflow {
+
+namespace {
+const std::map<std::string, SceneFactory>& registry() {
+  static const std::map<std::string, SceneFactory> r{
+      {"advect", make_advect_scene},
+  };
+  return r;
+}
+}  // namespace
+
+std::vector<std::string> scene_names() {
+  std::vector<std::string> n;
+  for (const auto& kv : registry()) n.push_back(kv.first);
+  return n;
+}
+
+std::unique_ptr<Scene> make_scene(const CaseNode& root) {
+  const std::string s = root.choice("scene", scene_names());
+  return registry().at(s)(root);
+}
+
+}  // namespace granflow

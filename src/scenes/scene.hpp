@@ -1,0 +1,41 @@
+// A scene is one unit operation (advect, bin_discharge, pneumatic_conveyor, bag_storage). It is
+// built from the case (reading and validating every key it needs, allocating nothing big), and
+// then run into an output folder. Only what a scene asks for is allocated or stepped.
+#pragma once
+
+#include <functional>
+#include <memory>
+#include <string>
+
+#include "io/case.hpp"
+#include "io/output.hpp"
+
+namespace granflow {
+
+struct RunContext {
+  std::string out_dir;        // exists and is writable when run() is called
+  std::string resolved_case;  // YAML text of the case with defaults, stored in every HDF5 file
+  bool progress = true;       // print the progress line on long runs
+};
+
+class Scene {
+ public:
+  virtual ~Scene() = default;
+  virtual std::string name() const = 0;
+  // Estimate of the memory the run will allocate, checked before anything is allocated.
+  virtual std::size_t estimated_bytes() const { return 0; }
+  // Runs to completion, writing outputs into ctx.out_dir. Returns the scene's summary keys
+  // (cells, steps, mass_balance_rel_error, and the scene's own); the driver adds the common ones.
+  virtual Json run(const RunContext& ctx) = 0;
+  // Figure script in cases/ (e.g. "plot_conveyor.py") that the driver runs as
+  // `python3 cases/<script> <out_dir>` after a successful run; empty for none.
+  virtual std::string figure_script() const { return ""; }
+};
+
+using SceneFactory = std::function<std::unique_ptr<Scene>(const CaseNode& root)>;
+
+// Reads `scene:` from the case root and builds that scene. Throws InputError for unknown names.
+std::unique_ptr<Scene> make_scene(const CaseNode& root);
+std::vector<std::string> scene_names();
+
+}  // namespace granflow
