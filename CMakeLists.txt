@@ -67,8 +67,10 @@ target_link_libraries(granflow_scenes PUBLIC granflow_models granflow_io)
 
 file(GLOB _app_src CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/app/*.cpp)
 add_executable(granflow ${_app_src})
-target_link_libraries(granflow PRIVATE granflow_scenes CLI11::CLI11 granflow_warnings)
+target_link_libraries(granflow PRIVATE granflow_scenes CLI11::CLI11 granflow_warnings ${HDF5_C_LIBRARIES})
+target_include_directories(granflow PRIVATE ${HDF5_INCLUDE_DIRS})
 target_compile_definitions(granflow PRIVATE GRANFLOW_VERSION="${PROJECT_VERSION}"
+                                            GRANFLOW_CASES_DIR="${CMAKE_CURRENT_SOURCE_DIR}/cases"
                                             GRANFLOW_KOKKOS_VERSION="${GRANFLOW_KOKKOS_VERSION}")
 
 if(GRANFLOW_ENABLE_TESTS)

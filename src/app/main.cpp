@@ -1,2 +1,184 @@
-// Placeholder entry point, replaced by the CLI.
-int main() { return 0; }
+// The `granflow` command line: run | check | info | --version.
+#include <CLI/CLI.hpp>
+#include <H5public.h>
+#include <spdlog/spdlog.h>
+#include <yaml-cpp/yaml.h>
+
+#include <chrono>
+#include <cstdlib>
+#include <filesystem>
+#include <iostream>
+#include <sstream>
+
+#include "core/error.hpp"
+#include "core/types.hpp"
+#include "io/case.hpp"
+#include "io/output.hpp"
+#include "scenes/scene.hpp"
+
+#ifndef GRANFLOW_VERSION
+#define GRANFLOW_VERSION "unknown"
+#endif
+#ifndef GRANFLOW_CASES_DIR
+#define GRANFLOW_CASES_DIR "cases"
+#endif
+
+namespace fs = std::filesystem;
+using namespace granflow;
+
+namespace {
+
+// Exit codes: 0 success, 1 internal error, 2 bad input (case, mesh, command line),
+// 3 numerical failure during the run, 4 output could not be written.
+enum Exit { kOk = 0, kInternal = 1, kInput = 2, kNumerical = 3, kOutput = 4 };
+
+std::string backend_name() { return ExecSpace::name(); }
+
+Json info_json() {
+  Json j;
+  j["granflow"] = GRANFLOW_VERSION;
+  j["kokkos_version"] = std::to_string(KOKKOS_VERSION / 10000) + "." + std::to_string(KOKKOS_VERSION / 100 % 100) + "." +
+                        std::to_string(KOKKOS_VERSION % 100);
+  j["backend"] = backend_name();
+  j["concurrency"] = ExecSpace().concurrency();
+  j["memory_space"] = MemSpace::name();
+  j["mpi_ranks"] = 1;
+  unsigned maj = 0, min = 0, rel = 0;
+  H5get_libversion(&maj, &min, &rel);
+  j["hdf5"] = std::to_string(maj) + "." + std::to_string(min) + "." + std::to_string(rel);
+  j["spdlog"] = std::to_string(SPDLOG_VER_MAJOR) + "." + std::to_string(SPDLOG_VER_MINOR) + "." +
+                std::to_string(SPDLOG_VER_PATCH);
+  j["cli11"] = CLI11_VERSION;
+  j["scenes"] = scene_names();
+  return j;
+}
+
+struct Loaded {
+  std::shared_ptr<CaseFile> file;
+  std::unique_ptr<Scene> scene;
+};
+
+Loaded load_case(const std::string& path, const std::vector<std::string>& overrides) {
+  Loaded l;
+  l.file = CaseFile::load(path, overrides);
+  l.scene = make_scene(l.file->root());
+  l.file->check_unknown_keys();
+  return l;
+}
+
+int run_figures(const std::string& script, const std::string& out_dir) {
+  const fs::path p = fs::path(GRANFLOW_CASES_DIR) / script;
+  if (!fs::exists(p)) {
+    spdlog::warn("figure script {} not found; no figures made", p.string());
+    return 1;
+  }
+  const std::string cmd = "python3 '" + p.string() + "' '" + out_dir + "'";
+  spdlog::info("figures: {}", cmd);
+  const int rc = std::system(cmd.c_str());
+  if (rc != 0) spdlog::warn("figure script failed (exit {}); the run's data are complete", rc);
+  return rc;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  Kokkos::initialize(argc, argv);  // removes --kokkos-* arguments
+  int rc = kOk;
+  {
+    CLI::App app{"granflow: continuum simulation of segregation, degradation and caking of granular materials"};
+    app.set_version_flag("--version", std::string("granflow ") + GRANFLOW_VERSION);
+    app.require_subcommand(1);
+    std::string log_level = "info";
+    app.add_option("--log-level", log_level, "trace|debug|info|warn|error|off")
+        ->check(CLI::IsMember({"trace", "debug", "info", "warn", "error", "off"}));
+
+    std::string case_path, out_dir;
+    std::vector<std::string> overrides;
+    bool overwrite = false, no_figures = false, quiet = false;
+    auto* run = app.add_subcommand("run", "run a case");
+    run->add_option("case", case_path, "case file (YAML)")->required();
+    run->add_option("--out", out_dir, "output folder (default: out/<case name>)");
+    run->add_option("--set", overrides, "override a case value: key.path=value (repeatable)");
+    run->add_flag("--overwrite", overwrite, "replace a previous run in the output folder");
+    run->add_flag("--no-figures", no_figures, "do not run the figure script");
+    run->add_flag("--quiet", quiet, "no progress line");
+
+    auto* check = app.add_subcommand("check", "validate a case without running it");
+    check->add_option("case", case_path, "case file (YAML)")->required();
+    check->add_option("--set", overrides, "override a case value: key.path=value (repeatable)");
+
+    std::string info_case;
+    auto* info = app.add_subcommand("info", "backend, devices, library versions; memory estimate for a case");
+    info->add_option("--case", info_case, "case file to estimate memory per cell for");
+
+    try {
+      app.parse(argc, argv);
+    } catch (const CLI::ParseError& e) {
+      rc = app.exit(e);
+      Kokkos::finalize();
+      return rc == 0 ? kOk : kInput;
+    }
+    spdlog::set_level(spdlog::level::from_str(log_level));
+    spdlog::set_pattern("[%l] %v");
+
+    try {
+      if (*info) {
+        Json j = info_json();
+        if (!info_case.empty()) {
+          Loaded l = load_case(info_case, {});
+          j["case"] = info_case;
+          j["scene"] = l.scene->name();
+          j["estimated_device_bytes_mesh"] = l.scene->estimated_bytes();
+        }
+        std::cout << j.dump(2) << "\n";
+        std::ostringstream cfg;
+        Kokkos::print_configuration(cfg, false);
+        spdlog::debug("{}", cfg.str());
+      } else if (*check) {
+        Loaded l = load_case(case_path, overrides);
+        std::cout << case_path << ": valid " << l.scene->name() << " case\n";
+      } else if (*run) {
+        const auto t0 = std::chrono::steady_clock::now();
+        Loaded l = load_case(case_path, overrides);  // every input error is raised here, before any output
+        if (out_dir.empty()) out_dir = (fs::path("out") / fs::path(case_path).stem()).string();
+        prepare_output_dir(out_dir, overwrite);
+        RunContext ctx;
+        ctx.out_dir = out_dir;
+        ctx.resolved_case = l.file->resolved_yaml();
+        ctx.progress = !quiet;
+        write_text_atomic(join_path(out_dir, "case.resolved.yaml"), ctx.resolved_case);
+        spdlog::info("{}: scene {} on {} ({} threads), output in {}", case_path, l.scene->name(), backend_name(),
+                     ExecSpace().concurrency(), out_dir);
+        Json scene_summary = l.scene->run(ctx);
+        Json s;
+        s["scene"] = l.scene->name();
+        s["case"] = case_path;
+        s["backend"] = backend_name();
+        s["ranks"] = 1;
+        s["wall_time_s"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        for (auto it = scene_summary.begin(); it != scene_summary.end(); ++it) s[it.key()] = it.value();
+        write_json_atomic(join_path(out_dir, "summary.json"), s);
+        const std::string script = l.scene->figure_script();
+        if (!no_figures && !script.empty()) run_figures(script, out_dir);
+        spdlog::info("done in {:.1f} s; summary: {}", s["wall_time_s"].get<double>(), join_path(out_dir, "summary.json"));
+      }
+    } catch (const InputError& e) {
+      std::cerr << "granflow: input error: " << e.what() << "\n";
+      rc = kInput;
+    } catch (const MeshError& e) {
+      std::cerr << "granflow: mesh error: " << e.what() << "\n";
+      rc = kInput;
+    } catch (const NumericalError& e) {
+      std::cerr << "granflow: numerical failure: " << e.what() << "\n";
+      rc = kNumerical;
+    } catch (const OutputError& e) {
+      std::cerr << "granflow: output error: " << e.what() << "\n";
+      rc = kOutput;
+    } catch (const std::exception& e) {
+      std::cerr << "granflow: internal error: " << e.what() << "\n";
+      rc = kInternal;
+    }
+  }
+  Kokkos::finalize();
+  return rc;
+}

@@ -69,9 +69,10 @@ struct CylinderBinSpec {
   // Core half-size as a fraction of r_o (the square's corners must stay well inside r_o).
   Real core_fraction = 0.5;
   // How far the core block's sides bulge from the square (0) towards the circle through its
-  // corners (1). About 0.3 makes the three cells meeting at a core corner near 120 degrees each
-  // instead of 90/135/135; see the quality test.
-  Real core_bulge = 0.3;
+  // corners (1). It opens the three cells meeting at a core corner from 90/135/135 degrees
+  // towards 120 each: at the defaults, min scaled Jacobian 0.707 -> 0.858 and max
+  // non-orthogonality 34 -> 24 degrees for bulge 0 -> 0.4 (worse again beyond ~0.42).
+  Real core_bulge = 0.4;
   // Geometric size ratio last/first cell: radial over [r_o, R], vertical bottom to top.
   Real radial_grading = 1.0;
   Real vertical_grading = 1.0;

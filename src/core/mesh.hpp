@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "core/types.hpp"
+#include "kernels/mesh_views.hpp"
 
 namespace granflow {
 
@@ -86,6 +87,10 @@ struct Mesh {
   Kokkos::View<Real* [3], Layout, HostMemSpace> cell_centroid_host;
   Kokkos::View<Real*, Layout, HostMemSpace> cell_volume_host;
 
+  MeshViews views() const {
+    return MeshViews{cell_volume, cell_centroid, face_area, face_normal, face_centroid, face_cells,
+                     cell_face_offsets, cell_faces, cell_face_sign, n_owned, n_local, n_faces, n_interior_faces};
+  }
   const Patch* find_patch(const std::string& name) const;
   const Patch& patch(const std::string& name) const;  // throws MeshError naming the patches
   Real total_volume() const;

@@ -25,6 +25,7 @@ using ScalarField = Kokkos::View<Real*, Layout, MemSpace>;       // one value pe
 using CellField = Kokkos::View<Real**, Layout, MemSpace>;        // (cell, class)
 using FaceField = Kokkos::View<Real**, Layout, MemSpace>;        // (face, class)
 using VecField = Kokkos::View<Real* [3], Layout, MemSpace>;      // (cell or face, xyz)
+using GradField = Kokkos::View<Real** [3], Layout, MemSpace>;    // (cell, class, xyz)
 using IndexView = Kokkos::View<Index*, Layout, MemSpace>;
 using FaceCellsView = Kokkos::View<Index* [2], Layout, MemSpace>;  // owner, neighbour (<0: boundary)
 using SignView = Kokkos::View<Real*, Layout, MemSpace>;          // +1 owner, -1 neighbour

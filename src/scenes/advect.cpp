@@ -1,10 +1,235 @@
-// Being written: the transport scene (lands with the transport kernels).
+// The transport scene: blobs of size-class fractions advected by a prescribed velocity field.
 #include "scenes/advect.hpp"
 
+#include <cmath>
+#include <sstream>
+
 #include "core/error.hpp"
+#include "io/field_writer.hpp"
+#include "io/mesh_case.hpp"
+#include "io/progress.hpp"
+#include "models/size_classes.hpp"
+#include "models/transport/transport.hpp"
 
 namespace granflow {
-std::unique_ptr<Scene> make_advect_scene(const CaseNode& root) {
-  root.fail("scene", "the advect scene is not built yet in this revision");
+
+namespace {
+
+struct Blob {
+  std::array<double, 3> center{0, 0, 0};
+  double radius = 0;
+  std::vector<double> fractions;
+  bool cosine = false;  // smooth cosine bell instead of a step
+};
+
+struct Velocity {
+  bool rotation = false;
+  // Plain arrays: the struct is captured by device lambdas.
+  double u[3] = {0, 0, 0};       // uniform
+  double center[3] = {0, 0, 0};  // rotation about the z axis through center
+  double omega = 0;                       // rad/s
+};
+
+// u(x_f).n A: exact for these linear fields (midpoint rule), hence discretely divergence-free.
+void fill_face_flux(const Mesh& mesh, const Velocity& v, const ScalarField& U) {
+  auto xf = mesh.face_centroid;
+  auto n = mesh.face_normal;
+  auto a = mesh.face_area;
+  Kokkos::parallel_for(
+      GF_LABEL("advect_face_flux"), CellPolicy(0, mesh.n_faces), KOKKOS_LAMBDA(const Index f) {
+        Real u[3] = {v.u[0], v.u[1], v.u[2]};
+        if (v.rotation) {
+          u[0] = -v.omega * (xf(f, 1) - v.center[1]);
+          u[1] = v.omega * (xf(f, 0) - v.center[0]);
+          u[2] = 0;
+        }
+        U(f) = a(f) * (u[0] * n(f, 0) + u[1] * n(f, 1) + u[2] * n(f, 2));
+      });
 }
+
+class AdvectScene : public Scene {
+ public:
+  explicit AdvectScene(const CaseNode& root) {
+    classes_ = read_size_classes(root, 1);
+    const int nk = static_cast<int>(classes_.size());
+    topt_ = read_transport_options(root.section("transport"));
+    const std::size_t bytes_per_cell = sizeof(Real) * (8 + 6 * nk + (topt_.limiter != kernels::Limiter::Upwind ? 3 * nk : 0));
+    mesh_ = std::make_unique<Mesh>(build_mesh_from_case(root.child("mesh"), bytes_per_cell));
+    bcs_ = read_boundaries(root.section("boundaries"), *mesh_, nk, topt_.phi_max);
+
+    const CaseNode v = root.child("velocity");
+    const std::string type = v.choice("type", {"uniform", "rotation"});
+    if (type == "uniform") {
+      const auto u = v.numbers("value_m_s", Range{}, 3, 3);
+      for (int d = 0; d < 3; ++d) vel_.u[d] = u[d];
+    } else {
+      vel_.rotation = true;
+      const auto c = v.numbers("center", Range{}, 3, 3);
+      for (int d = 0; d < 3; ++d) vel_.center[d] = c[d];
+      vel_.omega = v.number("omega_rad_s", Range{});
+    }
+
+    const CaseNode init = root.child("initial");
+    background_ = init.numbers("background", std::vector<double>(nk, 0.0), Range::unit(), nk, nk);
+    check_sum(init, "background", background_);
+    for (const auto& b : init.optional_items("blobs")) {
+      Blob blob;
+      const auto c = b.numbers("center", Range{}, 3, 3);
+      blob.center = {c[0], c[1], c[2]};
+      blob.radius = b.number("radius_m", Range::positive());
+      blob.fractions = b.numbers("fractions", Range::unit(), nk, nk);
+      check_sum(b, "fractions", blob.fractions);
+      blob.cosine = b.choice("profile", "step", {"step", "cosine"}) == "cosine";
+      blobs_.push_back(blob);
+    }
+    const CaseNode t = root.child("time");
+    t_end_ = t.number("end_s", Range::positive());
+    out_dt_ = t.number("output_interval_s", t_end_ / 10, Range::positive());
+    max_steps_ = t.integer("max_steps", 100000000, 1, 2000000000);
+  }
+
+  std::string name() const override { return "advect"; }
+  std::size_t estimated_bytes() const override { return mesh_->device_bytes(); }
+
+  Json run(const RunContext& ctx) override {
+    const int nk = static_cast<int>(classes_.size());
+    const Mesh& m = *mesh_;
+    Transport tr(m, nk, topt_, bcs_, false);
+    CellField q(GF_LABEL("fractions"), m.n_local, nk);
+    set_initial(q, 0.0);
+    tr.check(q, 0.0, "f");
+    ScalarField U(GF_LABEL("bulk_face_flux"), m.n_faces);
+    fill_face_flux(m, vel_, U);
+
+    FieldWriter fw(ctx.out_dir, m, ctx.resolved_case);
+    std::vector<std::string> cols{"time_s", "step", "dt_s"};
+    for (const auto& c : classes_) cols.push_back("volume_" + c.name + "_m3");
+    for (const auto& c : classes_) cols.push_back("outflow_" + c.name + "_m3");
+    cols.push_back("balance_rel_error");
+    MonitorTable mon(join_path(ctx.out_dir, "monitors.csv"), cols);
+
+    const std::vector<double> v0 = tr.class_volumes(q);
+    double v0_total = 0;
+    for (double x : v0) v0_total += x;
+    double worst_balance = 0;
+    auto record = [&](double t, long step, double dt) {
+      const auto v = tr.class_volumes(q);
+      std::vector<double> row{t, static_cast<double>(step), dt};
+      std::vector<double> out(nk, 0.0);
+      for (const auto& p : tr.boundary_outflow())
+        for (int k = 0; k < nk; ++k) out[k] += p[k];
+      double err = 0;
+      for (int k = 0; k < nk; ++k) err = std::max(err, std::fabs(v[k] - v0[k] + out[k]) / std::max(v0_total, 1e-300));
+      worst_balance = std::max(worst_balance, err);
+      row.insert(row.end(), v.begin(), v.end());
+      row.insert(row.end(), out.begin(), out.end());
+      row.push_back(err);
+      mon.add_row(row);
+      auto fields = to_host("f", q, m.n_owned, class_names(classes_));
+      HostField phi{"phi", std::vector<double>(m.n_owned, 0.0)};
+      for (const auto& f : fields)
+        for (Index c = 0; c < m.n_owned; ++c) phi.values[c] += f.values[c];
+      fields.push_back(phi);
+      fw.write(t, fields);
+    };
+
+    const double dt_cfl = tr.stable_dt(U);
+    Progress prog("advect", t_end_, ctx.progress);
+    double t = 0, next_out = out_dt_;
+    long step = 0;
+    double dt = dt_cfl;
+    record(0.0, 0, 0.0);
+    while (t < t_end_ * (1 - 1e-12)) {
+      if (step >= max_steps_) throw NumericalError("advect: max_steps reached before end_s");
+      dt = std::min(dt_cfl, std::min(next_out, t_end_) - t);
+      tr.step(q, U, dt);
+      t += dt;
+      ++step;
+      tr.check(q, t, "f");
+      prog.update(t, dt, step);
+      if (t >= next_out * (1 - 1e-12) || t >= t_end_ * (1 - 1e-12)) {
+        record(t, step, dt);
+        next_out += out_dt_;
+      }
+    }
+    prog.finish();
+
+    // Error against the exact solution (blobs carried by the velocity field without diffusion).
+    CellField exact(GF_LABEL("exact_fractions"), m.n_local, nk);
+    set_initial(exact, t);
+    auto hq = Kokkos::create_mirror_view_and_copy(HostMemSpace(), q);
+    auto he = Kokkos::create_mirror_view_and_copy(HostMemSpace(), exact);
+    double l1 = 0, l1_ref = 0;
+    for (Index c = 0; c < m.n_owned; ++c)
+      for (int k = 0; k < nk; ++k) {
+        l1 += std::fabs(hq(c, k) - he(c, k)) * m.cell_volume_host(c);
+        l1_ref += std::fabs(he(c, k)) * m.cell_volume_host(c);
+      }
+    Json s;
+    s["cells"] = m.n_owned;
+    s["steps"] = step;
+    s["mass_balance_rel_error"] = worst_balance;
+    s["l1_error_vs_exact"] = l1_ref > 0 ? l1 / l1_ref : 0.0;
+    s["memory_bytes_per_cell"] = static_cast<double>(m.device_bytes() + tr.device_bytes() + q.span() * sizeof(Real) +
+                                                     U.span() * sizeof(Real)) / m.n_owned;
+    s["final_time_s"] = t;
+    return s;
+  }
+
+ private:
+  static void check_sum(const CaseNode& n, const std::string& key, const std::vector<double>& f) {
+    double s = 0;
+    for (double x : f) s += x;
+    if (s > 1.0) {
+      std::ostringstream os;
+      os << "fractions sum to " << s << ", above 1 (and the packing limit)";
+      n.fail(key, os.str());
+    }
+  }
+
+  // Blob centres carried to time t by the velocity field (exact for uniform and rotation).
+  std::array<double, 3> carried(const std::array<double, 3>& x, double t) const {
+    if (!vel_.rotation) return {x[0] + vel_.u[0] * t, x[1] + vel_.u[1] * t, x[2] + vel_.u[2] * t};
+    const double a = vel_.omega * t, dx = x[0] - vel_.center[0], dy = x[1] - vel_.center[1];
+    return {vel_.center[0] + std::cos(a) * dx - std::sin(a) * dy, vel_.center[1] + std::sin(a) * dx + std::cos(a) * dy,
+            x[2]};
+  }
+
+  void set_initial(const CellField& q, double t) const {
+    const int nk = static_cast<int>(classes_.size());
+    auto h = Kokkos::create_mirror_view(q);
+    const Mesh& m = *mesh_;
+    for (Index c = 0; c < m.n_local; ++c) {
+      for (int k = 0; k < nk; ++k) h(c, k) = background_[k];
+      for (const auto& b : blobs_) {
+        const auto ctr = carried(b.center, t);
+        double r2 = 0;
+        for (int d = 0; d < m.dim && d < 3; ++d) {
+          const double dx = m.cell_centroid_host(c, d) - ctr[d];
+          r2 += dx * dx;
+        }
+        const double r = std::sqrt(r2);
+        if (r >= b.radius) continue;
+        const double w = b.cosine ? 0.5 * (1 + std::cos(M_PI * r / b.radius)) : 1.0;
+        for (int k = 0; k < nk; ++k) h(c, k) = (1 - w) * h(c, k) + w * b.fractions[k];
+      }
+    }
+    Kokkos::deep_copy(q, h);
+  }
+
+  std::vector<SizeClass> classes_;
+  TransportOptions topt_;
+  std::unique_ptr<Mesh> mesh_;
+  std::vector<PatchBC> bcs_;
+  Velocity vel_;
+  std::vector<double> background_;
+  std::vector<Blob> blobs_;
+  double t_end_ = 0, out_dt_ = 0;
+  long max_steps_ = 0;
+};
+
+}  // namespace
+
+std::unique_ptr<Scene> make_advect_scene(const CaseNode& root) { return std::make_unique<AdvectScene>(root); }
+
 }  // namespace granflow

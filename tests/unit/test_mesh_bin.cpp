@@ -187,8 +187,8 @@ TEST(MeshBin, PaperCylinderIsClosedGoodAndWithinThePolygonalBound) {
 
   const Real sj = min_hex_scaled_jacobian(src);
   const Real no = max_non_orthogonality_deg(m);
-  EXPECT_GT(sj, 0.8);
-  EXPECT_LT(no, 25.0);
+  EXPECT_GT(sj, 0.85);  // 0.858 measured; 0.707 for a plain square core
+  EXPECT_LT(no, 25.0);  // 23.6 degrees measured, at the core corners
   check_csr_consistent(m);
   std::cout << "[cylinder default] cells " << m.n_owned << ", volume rel. error " << -v_err
             << ", orifice area rel. error " << -o_err << ", min scaled Jacobian " << sj

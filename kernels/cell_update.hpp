@@ -1,0 +1,36 @@
+// Cell update by deterministic gather through the CSR cell->face map: each cell sums its own
+// faces' fluxes in a fixed order, so results are bitwise reproducible and need no atomics.
+#pragma once
+
+#include "kernels/mesh_views.hpp"
+
+namespace granflow::kernels {
+
+// q_out = a * q_base + b * (q_stage - dt/V * sum_faces sign * (F + G))   (one SSP-RK stage)
+inline void gather_update(const ExecSpace& exec, const MeshViews& m, const ConstCellField& q_base,
+                          const ConstCellField& q_stage, const Kokkos::View<const Real**, Layout, MemSpace>& F,
+                          const Kokkos::View<const Real**, Layout, MemSpace>& G, Real dt, Real a, Real b,
+                          const CellField& q_out) {
+  const Index ncls = static_cast<Index>(q_stage.extent(1));
+  const bool has_g = G.extent(0) > 0;
+  auto off = m.cell_face_offsets;
+  auto cf = m.cell_faces;
+  auto sg = m.cell_face_sign;
+  auto vol = m.cell_volume;
+  Kokkos::parallel_for(
+      GF_LABEL("cell_gather_update"), Kokkos::RangePolicy<ExecSpace>(exec, 0, m.n_owned),
+      KOKKOS_LAMBDA(const Index c) {
+        const Real s = dt / vol(c);
+        for (Index k = 0; k < ncls; ++k) {
+          Real div = 0;
+          for (Index j = off(c); j < off(c + 1); ++j) {
+            const Index f = cf(j);
+            div += sg(j) * (has_g ? F(f, k) + G(f, k) : F(f, k));
+          }
+          const Real euler = q_stage(c, k) - s * div;
+          q_out(c, k) = a == 0.0 ? b * euler : a * q_base(c, k) + b * euler;
+        }
+      });
+}
+
+}  // namespace granflow::kernels

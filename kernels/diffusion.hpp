@@ -1,0 +1,197 @@
+// Face-based implicit diffusion on the unstructured FV mesh: two-point face conductances
+// (series resistances, exact at region interfaces), boundary coefficients per patch, the CSR
+// graph of the cell matrix (built once), row assembly without atomics (each row gathers over its
+// own faces), and the conservative flux balance of a solved field.
+//
+// Discretisation: for an interior face f between owner P and neighbour N, with d_P and d_N the
+// distances from the cell centroids to the face along its unit normal,
+//   a_f = A_f / (d_P/G_P + d_N/G_N),   flux P->N = a_f (u_P - u_N).
+// This is the harmonic (series) mean, exact for piecewise-constant G in 1D, and second order on
+// orthogonal meshes. Non-orthogonal corrections are not applied: on skewed cells this is the
+// usual first-order "minimum correction" error (box and line meshes are orthogonal).
+// Boundary face: b_f couples the cell to an external value u_ext, flux out = b_f (u_P - u_ext);
+//   zero flux: b_f = 0; fixed value: b_f = A G_P / d_P; film (Robin): b_f = 1/(d_P/(A G_P) + 1/(h A)).
+#pragma once
+
+#include "core/types.hpp"
+
+namespace granflow::kernels {
+
+// Distances from owner (and neighbour) centroid to the face centroid, projected on the normal.
+inline void face_normal_distances(const ExecSpace& exec, Index n_interior, Index n_faces, const ConstFaceCellsView& fc,
+                                  const ConstVecField& normal, const ConstVecField& face_x, const ConstVecField& cell_x,
+                                  const ScalarField& d_own, const ScalarField& d_nb) {
+  Kokkos::parallel_for(
+      GF_LABEL("diffusion::face_distances"), Kokkos::RangePolicy<ExecSpace>(exec, 0, n_faces), KOKKOS_LAMBDA(Index f) {
+        const Index p = fc(f, 0), q = fc(f, 1);
+        Real dp = 0, dq = 0;
+        for (int d = 0; d < 3; ++d) {
+          dp += (face_x(f, d) - cell_x(p, d)) * normal(f, d);
+          if (f < n_interior) dq += (cell_x(q, d) - face_x(f, d)) * normal(f, d);
+        }
+        d_own(f) = math::fabs(dp);
+        d_nb(f) = f < n_interior ? math::fabs(dq) : 0.0;
+      });
+}
+
+// Face conductances a_f (interior: series mean; boundary: the owner's half-cell A G_P / d_P).
+// A zero G on either side gives a_f = 0 (an impermeable region).
+inline void face_conductance(const ExecSpace& exec, Index n_interior, Index n_faces, const ConstFaceCellsView& fc,
+                             const ConstScalarField& area, const ConstScalarField& d_own, const ConstScalarField& d_nb,
+                             const ConstScalarField& gamma, const ScalarField& cond) {
+  Kokkos::parallel_for(
+      GF_LABEL("diffusion::face_conductance"), Kokkos::RangePolicy<ExecSpace>(exec, 0, n_faces), KOKKOS_LAMBDA(Index f) {
+        const Index p = fc(f, 0);
+        const Real gp = gamma(p);
+        if (f < n_interior) {
+          const Real gq = gamma(fc(f, 1));
+          cond(f) = (gp > 0 && gq > 0) ? area(f) / (d_own(f) / gp + d_nb(f) / gq) : 0.0;
+        } else {
+          cond(f) = gp > 0 ? area(f) * gp / d_own(f) : 0.0;
+        }
+      });
+}
+
+// Boundary coefficients on the faces [begin, end) of one patch.
+inline void boundary_zero_flux(const ExecSpace& exec, Index begin, Index end, const ScalarField& bc_coef,
+                               const ScalarField& bc_value) {
+  Kokkos::parallel_for(
+      GF_LABEL("diffusion::bc_zero_flux"), Kokkos::RangePolicy<ExecSpace>(exec, begin, end), KOKKOS_LAMBDA(Index f) {
+        bc_coef(f) = 0.0;
+        bc_value(f) = 0.0;
+      });
+}
+
+inline void boundary_fixed_value(const ExecSpace& exec, Index begin, Index end, const ConstScalarField& cond, Real value,
+                                 const ScalarField& bc_coef, const ScalarField& bc_value) {
+  Kokkos::parallel_for(
+      GF_LABEL("diffusion::bc_fixed"), Kokkos::RangePolicy<ExecSpace>(exec, begin, end), KOKKOS_LAMBDA(Index f) {
+        bc_coef(f) = cond(f);
+        bc_value(f) = value;
+      });
+}
+
+// Film (Robin) condition: the film resistance 1/(h A) in series with the half cell.
+inline void boundary_film(const ExecSpace& exec, Index begin, Index end, const ConstScalarField& area,
+                          const ConstScalarField& cond, Real h, Real value, const ScalarField& bc_coef,
+                          const ScalarField& bc_value) {
+  Kokkos::parallel_for(
+      GF_LABEL("diffusion::bc_film"), Kokkos::RangePolicy<ExecSpace>(exec, begin, end), KOKKOS_LAMBDA(Index f) {
+        const Real c = cond(f);
+        bc_coef(f) = c > 0 ? 1.0 / (1.0 / c + 1.0 / (h * area(f))) : 0.0;
+        bc_value(f) = value;
+      });
+}
+
+// CSR graph of the cell matrix, two passes (count -> exclusive scan -> fill). Row i holds the
+// diagonal first, then one entry per interior face of cell i, in the order of the cell's faces.
+template <class RowMap, class Entries>
+inline void diffusion_graph(const ExecSpace& exec, Index n_cells, Index n_interior, const ConstIndexView& offsets,
+                            const ConstIndexView& cell_faces, const ConstFaceCellsView& fc, RowMap& row_map,
+                            Entries& entries) {
+  using Size = typename RowMap::value_type;
+  row_map = RowMap(Kokkos::view_alloc(GF_LABEL("diffusion::row_map"), Kokkos::WithoutInitializing), n_cells + 1);
+  Kokkos::parallel_for(
+      GF_LABEL("diffusion::graph_count"), Kokkos::RangePolicy<ExecSpace>(exec, 0, n_cells), KOKKOS_LAMBDA(Index i) {
+        Size n = 1;
+        for (Index k = offsets(i); k < offsets(i + 1); ++k)
+          if (cell_faces(k) < n_interior) ++n;
+        row_map(i + 1) = n;
+        if (i == 0) row_map(0) = 0;
+      });
+  Kokkos::parallel_scan(
+      GF_LABEL("diffusion::graph_scan"), Kokkos::RangePolicy<ExecSpace>(exec, 0, n_cells),
+      KOKKOS_LAMBDA(Index i, Size & acc, bool final) {
+        const Size n = row_map(i + 1);
+        acc += n;
+        if (final) row_map(i + 1) = acc;
+      });
+  Size nnz = 0;
+  Kokkos::deep_copy(exec, nnz, Kokkos::subview(row_map, n_cells));
+  exec.fence();  // nnz is needed on the host to size the entries
+  entries = Entries(Kokkos::view_alloc(GF_LABEL("diffusion::entries"), Kokkos::WithoutInitializing), nnz);
+  Kokkos::parallel_for(
+      GF_LABEL("diffusion::graph_fill"), Kokkos::RangePolicy<ExecSpace>(exec, 0, n_cells), KOKKOS_LAMBDA(Index i) {
+        Size e = row_map(i);
+        entries(e++) = i;
+        for (Index k = offsets(i); k < offsets(i + 1); ++k) {
+          const Index f = cell_faces(k);
+          if (f < n_interior) entries(e++) = fc(f, 0) == i ? fc(f, 1) : fc(f, 0);
+        }
+      });
+}
+
+// Matrix values: row i = capacity(i) u_i + sum_f a_f (u_i - u_nb) + sum_b b_f u_i. No atomics.
+template <class RowMap, class Values>
+inline void assemble_diffusion_rows(const ExecSpace& exec, Index n_cells, Index n_interior, const RowMap& row_map,
+                                    const ConstIndexView& offsets, const ConstIndexView& cell_faces,
+                                    const ConstScalarField& capacity, const ConstScalarField& cond,
+                                    const ConstScalarField& bc_coef, const Values& values) {
+  Kokkos::parallel_for(
+      GF_LABEL("diffusion::assemble"), Kokkos::RangePolicy<ExecSpace>(exec, 0, n_cells), KOKKOS_LAMBDA(Index i) {
+        auto e = row_map(i);
+        const auto diag = e++;
+        Real sum = capacity(i);
+        for (Index k = offsets(i); k < offsets(i + 1); ++k) {
+          const Index f = cell_faces(k);
+          if (f < n_interior) {
+            sum += cond(f);
+            values(e++) = -cond(f);
+          } else {
+            sum += bc_coef(f);
+          }
+        }
+        values(diag) = sum;
+      });
+}
+
+// rhs(i) = base(i) + sum over the cell's boundary faces of b_f u_ext.
+inline void add_boundary_rhs(const ExecSpace& exec, Index n_cells, Index n_interior, const ConstIndexView& offsets,
+                             const ConstIndexView& cell_faces, const ConstScalarField& bc_coef,
+                             const ConstScalarField& bc_value, const ConstScalarField& base, const ScalarField& rhs) {
+  Kokkos::parallel_for(
+      GF_LABEL("diffusion::boundary_rhs"), Kokkos::RangePolicy<ExecSpace>(exec, 0, n_cells), KOKKOS_LAMBDA(Index i) {
+        Real r = base(i);
+        for (Index k = offsets(i); k < offsets(i + 1); ++k) {
+          const Index f = cell_faces(k);
+          if (f >= n_interior) r += bc_coef(f) * bc_value(f);
+        }
+        rhs(i) = r;
+      });
+}
+
+// Net diffusive inflow into each cell for field u (W or kg/s): the exact discrete divergence.
+// Summed over cells, interior faces cancel pairwise, leaving the boundary inflow.
+inline void net_inflow(const ExecSpace& exec, Index n_cells, Index n_interior, const ConstIndexView& offsets,
+                       const ConstIndexView& cell_faces, const ConstFaceCellsView& fc, const ConstScalarField& cond,
+                       const ConstScalarField& bc_coef, const ConstScalarField& bc_value, const ConstScalarField& u,
+                       const ScalarField& inflow) {
+  Kokkos::parallel_for(
+      GF_LABEL("diffusion::net_inflow"), Kokkos::RangePolicy<ExecSpace>(exec, 0, n_cells), KOKKOS_LAMBDA(Index i) {
+        Real q = 0;
+        const Real ui = u(i);
+        for (Index k = offsets(i); k < offsets(i + 1); ++k) {
+          const Index f = cell_faces(k);
+          if (f < n_interior) {
+            const Index nb = fc(f, 0) == i ? fc(f, 1) : fc(f, 0);
+            q += cond(f) * (u(nb) - ui);
+          } else {
+            q += bc_coef(f) * (bc_value(f) - ui);
+          }
+        }
+        inflow(i) = q;
+      });
+}
+
+// Total inflow through the boundary faces [begin, end): sum b_f (u_ext - u_P).
+inline Real boundary_inflow(const ExecSpace& exec, Index begin, Index end, const ConstFaceCellsView& fc,
+                            const ConstScalarField& bc_coef, const ConstScalarField& bc_value,
+                            const ConstScalarField& u) {
+  Real total = 0;
+  Kokkos::parallel_reduce(
+      GF_LABEL("diffusion::boundary_inflow"), Kokkos::RangePolicy<ExecSpace>(exec, begin, end),
+      KOKKOS_LAMBDA(Index f, Real & acc) { acc += bc_coef(f) * (bc_value(f) - u(fc(f, 0))); }, total);
+  return total;
+}
+
+}  // namespace granflow::kernels

@@ -1,0 +1,89 @@
+// Face fluxes of the size-class fractions carried by the bulk volumetric face flux U (m^3/s,
+// positive from owner to neighbour): first-order upwind or MUSCL with a TVD limiter in the
+// unstructured r-factor form r = 2 grad(q_C).d_CD / (q_D - q_C) - 1 (reduces to the classic
+// ratio of successive differences on uniform 1D grids). Boundary fluxes are separate kernels
+// per patch kind, so the interior kernel never branches on boundary type.
+#pragma once
+
+#include "kernels/mesh_views.hpp"
+
+namespace granflow::kernels {
+
+enum class Limiter : int { Upwind = 0, Minmod = 1, VanLeer = 2, Superbee = 3 };
+
+KOKKOS_INLINE_FUNCTION Real limiter_psi(Limiter l, Real r) {
+  switch (l) {
+    case Limiter::Upwind: return 0.0;
+    case Limiter::Minmod: return math::max(0.0, math::min(1.0, r));
+    case Limiter::VanLeer: return r > 0 ? 2.0 * r / (1.0 + r) : 0.0;
+    case Limiter::Superbee: return math::max(0.0, math::max(math::min(2.0 * r, 1.0), math::min(r, 2.0)));
+  }
+  return 0.0;
+}
+
+// Face value seen from upwind cell C towards downwind cell D.
+KOKKOS_INLINE_FUNCTION Real muscl_face_value(Limiter l, Real qc, Real qd, Real grad_dot_d) {
+  const Real dq = qd - qc;
+  if (l == Limiter::Upwind || dq == 0.0) return qc;
+  const Real r = 2.0 * grad_dot_d / dq - 1.0;
+  return qc + 0.5 * limiter_psi(l, r) * dq;
+}
+
+// F(f, k) = U(f) * q_face(f, k) on interior faces. `grad` may be empty for Limiter::Upwind.
+inline void interior_flux(const ExecSpace& exec, const MeshViews& m, const ConstScalarField& U,
+                          const ConstCellField& q, const Kokkos::View<const Real** [3], Layout, MemSpace>& grad,
+                          Limiter lim, const FaceField& F) {
+  const Index ncls = static_cast<Index>(q.extent(1));
+  auto fc = m.face_cells;
+  auto xc = m.cell_centroid;
+  Kokkos::parallel_for(
+      GF_LABEL("face_flux_interior"), Kokkos::RangePolicy<ExecSpace>(exec, 0, m.n_interior_faces),
+      KOKKOS_LAMBDA(const Index f) {
+        const Real u = U(f);
+        const Index C = u >= 0 ? fc(f, 0) : fc(f, 1);
+        const Index D = u >= 0 ? fc(f, 1) : fc(f, 0);
+        for (Index k = 0; k < ncls; ++k) {
+          Real gd = 0;
+          if (lim != Limiter::Upwind)
+            for (int d = 0; d < 3; ++d) gd += grad(C, k, d) * (xc(D, d) - xc(C, d));
+          F(f, k) = u * muscl_face_value(lim, q(C, k), q(D, k), gd);
+        }
+      });
+}
+
+// Walls and symmetry planes: no flux of any class.
+inline void zero_flux_patch(const ExecSpace& exec, Index begin, Index end, const FaceField& F) {
+  const Index ncls = static_cast<Index>(F.extent(1));
+  Kokkos::parallel_for(
+      GF_LABEL("face_flux_wall"), Kokkos::RangePolicy<ExecSpace>(exec, begin, end), KOKKOS_LAMBDA(const Index f) {
+        for (Index k = 0; k < ncls; ++k) F(f, k) = 0.0;
+      });
+}
+
+// Inflow patch: entering flux carries the prescribed fractions q_in; leaving flux the owner's.
+inline void inflow_patch(const ExecSpace& exec, const MeshViews& m, Index begin, Index end, const ConstScalarField& U,
+                         const ConstCellField& q, const Kokkos::View<const Real*, Layout, MemSpace>& q_in,
+                         const FaceField& F) {
+  const Index ncls = static_cast<Index>(q.extent(1));
+  auto fc = m.face_cells;
+  Kokkos::parallel_for(
+      GF_LABEL("face_flux_inflow"), Kokkos::RangePolicy<ExecSpace>(exec, begin, end), KOKKOS_LAMBDA(const Index f) {
+        const Real u = U(f);
+        for (Index k = 0; k < ncls; ++k) F(f, k) = u * (u < 0 ? q_in(k) : q(fc(f, 0), k));
+      });
+}
+
+// Outflow patch: the owner's fractions leave at the face flux (prescribed by the velocity field);
+// a reversed face flux re-enters with the owner's composition (zero gradient).
+inline void outflow_patch(const ExecSpace& exec, const MeshViews& m, Index begin, Index end, const ConstScalarField& U,
+                          const ConstCellField& q, const FaceField& F) {
+  const Index ncls = static_cast<Index>(q.extent(1));
+  auto fc = m.face_cells;
+  Kokkos::parallel_for(
+      GF_LABEL("face_flux_outflow"), Kokkos::RangePolicy<ExecSpace>(exec, begin, end), KOKKOS_LAMBDA(const Index f) {
+        const Real u = U(f);
+        for (Index k = 0; k < ncls; ++k) F(f, k) = u * q(fc(f, 0), k);
+      });
+}
+
+}  // namespace granflow::kernels

@@ -1,0 +1,105 @@
+// Bound-preserving flux limiting for one forward-Euler (sub)step of the fraction transport:
+// 0 <= f_i and sum_i f_i <= phi_max are kept by scaling face fluxes, never by clipping values.
+//  - positivity: beta(c,k) scales what class k may take out of cell c through bulk fluxes so the
+//    outflow never exceeds the content (after the volume-neutral drift exchange G).
+//  - packing: alpha(c) scales all fluxes into c so the cell cannot overfill, counting what leaves
+//    it in the same step. Because a cell's outflow can in turn be scaled by its receivers, alpha is
+//    found by a monotone fixed-point iteration (alpha only decreases); it converges in a few sweeps
+//    and usually the first sweep already finds alpha = 1 everywhere.
+// Face factor: theta(f,k) = min(beta(donor,k), alpha(receiver)); the outside has factor 1.
+#pragma once
+
+#include "kernels/mesh_views.hpp"
+
+namespace granflow::kernels {
+
+struct FaceEnds {
+  Index donor, receiver;  // -1: outside the domain
+};
+
+KOKKOS_INLINE_FUNCTION FaceEnds face_ends(const ConstFaceCellsView& fc, const ConstScalarField& U, Index f) {
+  return U(f) >= 0 ? FaceEnds{fc(f, 0), fc(f, 1)} : FaceEnds{fc(f, 1), fc(f, 0)};
+}
+
+inline void positivity_factors(const ExecSpace& exec, const MeshViews& m, const ConstCellField& q,
+                               const ConstScalarField& U, const Kokkos::View<const Real**, Layout, MemSpace>& F,
+                               const Kokkos::View<const Real**, Layout, MemSpace>& G, Real dt,
+                               const CellField& beta) {
+  const Index ncls = static_cast<Index>(q.extent(1));
+  const bool has_g = G.extent(0) > 0;
+  auto off = m.cell_face_offsets;
+  auto cf = m.cell_faces;
+  auto sg = m.cell_face_sign;
+  auto vol = m.cell_volume;
+  Kokkos::parallel_for(
+      GF_LABEL("limiter_positivity"), Kokkos::RangePolicy<ExecSpace>(exec, 0, m.n_owned),
+      KOKKOS_LAMBDA(const Index c) {
+        for (Index k = 0; k < ncls; ++k) {
+          Real out_bulk = 0, out_ex = 0;
+          for (Index j = off(c); j < off(c + 1); ++j) {
+            const Index f = cf(j);
+            const Real fb = sg(j) * F(f, k);
+            if (sg(j) * U(f) > 0) out_bulk += math::fabs(fb);
+            if (has_g) out_ex += math::max(sg(j) * G(f, k), 0.0);
+          }
+          const Real avail = q(c, k) * vol(c) / dt - out_ex;
+          beta(c, k) = out_bulk > avail ? math::max(avail, 0.0) / out_bulk : 1.0;
+        }
+      });
+}
+
+// One sweep of the packing fixed point; returns the largest decrease of alpha in this sweep.
+inline Real packing_sweep(const ExecSpace& exec, const MeshViews& m, const ConstCellField& q, const ConstScalarField& U,
+                          const Kokkos::View<const Real**, Layout, MemSpace>& F, const ConstCellField& beta,
+                          const ConstScalarField& alpha_old, const ScalarField& alpha_new, Real phi_max, Real dt) {
+  const Index ncls = static_cast<Index>(q.extent(1));
+  auto off = m.cell_face_offsets;
+  auto cf = m.cell_faces;
+  auto fc = m.face_cells;
+  auto vol = m.cell_volume;
+  Real change = 0;
+  Kokkos::parallel_reduce(
+      GF_LABEL("limiter_packing"), Kokkos::RangePolicy<ExecSpace>(exec, 0, m.n_owned),
+      KOKKOS_LAMBDA(const Index c, Real& ch) {
+        Real phi = 0;
+        for (Index k = 0; k < ncls; ++k) phi += q(c, k);
+        Real in = 0, out = 0;
+        for (Index j = off(c); j < off(c + 1); ++j) {
+          const Index f = cf(j);
+          const FaceEnds e = face_ends(fc, U, f);
+          if (e.receiver == c) {
+            for (Index k = 0; k < ncls; ++k)
+              in += (e.donor >= 0 ? beta(e.donor, k) : 1.0) * math::fabs(F(f, k));
+          } else if (e.donor == c) {
+            const Real ar = e.receiver >= 0 ? alpha_old(e.receiver) : 1.0;
+            for (Index k = 0; k < ncls; ++k) out += math::min(beta(c, k), ar) * math::fabs(F(f, k));
+          }
+        }
+        const Real space = (phi_max - phi) * vol(c) / dt + out;
+        Real a = in > space ? math::max(space, 0.0) / in : 1.0;
+        a = math::min(a, alpha_old(c));
+        alpha_new(c) = a;
+        const Real d = alpha_old(c) - a;
+        if (d > ch) ch = d;
+      },
+      Kokkos::Max<Real>(change));
+  return change;
+}
+
+// F(f,k) *= theta(f,k) on all faces.
+inline void apply_flux_factors(const ExecSpace& exec, const MeshViews& m, const ConstScalarField& U,
+                               const ConstCellField& beta, const ConstScalarField& alpha, const FaceField& F) {
+  const Index ncls = static_cast<Index>(F.extent(1));
+  auto fc = m.face_cells;
+  Kokkos::parallel_for(
+      GF_LABEL("limiter_apply"), Kokkos::RangePolicy<ExecSpace>(exec, 0, m.n_faces), KOKKOS_LAMBDA(const Index f) {
+        const FaceEnds e = face_ends(fc, U, f);
+        const Real ar = e.receiver >= 0 ? alpha(e.receiver) : 1.0;
+        for (Index k = 0; k < ncls; ++k) {
+          const Real bd = e.donor >= 0 ? beta(e.donor, k) : 1.0;
+          F(f, k) *= math::min(bd, ar);
+        }
+      });
+}
+
+}  // namespace granflow::kernels

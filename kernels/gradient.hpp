@@ -1,0 +1,113 @@
+// Cell gradients of multi-class fields: Green–Gauss (linear face interpolation) and weighted
+// least squares. Both gather over each cell's faces (no atomics). Boundary faces act as
+// zero-gradient: Green–Gauss uses the owner value there, least squares adds the face as a
+// constraint with zero difference, which also keeps the 3x3 system regular on one-cell-thick
+// 1D/2D meshes.
+#pragma once
+
+#include "kernels/mesh_views.hpp"
+
+namespace granflow::kernels {
+
+enum class GradientScheme { GreenGauss, LeastSquares };
+
+KOKKOS_INLINE_FUNCTION Index other_cell(const ConstFaceCellsView& fc, Index f, Index c) {
+  return fc(f, 0) == c ? fc(f, 1) : fc(f, 0);
+}
+
+inline void green_gauss_gradient(const ExecSpace& exec, const MeshViews& m, const ConstCellField& q,
+                                 const GradField& grad) {
+  const Index ncls = static_cast<Index>(q.extent(1));
+  auto off = m.cell_face_offsets;
+  auto cf = m.cell_faces;
+  auto sg = m.cell_face_sign;
+  auto fc = m.face_cells;
+  auto area = m.face_area;
+  auto nrm = m.face_normal;
+  auto xf = m.face_centroid;
+  auto xc = m.cell_centroid;
+  auto vol = m.cell_volume;
+  Kokkos::parallel_for(
+      GF_LABEL("gradient_green_gauss"), Kokkos::RangePolicy<ExecSpace>(exec, 0, m.n_owned),
+      KOKKOS_LAMBDA(const Index c) {
+        for (Index k = 0; k < ncls; ++k) {
+          Real g[3] = {0, 0, 0};
+          for (Index j = off(c); j < off(c + 1); ++j) {
+            const Index f = cf(j);
+            const Index n = other_cell(fc, f, c);
+            Real qf = q(c, k);
+            if (n >= 0) {
+              Real dc = 0, dn = 0;
+              for (int d = 0; d < 3; ++d) {
+                dc += (xf(f, d) - xc(c, d)) * (xf(f, d) - xc(c, d));
+                dn += (xf(f, d) - xc(n, d)) * (xf(f, d) - xc(n, d));
+              }
+              dc = math::sqrt(dc);
+              dn = math::sqrt(dn);
+              qf = (dn * q(c, k) + dc * q(n, k)) / (dc + dn);
+            }
+            const Real s = sg(j) * area(f) * qf;
+            for (int d = 0; d < 3; ++d) g[d] += s * nrm(f, d);
+          }
+          for (int d = 0; d < 3; ++d) grad(c, k, d) = g[d] / vol(c);
+        }
+      });
+}
+
+inline void least_squares_gradient(const ExecSpace& exec, const MeshViews& m, const ConstCellField& q,
+                                   const GradField& grad) {
+  const Index ncls = static_cast<Index>(q.extent(1));
+  auto off = m.cell_face_offsets;
+  auto cf = m.cell_faces;
+  auto fc = m.face_cells;
+  auto xf = m.face_centroid;
+  auto xc = m.cell_centroid;
+  Kokkos::parallel_for(
+      GF_LABEL("gradient_least_squares"), Kokkos::RangePolicy<ExecSpace>(exec, 0, m.n_owned),
+      KOKKOS_LAMBDA(const Index c) {
+        // Symmetric normal matrix, assembled once per cell and shared by all classes.
+        Real a00 = 0, a01 = 0, a02 = 0, a11 = 0, a12 = 0, a22 = 0;
+        for (Index j = off(c); j < off(c + 1); ++j) {
+          const Index f = cf(j);
+          const Index n = other_cell(fc, f, c);
+          Real d[3];
+          for (int e = 0; e < 3; ++e) d[e] = (n >= 0 ? xc(n, e) : xf(f, e)) - xc(c, e);
+          const Real w = 1.0 / (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+          a00 += w * d[0] * d[0];
+          a01 += w * d[0] * d[1];
+          a02 += w * d[0] * d[2];
+          a11 += w * d[1] * d[1];
+          a12 += w * d[1] * d[2];
+          a22 += w * d[2] * d[2];
+        }
+        const Real c00 = a11 * a22 - a12 * a12, c01 = a02 * a12 - a01 * a22, c02 = a01 * a12 - a02 * a11;
+        const Real c11 = a00 * a22 - a02 * a02, c12 = a01 * a02 - a00 * a12, c22 = a00 * a11 - a01 * a01;
+        const Real det = a00 * c00 + a01 * c01 + a02 * c02;
+        const Real inv = det != 0 ? 1.0 / det : 0.0;
+        for (Index k = 0; k < ncls; ++k) {
+          Real b[3] = {0, 0, 0};
+          for (Index j = off(c); j < off(c + 1); ++j) {
+            const Index f = cf(j);
+            const Index n = other_cell(fc, f, c);
+            if (n < 0) continue;  // boundary: zero difference
+            Real d[3];
+            for (int e = 0; e < 3; ++e) d[e] = xc(n, e) - xc(c, e);
+            const Real w = (q(n, k) - q(c, k)) / (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+            for (int e = 0; e < 3; ++e) b[e] += w * d[e];
+          }
+          grad(c, k, 0) = inv * (c00 * b[0] + c01 * b[1] + c02 * b[2]);
+          grad(c, k, 1) = inv * (c01 * b[0] + c11 * b[1] + c12 * b[2]);
+          grad(c, k, 2) = inv * (c02 * b[0] + c12 * b[1] + c22 * b[2]);
+        }
+      });
+}
+
+inline void cell_gradient(const ExecSpace& exec, GradientScheme s, const MeshViews& m, const ConstCellField& q,
+                          const GradField& grad) {
+  if (s == GradientScheme::GreenGauss)
+    green_gauss_gradient(exec, m, q, grad);
+  else
+    least_squares_gradient(exec, m, q, grad);
+}
+
+}  // namespace granflow::kernels

@@ -1,0 +1,68 @@
+// One implicit (backward-Euler) diffusion operator on a mesh: geometry and the CSR graph built
+// once, face conductances and boundary coefficients refreshed per step, matrix values assembled
+// in a kernel, and a Jacobi-preconditioned CG on KokkosSparse/KokkosBlas for the SPD system
+//   (capacity_i + sum a_f + sum b_f) u_i - sum a_f u_nb = rhs_i + sum b_f u_ext.
+#pragma once
+
+#include <string>
+
+#include <KokkosSparse_CrsMatrix.hpp>
+
+#include "core/mesh.hpp"
+
+namespace granflow::caking {
+
+struct SolveStats {
+  int iterations = 0;
+  Real relative_residual = 0;
+};
+
+struct SolverSettings {
+  Real tolerance = 1e-12;  // on ||r||_2 / ||b||_2
+  int max_iterations = 5000;
+};
+
+class ImplicitDiffusion {
+ public:
+  using Matrix = KokkosSparse::CrsMatrix<Real, Index, ExecSpace, void, Index>;
+
+  ImplicitDiffusion() = default;
+  ImplicitDiffusion(const Mesh& mesh, std::string field_name, SolverSettings settings = {});
+
+  // Face conductances from the per-cell diffusivity G (W/mK or m^2/s); zero G = impermeable.
+  void set_diffusivity(const ConstScalarField& gamma);
+  // Boundary conditions on one patch (call after set_diffusivity: they use the half-cell terms).
+  void set_zero_flux(const Patch& p);
+  void set_fixed_value(const Patch& p, Real value);
+  void set_film(const Patch& p, Real h, Real value);
+
+  // Assembles with the given capacity (per cell, e.g. rho c V / dt) and solves for u, using u as
+  // the initial guess. `base_rhs` excludes the boundary terms. Throws NumericalError naming the
+  // field, the residual and the iteration count when CG does not converge.
+  SolveStats solve(const ConstScalarField& capacity, const ConstScalarField& base_rhs, const ScalarField& u);
+
+  // Net diffusive inflow into each cell for u (boundary terms included).
+  void net_inflow(const ConstScalarField& u, const ScalarField& inflow) const;
+  // Inflow through one patch, or through all boundary faces.
+  Real boundary_inflow(const Patch& p, const ConstScalarField& u) const;
+  Real boundary_inflow(const ConstScalarField& u) const;
+
+  Index rows() const { return n_cells_; }
+  Index nnz() const { return static_cast<Index>(entries_.extent(0)); }
+  const ScalarField& face_conductance() const { return cond_; }
+
+ private:
+  std::string name_;
+  SolverSettings settings_;
+  Index n_cells_ = 0, n_interior_ = 0, n_faces_ = 0;
+  ConstIndexView offsets_, cell_faces_;
+  ConstFaceCellsView face_cells_;
+  ConstScalarField face_area_;
+  ScalarField d_own_, d_nb_, cond_, bc_coef_, bc_value_;
+  Matrix::row_map_type::non_const_type row_map_;
+  Matrix::index_type::non_const_type entries_;
+  Matrix::values_type::non_const_type values_;
+  ScalarField rhs_, r_, z_, p_, ap_, inv_diag_;
+};
+
+}  // namespace granflow::caking

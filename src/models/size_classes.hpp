@@ -1,0 +1,21 @@
+// Size classes of a mixture, as read from the case's `classes:` list.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "io/case.hpp"
+
+namespace granflow {
+
+struct SizeClass {
+  std::string name;
+  double diameter_m = 0;  // representative (e.g. mean) particle diameter
+};
+
+// `classes: [{name: fine, diameter_m: 2.6e-3}, ...]`: names unique and non-empty, diameters in
+// (0, 1] m, at least `min_classes` entries.
+std::vector<SizeClass> read_size_classes(const CaseNode& root, std::size_t min_classes = 1);
+std::vector<std::string> class_names(const std::vector<SizeClass>& c);
+
+}  // namespace granflow

@@ -1,0 +1,216 @@
+// Transport driver: SSP-RK stages of flux -> limit -> gather, boundary accounting, guards.
+#include "models/transport/transport.hpp"
+
+#include <sstream>
+
+#include "core/error.hpp"
+#include "kernels/cell_update.hpp"
+#include "kernels/flux_limiter.hpp"
+#include "kernels/guards.hpp"
+
+namespace granflow {
+
+TransportOptions read_transport_options(const CaseNode& t, Real default_phi_max) {
+  TransportOptions o;
+  const std::string scheme = t.choice("scheme", "muscl", {"upwind", "muscl"});
+  const std::string lim = t.choice("limiter", "van_leer", {"minmod", "van_leer", "superbee"});
+  if (scheme == "upwind")
+    o.limiter = kernels::Limiter::Upwind;
+  else
+    o.limiter = lim == "minmod" ? kernels::Limiter::Minmod
+                                : (lim == "superbee" ? kernels::Limiter::Superbee : kernels::Limiter::VanLeer);
+  o.gradient = t.choice("gradient", "least_squares", {"least_squares", "green_gauss"}) == "green_gauss"
+                   ? kernels::GradientScheme::GreenGauss
+                   : kernels::GradientScheme::LeastSquares;
+  const std::string ti = t.choice("time_integration", "ssp_rk2", {"euler", "ssp_rk2", "ssp_rk3"});
+  o.rk_order = ti == "euler" ? 1 : (ti == "ssp_rk2" ? 2 : 3);
+  o.cfl = t.number("cfl", 0.5, Range{0.0, 1.0, true, false});
+  o.phi_max = t.number("phi_max", default_phi_max, Range::open_unit());
+  return o;
+}
+
+std::vector<PatchBC> read_boundaries(const CaseNode& b, const Mesh& mesh, int n_classes, Real phi_max) {
+  std::vector<PatchBC> out(mesh.patches.size());
+  std::vector<std::string> names;
+  for (const auto& p : mesh.patches) names.push_back(p.name);
+  for (const std::string& key : b.keys()) {
+    const Patch* p = mesh.find_patch(key);
+    if (!p) {
+      std::string msg = "the mesh has no patch named '" + key + "'; patches:";
+      for (const auto& n : names) msg += " " + n;
+      const std::string m = closest_match(key, names);
+      if (!m.empty()) msg += " (did you mean '" + m + "'?)";
+      b.fail(key, msg);
+    }
+    const std::size_t idx = static_cast<std::size_t>(p - mesh.patches.data());
+    const CaseNode e = b.child(key);
+    const std::string type = e.choice("type", {"wall", "symmetry", "inflow", "outflow"});
+    PatchBC& bc = out[idx];
+    bc.kind = type == "wall" ? BCKind::Wall
+                             : (type == "symmetry" ? BCKind::Symmetry : (type == "inflow" ? BCKind::Inflow : BCKind::Outflow));
+    if (bc.kind == BCKind::Inflow) {
+      bc.inflow_fractions = e.numbers("fractions", Range::unit(), n_classes, n_classes);
+      double s = 0;
+      for (double v : bc.inflow_fractions) s += v;
+      if (s > phi_max + 1e-12) {
+        std::ostringstream os;
+        os << "inflow fractions sum to " << s << ", above the packing limit phi_max = " << phi_max;
+        e.fail("fractions", os.str());
+      }
+    }
+  }
+  return out;
+}
+
+Transport::Transport(const Mesh& mesh, int n_classes, TransportOptions opt, std::vector<PatchBC> bcs, bool with_exchange)
+    : mesh_(mesh), mv_(mesh.views()), ncls_(n_classes), opt_(opt), bcs_(std::move(bcs)) {
+  if (bcs_.size() != mesh.patches.size()) throw Error("Transport: one boundary condition per patch is needed");
+  const auto noinit = Kokkos::WithoutInitializing;
+  F_ = FaceField(Kokkos::view_alloc(GF_LABEL("face_flux"), noinit), mesh.n_faces, ncls_);
+  if (with_exchange) G_ = FaceField(GF_LABEL("exchange_flux"), mesh.n_faces, ncls_);
+  if (opt_.limiter != kernels::Limiter::Upwind)
+    grad_ = GradField(Kokkos::view_alloc(GF_LABEL("fraction_gradient"), noinit), mesh.n_local, ncls_);
+  q1_ = CellField(Kokkos::view_alloc(GF_LABEL("rk_stage1"), noinit), mesh.n_local, ncls_);
+  if (opt_.rk_order >= 3) q2_ = CellField(Kokkos::view_alloc(GF_LABEL("rk_stage2"), noinit), mesh.n_local, ncls_);
+  beta_ = CellField(Kokkos::view_alloc(GF_LABEL("limiter_beta"), noinit), mesh.n_local, ncls_);
+  alpha_a_ = ScalarField(Kokkos::view_alloc(GF_LABEL("limiter_alpha_a"), noinit), mesh.n_local);
+  alpha_b_ = ScalarField(Kokkos::view_alloc(GF_LABEL("limiter_alpha_b"), noinit), mesh.n_local);
+  outflow_.assign(mesh.patches.size(), std::vector<double>(ncls_, 0.0));
+  for (std::size_t p = 0; p < bcs_.size(); ++p) {
+    Kokkos::View<Real*, Layout, MemSpace> v(GF_LABEL("inflow_fractions"), ncls_);
+    if (bcs_[p].kind == BCKind::Inflow) {
+      auto h = Kokkos::create_mirror_view(v);
+      for (int k = 0; k < ncls_; ++k) h(k) = bcs_[p].inflow_fractions[k];
+      Kokkos::deep_copy(v, h);
+    }
+    inflow_views_.push_back(v);
+  }
+}
+
+std::size_t Transport::device_bytes() const {
+  return sizeof(Real) * (F_.span() + G_.span() + grad_.span() + q1_.span() + q2_.span() + beta_.span() +
+                         alpha_a_.span() + alpha_b_.span());
+}
+
+Real Transport::stable_dt(const ConstScalarField& U) const {
+  auto off = mv_.cell_face_offsets;
+  auto cf = mv_.cell_faces;
+  auto sg = mv_.cell_face_sign;
+  auto vol = mv_.cell_volume;
+  Real rate = 0;  // max over cells of outflow / volume [1/s]
+  Kokkos::parallel_reduce(
+      GF_LABEL("transport_stable_dt"), CellPolicy(exec_, 0, mv_.n_owned),
+      KOKKOS_LAMBDA(const Index c, Real& r) {
+        Real out = 0;
+        for (Index j = off(c); j < off(c + 1); ++j) out += math::max(sg(j) * U(cf(j)), 0.0);
+        const Real x = out / vol(c);
+        if (x > r) r = x;
+      },
+      Kokkos::Max<Real>(rate));
+  return rate > 0 ? opt_.cfl / rate : 1e300;
+}
+
+void Transport::stage(const ConstCellField& q_base, const ConstCellField& q_in, Real a, Real b, Real weight, Real dt,
+                      const ConstScalarField& U, const ExchangeHook& hook, const CellField& q_out) {
+  if (opt_.limiter != kernels::Limiter::Upwind) kernels::cell_gradient(exec_, opt_.gradient, mv_, q_in, grad_);
+  kernels::interior_flux(exec_, mv_, U, q_in, grad_, opt_.limiter, F_);
+  for (std::size_t p = 0; p < bcs_.size(); ++p) {
+    const Patch& pa = mesh_.patches[p];
+    if (pa.size() == 0) continue;
+    switch (bcs_[p].kind) {
+      case BCKind::Wall:
+      case BCKind::Symmetry: kernels::zero_flux_patch(exec_, pa.face_begin, pa.face_end, F_); break;
+      case BCKind::Inflow:
+        kernels::inflow_patch(exec_, mv_, pa.face_begin, pa.face_end, U, q_in, inflow_views_[p], F_);
+        break;
+      case BCKind::Outflow: kernels::outflow_patch(exec_, mv_, pa.face_begin, pa.face_end, U, q_in, F_); break;
+    }
+  }
+  if (G_.extent(0) > 0) {
+    Kokkos::deep_copy(exec_, G_, 0.0);
+    if (hook) hook(q_in, G_);
+  }
+  kernels::positivity_factors(exec_, mv_, q_in, U, F_, G_, dt, beta_);
+  Kokkos::deep_copy(exec_, alpha_a_, 1.0);
+  int sweeps = 0;
+  ScalarField a_old = alpha_a_, a_new = alpha_b_;
+  for (; sweeps < opt_.max_limiter_sweeps; ++sweeps) {
+    const Real change = kernels::packing_sweep(exec_, mv_, q_in, U, F_, beta_, a_old, a_new, opt_.phi_max, dt);
+    std::swap(a_old, a_new);
+    if (change <= 1e-15) break;
+  }
+  last_sweeps_ = sweeps + 1;
+  kernels::apply_flux_factors(exec_, mv_, U, beta_, a_old, F_);
+  // Boundary accounting with the stage's weight in the RK combination.
+  for (std::size_t p = 0; p < bcs_.size(); ++p) {
+    const Patch& pa = mesh_.patches[p];
+    if (pa.size() == 0 || bcs_[p].kind == BCKind::Wall || bcs_[p].kind == BCKind::Symmetry) continue;
+    auto F = F_;
+    for (int k = 0; k < ncls_; ++k) {
+      Real s = 0;
+      Kokkos::parallel_reduce(
+          GF_LABEL("boundary_flux_sum"), CellPolicy(exec_, pa.face_begin, pa.face_end),
+          KOKKOS_LAMBDA(const Index f, Real& acc) { acc += F(f, k); }, s);
+      outflow_[p][k] += weight * dt * s;
+    }
+  }
+  kernels::gather_update(exec_, mv_, q_base, q_in, F_, G_, dt, a, b, q_out);
+}
+
+void Transport::step(const CellField& q, const ConstScalarField& U, Real dt, const ExchangeHook& hook) {
+  if (!(dt > 0)) throw NumericalError("transport: time step must be > 0, got " + std::to_string(dt));
+  switch (opt_.rk_order) {
+    case 1:
+      stage(q, q, 0.0, 1.0, 1.0, dt, U, hook, q1_);
+      Kokkos::deep_copy(exec_, q, q1_);
+      break;
+    case 2:
+      stage(q, q, 0.0, 1.0, 0.5, dt, U, hook, q1_);
+      stage(q, q1_, 0.5, 0.5, 0.5, dt, U, hook, q);  // q is only read at cell c before being written there
+      break;
+    default:
+      stage(q, q, 0.0, 1.0, 1.0 / 6.0, dt, U, hook, q1_);
+      stage(q, q1_, 0.75, 0.25, 1.0 / 6.0, dt, U, hook, q2_);
+      stage(q, q2_, 1.0 / 3.0, 2.0 / 3.0, 2.0 / 3.0, dt, U, hook, q);
+      break;
+  }
+  ++steps_;
+}
+
+void Transport::check(const ConstCellField& q, Real time, const std::string& field) const {
+  const kernels::FieldCheck r = kernels::check_fractions(exec_, q, mv_.n_owned);
+  auto where = [&](Index c, int k) {
+    std::ostringstream os;
+    os << field << "[class " << k << "] in cell " << c << " at (" << mesh_.cell_centroid_host(c, 0) << ", "
+       << mesh_.cell_centroid_host(c, 1) << ", " << mesh_.cell_centroid_host(c, 2) << ") m, t = " << time << " s";
+    return os.str();
+  };
+  const Real tol = 1e-12;
+  if (r.bad_cell >= 0) throw NumericalError("non-finite value (NaN/Inf) of " + where(r.bad_cell, r.bad_class));
+  if (r.min_value < -tol) {
+    std::ostringstream os;
+    os << "negative fraction " << r.min_value << " of " << where(r.min_cell, r.min_class);
+    throw NumericalError(os.str());
+  }
+  if (r.max_sum > opt_.phi_max + tol) {
+    std::ostringstream os;
+    os << "overfull cell: sum of fractions " << r.max_sum << " > phi_max = " << opt_.phi_max << " for "
+       << where(r.max_cell, -1);
+    throw NumericalError(os.str());
+  }
+}
+
+std::vector<double> Transport::class_volumes(const ConstCellField& q) const {
+  std::vector<double> v(ncls_, 0.0);
+  auto vol = mv_.cell_volume;
+  for (int k = 0; k < ncls_; ++k) {
+    Real s = 0;
+    Kokkos::parallel_reduce(
+        GF_LABEL("class_volume"), CellPolicy(exec_, 0, mv_.n_owned),
+        KOKKOS_LAMBDA(const Index c, Real& acc) { acc += q(c, k) * vol(c); }, s);
+    v[k] = s;
+  }
+  return v;
+}
+
+}  // namespace granflow

@@ -1,0 +1,82 @@
+// Explicit finite-volume transport of N size-class fractions by a bulk face flux U plus an
+// optional volume-neutral exchange flux G (segregation drift), with SSP Runge–Kutta stages,
+// bound-preserving flux limiting, per-patch boundary kernels, boundary-flux accounting for the
+// conservation monitor, and the per-step numerical guard.
+#pragma once
+
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "core/mesh.hpp"
+#include "io/case.hpp"
+#include "kernels/face_flux.hpp"
+#include "kernels/gradient.hpp"
+
+namespace granflow {
+
+struct TransportOptions {
+  kernels::Limiter limiter = kernels::Limiter::VanLeer;  // Upwind means first order
+  kernels::GradientScheme gradient = kernels::GradientScheme::LeastSquares;
+  int rk_order = 2;       // 1 forward Euler, 2 SSP-RK2, 3 SSP-RK3
+  Real cfl = 0.5;         // on the outgoing face fluxes of each cell
+  Real phi_max = 0.64;    // random close packing of spheres (Scott & Kilgour 1969) [est for mixtures]
+  int max_limiter_sweeps = 200;
+};
+
+struct PatchBC {
+  BCKind kind = BCKind::Wall;
+  std::vector<Real> inflow_fractions;  // per class, for Inflow
+};
+
+// Reads `transport:` (scheme, limiter, gradient, time_integration, cfl, phi_max) with defaults.
+TransportOptions read_transport_options(const CaseNode& transport, Real default_phi_max = 0.64);
+// Reads `boundaries:` (patch name -> {type, fractions}); unlisted patches are walls, wedge/front/
+// back-like patches listed as symmetry. Unknown patch names are errors naming the mesh patches.
+std::vector<PatchBC> read_boundaries(const CaseNode& boundaries, const Mesh& mesh, int n_classes, Real phi_max);
+
+class Transport {
+ public:
+  // Fills G (faces x classes, zeroed before the call) with volume-neutral exchange fluxes [m^3/s]
+  // for the stage state q; interior faces only.
+  using ExchangeHook = std::function<void(const ConstCellField& q, const FaceField& G)>;
+
+  Transport(const Mesh& mesh, int n_classes, TransportOptions opt, std::vector<PatchBC> bcs, bool with_exchange);
+
+  // Largest dt with the configured CFL on the bulk flux U.
+  Real stable_dt(const ConstScalarField& U) const;
+  // Advances q by dt. Throws NumericalError if the guard finds NaN, f < 0 or sum f > phi_max.
+  void step(const CellField& q, const ConstScalarField& U, Real dt, const ExchangeHook& hook = nullptr);
+  // Throws NumericalError naming field, cell, class, position and time.
+  void check(const ConstCellField& q, Real time, const std::string& field) const;
+
+  // Cumulative volume of each class that left the domain through each patch [m^3] (negative:
+  // entered), indexed [patch][class], over all steps so far.
+  const std::vector<std::vector<double>>& boundary_outflow() const { return outflow_; }
+  std::vector<double> class_volumes(const ConstCellField& q) const;  // sum_c q V per class
+  const TransportOptions& options() const { return opt_; }
+  std::size_t device_bytes() const;
+  long steps() const { return steps_; }
+  int last_limiter_sweeps() const { return last_sweeps_; }
+
+ private:
+  void stage(const ConstCellField& q_base, const ConstCellField& q_in, Real a, Real b, Real weight, Real dt,
+             const ConstScalarField& U, const ExchangeHook& hook, const CellField& q_out);
+
+  const Mesh& mesh_;
+  MeshViews mv_;
+  int ncls_;
+  TransportOptions opt_;
+  std::vector<PatchBC> bcs_;
+  std::vector<Kokkos::View<Real*, Layout, MemSpace>> inflow_views_;
+  FaceField F_, G_;
+  GradField grad_;
+  CellField q1_, q2_, beta_;
+  ScalarField alpha_a_, alpha_b_;
+  std::vector<std::vector<double>> outflow_;
+  long steps_ = 0;
+  int last_sweeps_ = 0;
+  ExecSpace exec_;
+};
+
+}  // namespace granflow
