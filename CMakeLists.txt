@@ -12,6 +12,9 @@ endif()
 option(GRANFLOW_ENABLE_TESTS "Build the test suite" ON)
 option(GRANFLOW_ENABLE_PERF "Build the perf/ benchmarks" ON)
 option(GRANFLOW_ENABLE_MPI "Build with MPI domain decomposition" OFF)
+# Developer aid: leave out sources (and tests) whose path matches this regex, e.g. to build one
+# part of the tree while another is being edited. Empty in every normal build.
+set(GRANFLOW_EXCLUDE_REGEX "" CACHE STRING "Regex of source paths to leave out (developer aid)")
 
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 include(GranflowKokkos)
@@ -40,6 +43,9 @@ target_link_libraries(granflow_kernels INTERFACE granflow::kokkos)
 
 function(granflow_library name dir)
   file(GLOB_RECURSE _src CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/*.cpp)
+  if(GRANFLOW_EXCLUDE_REGEX)
+    list(FILTER _src EXCLUDE REGEX "${GRANFLOW_EXCLUDE_REGEX}")
+  endif()
   if(NOT _src)  # a layer with no sources yet still links as an (empty) library
     set(_src ${CMAKE_CURRENT_BINARY_DIR}/${name}_empty.cpp)
     file(WRITE ${_src} "// empty layer\n")

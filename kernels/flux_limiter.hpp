@@ -6,7 +6,8 @@
 //    it in the same step. Because a cell's outflow can in turn be scaled by its receivers, alpha is
 //    found by a monotone fixed-point iteration (alpha only decreases); it converges in a few sweeps
 //    and usually the first sweep already finds alpha = 1 everywhere.
-// Face factor: theta(f,k) = min(beta(donor,k), alpha(receiver)); the outside has factor 1.
+// Face factor: theta(f,k) = beta(donor,k) * alpha(receiver) (the product, so both budgets hold
+// exactly: a min() would let more in than alpha planned for); the outside has factor 1.
 #pragma once
 
 #include "kernels/mesh_views.hpp"
@@ -72,7 +73,7 @@ inline Real packing_sweep(const ExecSpace& exec, const MeshViews& m, const Const
               in += (e.donor >= 0 ? beta(e.donor, k) : 1.0) * math::fabs(F(f, k));
           } else if (e.donor == c) {
             const Real ar = e.receiver >= 0 ? alpha_old(e.receiver) : 1.0;
-            for (Index k = 0; k < ncls; ++k) out += math::min(beta(c, k), ar) * math::fabs(F(f, k));
+            for (Index k = 0; k < ncls; ++k) out += beta(c, k) * ar * math::fabs(F(f, k));
           }
         }
         const Real space = (phi_max - phi) * vol(c) / dt + out;
@@ -86,7 +87,7 @@ inline Real packing_sweep(const ExecSpace& exec, const MeshViews& m, const Const
   return change;
 }
 
-// F(f,k) *= theta(f,k) on all faces.
+// F(f,k) *= beta(donor,k) * alpha(receiver) on all faces.
 inline void apply_flux_factors(const ExecSpace& exec, const MeshViews& m, const ConstScalarField& U,
                                const ConstCellField& beta, const ConstScalarField& alpha, const FaceField& F) {
   const Index ncls = static_cast<Index>(F.extent(1));
@@ -97,7 +98,7 @@ inline void apply_flux_factors(const ExecSpace& exec, const MeshViews& m, const 
         const Real ar = e.receiver >= 0 ? alpha(e.receiver) : 1.0;
         for (Index k = 0; k < ncls; ++k) {
           const Real bd = e.donor >= 0 ? beta(e.donor, k) : 1.0;
-          F(f, k) *= math::min(bd, ar);
+          F(f, k) *= bd * ar;
         }
       });
 }

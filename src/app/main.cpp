@@ -72,7 +72,9 @@ int run_figures(const std::string& script, const std::string& out_dir) {
     spdlog::warn("figure script {} not found; no figures made", p.string());
     return 1;
   }
-  const std::string cmd = "python3 '" + p.string() + "' '" + out_dir + "'";
+  // Debian's interpreter carries python3-matplotlib/h5py; a python3 earlier on PATH may not.
+  const std::string py = fs::exists("/usr/bin/python3") ? "/usr/bin/python3" : "python3";
+  const std::string cmd = py + " '" + p.string() + "' '" + out_dir + "'";
   spdlog::info("figures: {}", cmd);
   const int rc = std::system(cmd.c_str());
   if (rc != 0) spdlog::warn("figure script failed (exit {}); the run's data are complete", rc);

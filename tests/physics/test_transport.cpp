@@ -1,0 +1,250 @@
+// Transport physics: uniform fields, conservation with in/outflow, bounds at CFL 0.99, measured
+// order of accuracy, and solid-body rotation of a blob.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "core/generators.hpp"
+#include "models/transport/transport.hpp"
+
+using namespace granflow;
+
+namespace {
+
+using HostCell = Kokkos::View<Real**, Layout, HostMemSpace>;
+
+std::vector<PatchBC> all_walls(const Mesh& m) { return std::vector<PatchBC>(m.patches.size()); }
+
+void set_bc(std::vector<PatchBC>& b, const Mesh& m, const std::string& name, BCKind k, std::vector<Real> fr = {}) {
+  const Patch* p = m.find_patch(name);
+  ASSERT_NE(p, nullptr);
+  b[p - m.patches.data()] = PatchBC{k, fr};
+}
+
+// U = u(x_f).n A for a velocity field given on the host.
+template <class F>
+ScalarField face_flux(const Mesh& m, F u) {
+  ScalarField U("U", m.n_faces);
+  auto h = Kokkos::create_mirror_view(U);
+  auto xf = Kokkos::create_mirror_view_and_copy(HostMemSpace(), m.face_centroid);
+  auto n = Kokkos::create_mirror_view_and_copy(HostMemSpace(), m.face_normal);
+  auto a = Kokkos::create_mirror_view_and_copy(HostMemSpace(), m.face_area);
+  for (Index f = 0; f < m.n_faces; ++f) {
+    const auto v = u(xf(f, 0), xf(f, 1), xf(f, 2));
+    h(f) = a(f) * (v[0] * n(f, 0) + v[1] * n(f, 1) + v[2] * n(f, 2));
+  }
+  Kokkos::deep_copy(U, h);
+  return U;
+}
+
+template <class F>
+CellField cell_field(const Mesh& m, int nk, F init) {
+  CellField q("q", m.n_local, nk);
+  auto h = Kokkos::create_mirror_view(q);
+  for (Index c = 0; c < m.n_local; ++c)
+    for (int k = 0; k < nk; ++k) h(c, k) = init(m.cell_centroid_host(c, 0), m.cell_centroid_host(c, 1), k);
+  Kokkos::deep_copy(q, h);
+  return q;
+}
+
+Mesh square(Index n) {
+  BoxSpec b;
+  b.n = {n, n, 1};
+  b.hi = {1.0, 1.0, 1.0 / n};
+  return build_mesh(box_source(b));
+}
+
+TransportOptions opts(kernels::Limiter l, int rk, Real cfl) {
+  TransportOptions o;
+  o.limiter = l;
+  o.rk_order = rk;
+  o.cfl = cfl;
+  o.phi_max = 0.64;
+  return o;
+}
+
+auto rotation = [](Real x, Real y, Real) { return std::array<Real, 3>{-2 * M_PI * (y - 0.5), 2 * M_PI * (x - 0.5), 0}; };
+
+// Face fluxes of a cellular vortex from its streamfunction psi = sin(pi x) sin(pi y) / pi on a
+// uniform n x n box of thickness 1/n: U = difference of psi between the face's end points, so the
+// field is discretely divergence-free and has no flux through the walls.
+ScalarField vortex_flux(const Mesh& m, Index n) {
+  auto psi = [](Real x, Real y) { return std::sin(M_PI * x) * std::sin(M_PI * y) / M_PI; };
+  const Real h = 1.0 / n;
+  ScalarField U("U", m.n_faces);
+  auto hu = Kokkos::create_mirror_view(U);
+  auto xf = Kokkos::create_mirror_view_and_copy(HostMemSpace(), m.face_centroid);
+  auto nn = Kokkos::create_mirror_view_and_copy(HostMemSpace(), m.face_normal);
+  for (Index f = 0; f < m.n_faces; ++f) {
+    const Real x = xf(f, 0), y = xf(f, 1);
+    if (std::fabs(nn(f, 0)) > 0.5)
+      hu(f) = nn(f, 0) * (psi(x, y + h / 2) - psi(x, y - h / 2)) * h;
+    else if (std::fabs(nn(f, 1)) > 0.5)
+      hu(f) = -nn(f, 1) * (psi(x + h / 2, y) - psi(x - h / 2, y)) * h;
+    else
+      hu(f) = 0;
+  }
+  Kokkos::deep_copy(U, hu);
+  return U;
+}
+
+}  // namespace
+
+TEST(Transport, UniformFieldStaysUniformInDivergenceFreeFlow) {
+  Mesh m = square(24);
+  for (auto lim : {kernels::Limiter::Upwind, kernels::Limiter::VanLeer, kernels::Limiter::Superbee}) {
+    Transport tr(m, 2, opts(lim, 3, 0.9), all_walls(m), false);
+    CellField q = cell_field(m, 2, [](Real, Real, int k) { return k == 0 ? 0.3 : 0.2; });
+    ScalarField U = vortex_flux(m, 24);
+    const Real dt = tr.stable_dt(U);
+    for (int s = 0; s < 200; ++s) tr.step(q, U, dt);
+    auto h = Kokkos::create_mirror_view_and_copy(HostMemSpace(), q);
+    Real err = 0;
+    for (Index c = 0; c < m.n_owned; ++c) err = std::max({err, std::fabs(h(c, 0) - 0.3), std::fabs(h(c, 1) - 0.2)});
+    EXPECT_LT(err, 1e-13) << "limiter " << static_cast<int>(lim);
+  }
+}
+
+TEST(Transport, ConservesEveryClassWithInflowAndOutflowOver1000Steps) {
+  Mesh m = square(20);
+  auto bcs = all_walls(m);
+  set_bc(bcs, m, "xmin", BCKind::Inflow, {0.1, 0.4, 0.0});
+  set_bc(bcs, m, "ymin", BCKind::Inflow, {0.5, 0.0, 0.1});
+  set_bc(bcs, m, "xmax", BCKind::Outflow);
+  set_bc(bcs, m, "ymax", BCKind::Outflow);
+  Transport tr(m, 3, opts(kernels::Limiter::VanLeer, 2, 0.9), bcs, false);
+  CellField q = cell_field(m, 3, [](Real x, Real y, int k) {
+    return (x < 0.5) == (y < 0.4) ? (k == 0 ? 0.3 : 0.1) : (k == 2 ? 0.6 : 0.0);
+  });
+  ScalarField U = face_flux(m, [](Real, Real, Real) { return std::array<Real, 3>{0.7, 0.4, 0}; });
+  const auto v0 = tr.class_volumes(q);
+  const Real dt = tr.stable_dt(U);
+  for (int s = 0; s < 1000; ++s) tr.step(q, U, dt);
+  const auto v1 = tr.class_volumes(q);
+  for (int k = 0; k < 3; ++k) {
+    Real out = 0;
+    for (const auto& p : tr.boundary_outflow()) out += p[k];
+    // Relative to the domain volume (1.0 here): the budget must close to round-off.
+    EXPECT_LT(std::fabs(v1[k] - v0[k] + out), 1e-12) << "class " << k;
+  }
+  // The inflow composition has replaced the initial field (1000 steps carry material well past the domain).
+  EXPECT_GT(std::fabs(v1[0] - v0[0]), 1e-3);
+}
+
+TEST(Transport, BoundsHoldAtCfl099WithDiscontinuousAndConvergingFlow) {
+  Mesh m = square(32);
+  for (auto lim : {kernels::Limiter::Upwind, kernels::Limiter::Minmod, kernels::Limiter::VanLeer, kernels::Limiter::Superbee})
+    for (int rk : {1, 2, 3}) {
+      Transport tr(m, 2, opts(lim, rk, 0.99), all_walls(m), false);
+      // A full (phi_max) block next to empty cells, pushed into a wall by a converging flow:
+      // without the packing limiter the cells at the wall would overfill.
+      CellField q = cell_field(m, 2, [](Real x, Real y, int k) {
+        return (x > 0.3 && x < 0.7 && y > 0.2 && y < 0.8) ? (k == 0 ? 0.64 : 0.0) : (k == 1 ? 0.1 : 0.0);
+      });
+      ScalarField U = face_flux(m, [](Real x, Real y, Real) { return std::array<Real, 3>{1.0, 0.5 * std::sin(6 * y), 0}; });
+      const Real dt = tr.stable_dt(U);
+      const auto v_init = tr.class_volumes(q);
+      ASSERT_NO_THROW(for (int s = 0; s < 150; ++s) tr.step(q, U, dt)) << "limiter " << static_cast<int>(lim) << " rk " << rk;
+      auto h = Kokkos::create_mirror_view_and_copy(HostMemSpace(), q);
+      Real mn = 1, mx = 0;
+      for (Index c = 0; c < m.n_owned; ++c) {
+        mn = std::min({mn, h(c, 0), h(c, 1)});
+        mx = std::max(mx, h(c, 0) + h(c, 1));
+      }
+      EXPECT_GE(mn, -1e-14);
+      EXPECT_LE(mx, 0.64 + 1e-12) << "limiter " << static_cast<int>(lim) << " rk " << rk;
+      EXPECT_GT(mx, 0.64 - 1e-6) << "material really piled up against the wall";
+      // Walls everywhere: no class gains or loses volume (limiting only redistributes fluxes).
+      const auto v = tr.class_volumes(q);
+      for (int k = 0; k < 2; ++k) EXPECT_NEAR(v[k], v_init[k], 1e-12 * (v_init[0] + v_init[1]));
+      tr.check(q, 0.0, "f");
+    }
+}
+
+namespace {
+// L1 error on x in [0.4, 1] of a smooth monotone profile advected at u = 1 to t = 0.3.
+Real advect_profile_error(Index n, kernels::Limiter lim, int rk) {
+  Mesh m = build_mesh(line_source(n, 0.0, 1.0, 1.0));
+  auto bcs = all_walls(m);
+  auto prof = [](Real x) { return 0.3 + 0.1 * std::tanh((x - 0.35) / 0.08); };
+  set_bc(bcs, m, "xmin", BCKind::Inflow, {prof(-1e9)});
+  set_bc(bcs, m, "xmax", BCKind::Outflow);
+  Transport tr(m, 1, opts(lim, rk, 0.5), bcs, false);
+  CellField q = cell_field(m, 1, [&](Real x, Real, int) {
+    // Cell average of the profile (5-point Gauss would be overkill: Simpson on the cell).
+    const Real h = 1.0 / n;
+    return (prof(x - h / 2) + 4 * prof(x) + prof(x + h / 2)) / 6;
+  });
+  ScalarField U = face_flux(m, [](Real, Real, Real) { return std::array<Real, 3>{1.0, 0, 0}; });
+  const Real T = 0.3;
+  Real dt = tr.stable_dt(U);
+  const int steps = static_cast<int>(std::ceil(T / dt));
+  dt = T / steps;
+  for (int s = 0; s < steps; ++s) tr.step(q, U, dt);
+  auto h = Kokkos::create_mirror_view_and_copy(HostMemSpace(), q);
+  Real err = 0;
+  for (Index c = 0; c < m.n_owned; ++c) {
+    const Real x = m.cell_centroid_host(c, 0);
+    if (x < 0.4) continue;
+    const Real hh = 1.0 / n;
+    const Real exact = (prof(x - T - hh / 2) + 4 * prof(x - T) + prof(x - T + hh / 2)) / 6;
+    err += std::fabs(h(c, 0) - exact) * hh;
+  }
+  return err;
+}
+}  // namespace
+
+TEST(Transport, MeasuredOrderOfAccuracy) {
+  struct Case {
+    kernels::Limiter lim;
+    int rk;
+    Real min_order, max_order;
+  };
+  // Upwind is first order; MUSCL with a TVD limiter is second order on smooth monotone profiles.
+  for (const Case& c : {Case{kernels::Limiter::Upwind, 1, 0.85, 1.15}, Case{kernels::Limiter::VanLeer, 2, 1.8, 2.6},
+                        Case{kernels::Limiter::Minmod, 2, 1.8, 2.6}, Case{kernels::Limiter::Superbee, 3, 1.8, 3.0}}) {
+    const Real e1 = advect_profile_error(100, c.lim, c.rk);
+    const Real e2 = advect_profile_error(200, c.lim, c.rk);
+    const Real e3 = advect_profile_error(400, c.lim, c.rk);
+    const Real p = std::log2(e2 / e3);
+    RecordProperty("order_" + std::to_string(static_cast<int>(c.lim)), std::to_string(p));
+    std::printf("limiter %d rk %d: L1 errors %.3e %.3e %.3e, orders %.3f %.3f\n", static_cast<int>(c.lim), c.rk, e1, e2,
+                e3, std::log2(e1 / e2), p);
+    EXPECT_GE(p, c.min_order);
+    EXPECT_LE(p, c.max_order);
+  }
+}
+
+TEST(Transport, SolidBodyRotationReturnsTheBlob) {
+  // Cosine bell of radius 0.15 at (0.5, 0.75), one revolution. Documented bounds (README):
+  // relative L1 error < 0.26 at 64^2 and < 0.09 at 128^2 with MUSCL/van Leer/SSP-RK2, CFL 0.8
+  // (measured 0.236 and 0.073: the bell spans only ~10 and ~19 cells across).
+  auto bell = [](Real x, Real y, int) {
+    const Real r = std::sqrt((x - 0.5) * (x - 0.5) + (y - 0.75) * (y - 0.75));
+    return r < 0.15 ? 0.3 * (1 + std::cos(M_PI * r / 0.15)) : 0.0;
+  };
+  std::vector<Real> errs;
+  for (Index n : {64, 128}) {
+    Mesh m = square(n);
+    Transport tr(m, 1, opts(kernels::Limiter::VanLeer, 2, 0.8), all_walls(m), false);
+    CellField q = cell_field(m, 1, bell);
+    CellField q0 = cell_field(m, 1, bell);
+    ScalarField U = face_flux(m, rotation);
+    Real dt = tr.stable_dt(U);
+    const int steps = static_cast<int>(std::ceil(1.0 / dt));
+    dt = 1.0 / steps;
+    for (int s = 0; s < steps; ++s) tr.step(q, U, dt);
+    auto h = Kokkos::create_mirror_view_and_copy(HostMemSpace(), q);
+    auto h0 = Kokkos::create_mirror_view_and_copy(HostMemSpace(), q0);
+    Real e = 0, ref = 0;
+    for (Index c = 0; c < m.n_owned; ++c) {
+      e += std::fabs(h(c, 0) - h0(c, 0));
+      ref += h0(c, 0);
+    }
+    errs.push_back(e / ref);
+    std::printf("rotation %dx%d: relative L1 error %.4f\n", n, n, e / ref);
+  }
+  EXPECT_LT(errs[0], 0.26);
+  EXPECT_LT(errs[1], 0.09);
+  EXPECT_GT(errs[0] / errs[1], 2.5) << "error must fall at better than first order with resolution";
+}
