@@ -3,10 +3,13 @@
 
 #include <unistd.h>
 
+#include <filesystem>
 #include <sstream>
 
 #include "core/error.hpp"
+#include "core/bin_mesh.hpp"
 #include "core/generators.hpp"
+#include "core/gmsh_reader.hpp"
 
 namespace granflow {
 
@@ -36,7 +39,7 @@ void check_memory(const CaseNode& m, const std::string& key, double cells, std::
 
 MeshRequest read_mesh_request(const CaseNode& m, std::size_t bytes_per_cell) {
   MeshRequest r;
-  const std::string type = m.choice("type", {"line", "box"});
+  const std::string type = m.choice("type", {"line", "box", "wedge_bin", "cylinder_bin", "gmsh"});
   r.renumber = m.boolean("renumber", true);
   if (type == "line") {
     const long n = m.integer("cells", 1, 100000000);
@@ -45,6 +48,54 @@ MeshRequest read_mesh_request(const CaseNode& m, std::size_t bytes_per_cell) {
     const double area = m.number("area", 1.0, Range::positive());
     check_memory(m, "cells", static_cast<double>(n), bytes_per_cell);
     r.source = line_source(static_cast<Index>(n), x0, x1, area);
+  } else if (type == "wedge_bin" || type == "cylinder_bin") {
+    // The bin's geometry comes from the caller's `bin:` keys when present; here only resolution.
+    const double D = m.number("diameter_m", 0.55, Range::positive());
+    const double H = m.number("height_m", 0.77, Range::positive());
+    const double d0 = m.number("orifice_diameter_m", 0.075, Range::positive());
+    if (!(d0 < D)) {
+      std::ostringstream os;
+      os << "orifice diameter " << d0 << " m must be smaller than the bin diameter " << D << " m";
+      m.fail("orifice_diameter_m", os.str());
+    }
+    const double rg = m.number("radial_grading", 1.0, Range{0.05, 20.0, false, false});
+    const double vg = m.number("vertical_grading", 1.0, Range{0.05, 20.0, false, false});
+    if (type == "wedge_bin") {
+      WedgeBinSpec w;
+      w.diameter = D;
+      w.height = H;
+      w.orifice_diameter = d0;
+      w.wedge_angle_deg = m.number("wedge_angle_deg", 5.0, Range{0.0, 90.0, true, false});
+      w.nr = static_cast<Index>(m.integer("nr", 44, 2, 100000));
+      w.nz = static_cast<Index>(m.integer("nz", 120, 2, 1000000));
+      w.nr_orifice = static_cast<Index>(m.integer("nr_orifice", 0, 0, 100000));
+      if (w.nr_orifice >= w.nr) m.fail("nr_orifice", "must be smaller than nr");
+      w.radial_grading = rg;
+      w.vertical_grading = vg;
+      check_memory(m, "nr", static_cast<double>(w.nr) * w.nz, bytes_per_cell);
+      r.source = wedge_bin_source(w);
+    } else {
+      CylinderBinSpec c;
+      c.diameter = D;
+      c.height = H;
+      c.orifice_diameter = d0;
+      c.n_core = static_cast<Index>(m.integer("n_core", 16, 2, 100000));
+      c.n_ring = static_cast<Index>(m.integer("n_ring", 32, 1, 100000));
+      c.nz = static_cast<Index>(m.integer("nz", 64, 2, 1000000));
+      c.n_inner = static_cast<Index>(m.integer("n_inner", 0, 0, 100000));
+      c.radial_grading = rg;
+      c.vertical_grading = vg;
+      const double ring = 4.0 * c.n_core * (c.n_ring + (c.n_inner > 0 ? c.n_inner : 2));
+      check_memory(m, "n_core", (static_cast<double>(c.n_core) * c.n_core + ring) * c.nz, bytes_per_cell);
+      r.source = cylinder_bin_source(c);
+    }
+  } else if (type == "gmsh") {
+    const std::string path = m.existing_path("file");
+    std::error_code ec;
+    const double size = static_cast<double>(std::filesystem::file_size(path, ec));
+    // A .msh 4.1 ASCII file takes >= ~60 bytes per cell (element line + share of nodes).
+    check_memory(m, "file", size / 60.0, bytes_per_cell);
+    r.source = read_gmsh(path);
   } else {
     BoxSpec b;
     const auto n = m.numbers("cells", Range::between(1, 1e9), 3, 3);
