@@ -25,12 +25,12 @@ void check_memory(const CaseNode& m, const std::string& key, double cells, std::
   // Mesh construction itself needs ~1 kB per cell on the host (keys, geometry, connectivity).
   const double need = cells * (static_cast<double>(bytes_per_cell) + 1000.0);
   const double have = static_cast<double>(physical_memory_bytes());
-  if (cells > 2.0e9) m.fail(key, "asks for " + std::to_string(cells) + " cells, above the 2^31 limit per rank");
+  std::ostringstream os;
+  os.precision(3);
+  os << "asks for " << cells << " cells, estimated " << need / 1e9 << " GB";
+  if (cells > 2.0e9) m.fail(key, os.str() + ": above the 2^31 cells a rank can index; use more ranks");
   if (have > 0 && need > 0.8 * have) {
-    std::ostringstream os;
-    os.precision(3);
-    os << "asks for " << cells << " cells, estimated " << need / 1e9 << " GB, but this machine has "
-       << have / 1e9 << " GB; use fewer cells or more ranks";
+    os << ", but this machine has " << have / 1e9 << " GB; use fewer cells or more ranks";
     m.fail(key, os.str());
   }
 }
