@@ -3,6 +3,8 @@
 
 #include "core/error.hpp"
 #include "scenes/advect.hpp"
+#include "scenes/bag_storage.hpp"
+#include "scenes/pneumatic_conveyor.hpp"
 #include "scenes/scene.hpp"
 
 namespace granflow {
@@ -11,6 +13,8 @@ namespace {
 const std::map<std::string, SceneFactory>& registry() {
   static const std::map<std::string, SceneFactory> r{
       {"advect", make_advect_scene},
+      {"bag_storage", make_bag_storage_scene},
+      {"pneumatic_conveyor", make_pneumatic_conveyor_scene},
   };
   return r;
 }

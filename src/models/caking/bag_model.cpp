@@ -1,0 +1,490 @@
+// Time step of the coupled bag model (see bag_model.hpp for the equations and the scheme).
+#include "models/caking/bag_model.hpp"
+
+#include <cmath>
+#include <sstream>
+
+#include "core/error.hpp"
+
+namespace granflow::caking {
+
+namespace {
+
+enum : int { ModeOff = 0, ModeCondensing = 1, ModeDriedOut = 2 };
+
+ScalarField field(const std::string& name, Index n) { return ScalarField("granflow::bag::" + name, n); }
+
+// Linearised implicit exchange coefficients. mdot = (ga + gc) rho_v^{n+1} + (sa + sc) per volume,
+// with X^{n+1} eliminated from the backward-Euler sorption law, and the vapour row
+//   V (eps/dt + ga + gc) rho_v - fluxes = V (eps rho_v^n/dt - sa - sc).
+void exchange_coefficients(Index n, const MoistureProps& mp, Real dt, const ConstScalarField& vol,
+                           const ConstScalarField& eps, const ConstScalarField& rhob, const ConstScalarField& T_m,
+                           const ConstScalarField& rv_star, const ConstScalarField& rv_old,
+                           const ConstScalarField& X_old, const ConstScalarField& W_old, const ConstIndexView& mode,
+                           const ScalarField& ga, const ScalarField& sa, const ScalarField& gc, const ScalarField& sc,
+                           const ScalarField& cap, const ScalarField& rhs) {
+  const GabIsotherm iso = mp.isotherm;
+  const Real km = mp.sorption_rate, hc = mp.condensation_rate, ac = mp.deliquescence_activity;
+  Kokkos::parallel_for(
+      GF_LABEL("bag::exchange_coefficients"), CellPolicy(0, n), KOKKOS_LAMBDA(Index i) {
+        const Real e = eps(i), rb = rhob(i), v = vol(i);
+        if (!(e > 0 && rb > 0)) {
+          ga(i) = sa(i) = gc(i) = sc(i) = 0;
+          cap(i) = v / dt;
+          rhs(i) = 0;
+          return;
+        }
+        const Real tm = T_m(i);
+        const Real rs = saturation_vapour_density(tm);
+        const Real rstar = rv_star(i);
+        const Real a = rstar / rs;
+        const Real xe = iso.x_eq(a, tm);
+        const Real s = iso.dx_da(a, tm) / rs;  // dX_eq/d rho_v
+        const Real e0 = xe - s * rstar;
+        const Real f = rb * km / (1.0 + km * dt);
+        ga(i) = f * s;
+        sa(i) = f * (e0 - X_old(i));
+        const int m = mode(i);
+        if (m == ModeCondensing) {
+          gc(i) = e * hc;
+          sc(i) = -e * hc * ac * rs;
+        } else if (m == ModeDriedOut) {
+          gc(i) = 0;
+          sc(i) = -rb * W_old(i) / dt;
+        } else {
+          gc(i) = 0;
+          sc(i) = 0;
+        }
+        cap(i) = v * (e / dt + ga(i) + gc(i));
+        rhs(i) = v * (e * rv_old(i) / dt - sa(i) - sc(i));
+      });
+}
+
+// Active-set update for the bridge liquid; returns how many cells changed mode.
+Index update_condensation_modes(Index n, const MoistureProps& mp, Real dt, const ConstScalarField& eps,
+                                const ConstScalarField& rhob, const ConstScalarField& T_m, const ConstScalarField& rv,
+                                const ConstScalarField& W_old, const ConstScalarField& gc, const ConstScalarField& sc,
+                                const IndexView& mode) {
+  const Real ac = mp.deliquescence_activity;
+  Index changes = 0;
+  Kokkos::parallel_reduce(
+      GF_LABEL("bag::condensation_modes"), CellPolicy(0, n),
+      KOKKOS_LAMBDA(Index i, Index & acc) {
+        if (!(eps(i) > 0 && rhob(i) > 0)) return;
+        const int m = mode(i);
+        if (m == ModeOff) {
+          if (rv(i) > ac * saturation_vapour_density(T_m(i)) * (1.0 + 1e-12)) {
+            mode(i) = ModeCondensing;
+            ++acc;
+          }
+        } else if (m == ModeCondensing) {
+          const Real w = W_old(i) + dt * (gc(i) * rv(i) + sc(i)) / rhob(i);
+          if (w < 0) {
+            mode(i) = ModeDriedOut;
+            ++acc;
+          }
+        }
+      },
+      changes);
+  return changes;
+}
+
+// New X, W and the exchange rate mdot (kg/(m^3 s)) from the solved vapour density.
+void update_solids_moisture(Index n, Real dt, const ConstScalarField& eps, const ConstScalarField& rhob,
+                            const ConstScalarField& rv, const ConstScalarField& X_old, const ConstScalarField& W_old,
+                            const ConstScalarField& ga, const ConstScalarField& sa, const ConstScalarField& gc,
+                            const ConstScalarField& sc, const ConstIndexView& mode, const ScalarField& X,
+                            const ScalarField& W, const ScalarField& mdot) {
+  Kokkos::parallel_for(
+      GF_LABEL("bag::solids_moisture"), CellPolicy(0, n), KOKKOS_LAMBDA(Index i) {
+        const Real rb = rhob(i);
+        if (!(eps(i) > 0 && rb > 0)) {
+          X(i) = W(i) = mdot(i) = 0;
+          return;
+        }
+        const Real x = X_old(i) + dt * (ga(i) * rv(i) + sa(i)) / rb;
+        const int m = mode(i);
+        const Real w = m == ModeCondensing ? W_old(i) + dt * (gc(i) * rv(i) + sc(i)) / rb
+                                           : (m == ModeDriedOut ? 0.0 : W_old(i));
+        X(i) = x;
+        W(i) = w;
+        mdot(i) = rb * ((x - X_old(i)) + (w - W_old(i))) / dt;
+      });
+}
+
+// u = u_old + dt (inflow + V src) / C: the new state from the exact discrete balance.
+void conservative_update(Index n, Real dt, const ConstScalarField& capacity_per_vol, const ConstScalarField& vol,
+                         const ConstScalarField& u_old, const ConstScalarField& inflow, const ConstScalarField& src,
+                         Real src_scale, const ScalarField& u) {
+  Kokkos::parallel_for(
+      GF_LABEL("bag::conservative_update"), CellPolicy(0, n), KOKKOS_LAMBDA(Index i) {
+        const Real c = capacity_per_vol(i);
+        if (!(c > 0)) {
+          u(i) = 0;
+          return;
+        }
+        const Real v = vol(i);
+        u(i) = u_old(i) + dt * (inflow(i) + src_scale * v * src(i)) / (c * v);
+      });
+}
+
+}  // namespace
+
+BagModel::BagModel(const Mesh& mesh, BagSettings settings) : mesh_(&mesh), settings_(std::move(settings)) {
+  n_ = mesh.n_owned;
+  const int nreg = static_cast<int>(settings_.regions.size());
+  if (nreg == 0) throw InputError("bag model: no region properties given");
+  if (!(settings_.moisture.deliquescence_activity > 0 && settings_.moisture.deliquescence_activity <= 1))
+    throw InputError("bag model: deliquescence activity must lie in (0, 1]");
+  heat_ = ImplicitDiffusion(mesh, "temperature", settings_.solver);
+  vap_ = ImplicitDiffusion(mesh, "vapour_density", settings_.solver);
+
+  vol_ = mesh.cell_volume;
+  eps_ = field("voidage", n_);
+  rhob_ = field("bulk_density", n_);
+  rhoc_ = field("heat_capacity", n_);
+  kcell_ = field("conductivity", n_);
+  gamma_v_ = field("vapour_diffusivity", n_);
+  {
+    auto reg = Kokkos::create_mirror_view_and_copy(HostMemSpace(), mesh.cell_region);
+    auto he = Kokkos::create_mirror_view(eps_);
+    auto hb = Kokkos::create_mirror_view(rhob_);
+    auto hc = Kokkos::create_mirror_view(rhoc_);
+    auto hk = Kokkos::create_mirror_view(kcell_);
+    for (Index i = 0; i < n_; ++i) {
+      const int r = reg(i);
+      if (r < 0 || r >= nreg)
+        throw InputError("bag model: cell " + std::to_string(i) + " is in region " + std::to_string(r) +
+                         " which has no properties");
+      const RegionProps& p = settings_.regions[r];
+      he(i) = p.moist() ? p.voidage : 0.0;
+      hb(i) = p.moist() ? (1.0 - p.voidage) * p.solid_density : 0.0;
+      hc(i) = p.heat_capacity;
+      hk(i) = p.conductivity;
+    }
+    Kokkos::deep_copy(eps_, he);
+    Kokkos::deep_copy(rhob_, hb);
+    Kokkos::deep_copy(rhoc_, hc);
+    Kokkos::deep_copy(kcell_, hk);
+  }
+  for (const HeatBC& bc : settings_.heat_bcs) bc_patch_.push_back(&mesh.patch(bc.patch));
+
+  T_ = field("T", n_);
+  rv_ = field("rho_v", n_);
+  X_ = field("X", n_);
+  W_ = field("W", n_);
+  S_ = field("bridge_mass", n_);
+  neck_ = field("neck_radius", n_);
+  sigma_ = field("strength", n_);
+  mdot_ = field("mdot", n_);
+  T_old_ = field("T_old", n_);
+  rv_old_ = field("rho_v_old", n_);
+  X_old_ = field("X_old", n_);
+  W_old_ = field("W_old", n_);
+  T_m_ = field("T_lin", n_);
+  rv_star_ = field("rho_v_lin", n_);
+  rv_sol_ = field("rho_v_solved", n_);
+  T_sol_ = field("T_solved", n_);
+  ga_ = field("ga", n_);
+  sa_ = field("sa", n_);
+  gc_ = field("gc", n_);
+  sc_ = field("sc", n_);
+  cap_ = field("capacity", n_);
+  rhs_ = field("rhs", n_);
+  inflow_ = field("inflow", n_);
+  mode_ = IndexView("granflow::bag::condensation_mode", n_);
+
+  heat_.set_diffusivity(kcell_);  // constant conductivities: face terms once
+}
+
+void BagModel::initialise_equilibrium(Real temp_k, Real x0) {
+  const MoistureProps& mp = settings_.moisture;
+  const Real ac = mp.deliquescence_activity;
+  if (mp.isotherm.k_of(temp_k) * ac >= 1.0)
+    throw InputError("bag model: GAB K(T) a_c >= 1 at the initial temperature; the isotherm diverges");
+  Real a = gab_inverse(mp.isotherm, x0, temp_k, ac);
+  Real x = x0, w = 0;
+  if (a < 0) {  // above the deliquescence point: the excess is bridge liquid at a = a_c
+    a = ac;
+    x = mp.isotherm.x_eq(ac, temp_k);
+    w = x0 - x;
+  }
+  const Real rv0 = a * saturation_vapour_density(temp_k);
+  T0_ = temp_k;
+  Kokkos::deep_copy(T_, temp_k);
+  const Index n = n_;
+  auto eps = eps_;
+  auto rhob = rhob_;
+  auto rv = rv_;
+  auto X = X_;
+  auto W = W_;
+  auto mode = mode_;
+  Kokkos::parallel_for(
+      GF_LABEL("bag::initialise"), CellPolicy(0, n), KOKKOS_LAMBDA(Index i) {
+        const bool moist = eps(i) > 0 && rhob(i) > 0;
+        rv(i) = moist ? rv0 : 0.0;
+        X(i) = moist ? x : 0.0;
+        W(i) = moist ? w : 0.0;
+        mode(i) = (moist && w > 0) ? ModeCondensing : ModeOff;
+      });
+  Kokkos::deep_copy(S_, 0.0);
+  Kokkos::deep_copy(neck_, 0.0);
+  Kokkos::deep_copy(sigma_, 0.0);
+  Kokkos::deep_copy(mdot_, 0.0);
+  heat_in_ = heat_gross_ = 0;
+  const BagDiagnostics d = diagnostics();
+  water0_ = d.water_total;
+  energy0_ = d.energy;
+}
+
+void BagModel::set_heat_bcs(Real t_mid) {
+  for (std::size_t k = 0; k < settings_.heat_bcs.size(); ++k) {
+    const HeatBC& bc = settings_.heat_bcs[k];
+    const Patch& p = *bc_patch_[k];
+    switch (bc.kind) {
+      case HeatBCKind::Adiabatic: heat_.set_zero_flux(p); break;
+      case HeatBCKind::Fixed: heat_.set_fixed_value(p, bc.ambient.temperature_k(t_mid)); break;
+      case HeatBCKind::Film: heat_.set_film(p, bc.film_coefficient, bc.ambient.temperature_k(t_mid)); break;
+    }
+  }
+}
+
+StepStats BagModel::step(Real t, Real dt) {
+  StepStats st;
+  const Index n = n_;
+  const MoistureProps& mp = settings_.moisture;
+  Kokkos::deep_copy(T_old_, T_);
+  Kokkos::deep_copy(rv_old_, rv_);
+  Kokkos::deep_copy(X_old_, X_);
+  Kokkos::deep_copy(W_old_, W_);
+  // Boundary values at the middle of the step: exact for a square wave (steps end on its
+  // switches) and second order for smooth schedules.
+  set_heat_bcs(t + 0.5 * dt);
+  {
+    auto W_old = W_old_;
+    auto eps = eps_;
+    auto mode = mode_;
+    Kokkos::parallel_for(
+        GF_LABEL("bag::reset_modes"), CellPolicy(0, n),
+        KOKKOS_LAMBDA(Index i) { mode(i) = (eps(i) > 0 && W_old(i) > 0) ? ModeCondensing : ModeOff; });
+  }
+  Real q_rate = 0;
+  for (int pass = 0; pass < settings_.picard_passes; ++pass) {
+    // Linearisation point: the step's start on the first pass, the latest iterate afterwards.
+    Kokkos::deep_copy(T_m_, pass == 0 ? T_old_ : T_);
+    Kokkos::deep_copy(rv_star_, pass == 0 ? rv_old_ : rv_);
+    {
+      auto T_m = T_m_;
+      auto eps = eps_;
+      auto gam = gamma_v_;
+      const VapourDiffusivity dv = mp.vapour;
+      const Real p = mp.tortuosity_exponent;
+      Kokkos::parallel_for(
+          GF_LABEL("bag::vapour_diffusivity"), CellPolicy(0, n), KOKKOS_LAMBDA(Index i) {
+            const Real e = eps(i);
+            gam(i) = e > 0 ? dv(T_m(i)) * math::pow(e, p) : 0.0;
+          });
+      vap_.set_diffusivity(gamma_v_);
+    }
+    Kokkos::deep_copy(rv_sol_, rv_star_);
+    int as = 0;
+    for (;; ++as) {
+      exchange_coefficients(n, mp, dt, vol_, eps_, rhob_, T_m_, rv_star_, rv_old_, X_old_, W_old_, mode_, ga_, sa_,
+                            gc_, sc_, cap_, rhs_);
+      const SolveStats s = vap_.solve(cap_, rhs_, rv_sol_);
+      ++st.vapour_solves;
+      st.vapour_iterations += s.iterations;
+      const Index changes =
+          update_condensation_modes(n, mp, dt, eps_, rhob_, T_m_, rv_sol_, W_old_, gc_, sc_, mode_);
+      if (changes == 0) break;
+      if (as + 1 >= settings_.active_set_iterations) {
+        std::ostringstream os;
+        os << "bag model: the condensation active set did not settle after " << settings_.active_set_iterations
+           << " re-solves at t = " << t << " s (dt = " << dt << " s); " << changes
+           << " cells still switching. Reduce time.dt_s.";
+        throw NumericalError(os.str());
+      }
+    }
+    update_solids_moisture(n, dt, eps_, rhob_, rv_sol_, X_old_, W_old_, ga_, sa_, gc_, sc_, mode_, X_, W_, mdot_);
+    vap_.net_inflow(rv_sol_, inflow_);
+    conservative_update(n, dt, eps_, vol_, rv_old_, inflow_, mdot_, -1.0, rv_);
+
+    // Heat with the latent heat of the exchanged mass as a known source.
+    {
+      auto rhoc = rhoc_;
+      auto vol = vol_;
+      auto T_old = T_old_;
+      auto mdot = mdot_;
+      auto cap = cap_;
+      auto rhs = rhs_;
+      const Real L = mp.latent_heat;
+      Kokkos::parallel_for(
+          GF_LABEL("bag::heat_rows"), CellPolicy(0, n), KOKKOS_LAMBDA(Index i) {
+            const Real c = rhoc(i) * vol(i) / dt;
+            cap(i) = c;
+            rhs(i) = c * T_old(i) + L * vol(i) * mdot(i);
+          });
+    }
+    Kokkos::deep_copy(T_sol_, T_);
+    const SolveStats sh = heat_.solve(cap_, rhs_, T_sol_);
+    st.heat_iterations += sh.iterations;
+    heat_.net_inflow(T_sol_, inflow_);
+    conservative_update(n, dt, rhoc_, vol_, T_old_, inflow_, mdot_, mp.latent_heat, T_);
+    if (pass + 1 == settings_.picard_passes) q_rate = heat_.boundary_inflow(T_sol_);
+  }
+  heat_in_ += dt * q_rate;
+  heat_gross_ += dt * std::fabs(q_rate);
+
+  // Bridges: solute crystallises where the solids lost moisture this step.
+  {
+    auto eps = eps_;
+    auto X = X_;
+    auto W = W_;
+    auto X_old = X_old_;
+    auto W_old = W_old_;
+    auto S = S_;
+    auto neck = neck_;
+    auto sigma = sigma_;
+    const BridgeModel bm = settings_.bridges;
+    Kokkos::parallel_reduce(
+        GF_LABEL("bag::bridges"), CellPolicy(0, n),
+        KOKKOS_LAMBDA(Index i, int& wet) {
+          const Real e = eps(i);
+          if (!(e > 0)) return;
+          const Real loss = (X_old(i) + W_old(i)) - (X(i) + W(i));
+          S(i) += bm.deposited(loss);
+          const Real b = bm.neck_radius(S(i), e);
+          neck(i) = b;
+          sigma(i) = bm.rumpf_strength(b, e);
+          if (W(i) > 0) ++wet;
+        },
+        st.condensing_cells);
+  }
+  check_state(t + dt);
+  return st;
+}
+
+void BagModel::check_state(Real t) const {
+  const Index n = n_;
+  auto T = T_;
+  auto rv = rv_;
+  auto X = X_;
+  auto W = W_;
+  auto S = S_;
+  auto eps = eps_;
+  auto mode = mode_;
+  Index bad = n;
+  Kokkos::parallel_reduce(
+      GF_LABEL("bag::check_state"), CellPolicy(0, n),
+      KOKKOS_LAMBDA(Index i, Index & first) {
+        bool ok = math::isfinite(T(i)) && T(i) > 0;
+        if (eps(i) > 0) {
+          ok = ok && math::isfinite(rv(i)) && math::isfinite(X(i)) && math::isfinite(W(i)) && math::isfinite(S(i));
+          ok = ok && rv(i) >= 0 && X(i) >= 0 && W(i) >= 0;
+          if (ok && mode(i) == ModeOff && rv(i) > saturation_vapour_density(T(i)) * (1.0 + 1e-6)) ok = false;
+        }
+        if (!ok && i < first) first = i;
+      },
+      Kokkos::Min<Index>(bad));
+  if (bad >= n) return;  // the Min reducer starts at the largest Index
+  auto sub = [&](const ScalarField& f) { return value_at(f, bad); };
+  const Real tv = sub(T_), rvv = sub(rv_), xv = sub(X_), wv = sub(W_), sv = sub(S_);
+  std::string what;
+  if (!std::isfinite(tv) || !(tv > 0)) what = "temperature = " + std::to_string(tv) + " K";
+  else if (!std::isfinite(rvv)) what = "vapour density is not finite";
+  else if (!std::isfinite(xv)) what = "adsorbed moisture X is not finite";
+  else if (!std::isfinite(wv)) what = "bridge liquid W is not finite";
+  else if (!std::isfinite(sv)) what = "solid-bridge mass is not finite";
+  else if (rvv < 0) what = "negative vapour density " + std::to_string(rvv) + " kg/m^3";
+  else if (xv < 0) what = "negative adsorbed moisture X = " + std::to_string(xv);
+  else if (wv < 0) what = "negative bridge liquid W = " + std::to_string(wv);
+  else {
+    std::ostringstream os;
+    os << "relative humidity " << rvv / saturation_vapour_density(tv) << " > 1 without condensation";
+    what = os.str();
+  }
+  const auto& c = mesh_->cell_centroid_host;
+  std::ostringstream os;
+  os << "bag model: " << what << " in cell " << bad << " at (" << c(bad, 0) << ", " << c(bad, 1) << ", " << c(bad, 2)
+     << ") m, t = " << t << " s. The time step may be too large for the isotherm linearisation.";
+  throw NumericalError(os.str());
+}
+
+Real BagModel::value_at(const ScalarField& f, Index cell) const {
+  Real v = 0;
+  Kokkos::deep_copy(v, Kokkos::subview(f, cell));
+  return v;
+}
+
+ScalarField BagModel::relative_humidity_field() const {
+  ScalarField rh("granflow::bag::relative_humidity", n_);
+  auto T = T_;
+  auto rv = rv_;
+  auto eps = eps_;
+  Kokkos::parallel_for(
+      GF_LABEL("bag::relative_humidity"), CellPolicy(0, n_),
+      KOKKOS_LAMBDA(Index i) { rh(i) = eps(i) > 0 ? rv(i) / saturation_vapour_density(T(i)) : 0.0; });
+  return rh;
+}
+
+BagDiagnostics BagModel::diagnostics() const {
+  BagDiagnostics d;
+  const Index n = n_;
+  auto vol = vol_;
+  auto eps = eps_;
+  auto rhob = rhob_;
+  auto rhoc = rhoc_;
+  auto rv = rv_;
+  auto X = X_;
+  auto W = W_;
+  auto T = T_;
+  auto sigma = sigma_;
+  const Real T0 = T0_;
+  const Real L = settings_.moisture.latent_heat;
+  Kokkos::parallel_reduce(
+      GF_LABEL("bag::water_vapour"), CellPolicy(0, n),
+      KOKKOS_LAMBDA(Index i, Real & a) { a += vol(i) * eps(i) * rv(i); }, d.water_vapour);
+  Kokkos::parallel_reduce(
+      GF_LABEL("bag::water_adsorbed"), CellPolicy(0, n),
+      KOKKOS_LAMBDA(Index i, Real & a) { a += vol(i) * rhob(i) * X(i); }, d.water_adsorbed);
+  Kokkos::parallel_reduce(
+      GF_LABEL("bag::water_liquid"), CellPolicy(0, n),
+      KOKKOS_LAMBDA(Index i, Real & a) { a += vol(i) * rhob(i) * W(i); }, d.water_liquid);
+  d.water_total = d.water_vapour + d.water_adsorbed + d.water_liquid;
+  Real sensible = 0;
+  Kokkos::parallel_reduce(
+      GF_LABEL("bag::sensible_energy"), CellPolicy(0, n),
+      KOKKOS_LAMBDA(Index i, Real & a) { a += rhoc(i) * vol(i) * (T(i) - T0); }, sensible);
+  d.energy = sensible + L * d.water_vapour;
+  using ML = Kokkos::MaxLoc<Real, Index>;
+  typename ML::value_type mx;
+  Kokkos::parallel_reduce(
+      GF_LABEL("bag::max_strength"), CellPolicy(0, n),
+      KOKKOS_LAMBDA(Index i, typename ML::value_type & a) {
+        if (sigma(i) > a.val || (sigma(i) == a.val && i < a.loc)) {
+          a.val = sigma(i);
+          a.loc = i;
+        }
+      },
+      ML(mx));
+  d.max_strength = mx.val;
+  d.max_strength_cell = mx.loc;
+  Real mmax = 0, mmin = 0;
+  Kokkos::parallel_reduce(
+      GF_LABEL("bag::max_moisture"), CellPolicy(0, n),
+      KOKKOS_LAMBDA(Index i, Real & a) {
+        if (eps(i) > 0) a = math::max(a, X(i) + W(i));
+      },
+      Kokkos::Max<Real>(mmax));
+  Kokkos::parallel_reduce(
+      GF_LABEL("bag::min_moisture"), CellPolicy(0, n),
+      KOKKOS_LAMBDA(Index i, Real & a) {
+        if (eps(i) > 0) a = math::min(a, X(i) + W(i));
+      },
+      Kokkos::Min<Real>(mmin));
+  d.max_moisture = mmax;
+  d.min_moisture = mmin;
+  return d;
+}
+
+}  // namespace granflow::caking

@@ -1,0 +1,146 @@
+// Coupled heat, vapour, sorption, condensation and bridge model for stored bulk solids
+// (moisture-migration caking, seed §2.3 / DESIGN §7), on any face-based FV mesh.
+//
+// Fields per cell: T, interstitial vapour density rho_v, adsorbed moisture X, bridge liquid W
+// (kg/kg solids), solid-bridge mass S (kg/kg solids), neck radius b and Rumpf strength.
+//   heat:        (rho c) dT/dt = div(k grad T) + L mdot
+//   vapour:      eps d rho_v/dt = div(D_v(T) eps^p grad rho_v) - mdot
+//   sorption:    rho_b dX/dt = mdot_a = rho_b k_m (X_eq(rho_v/rho_sat(T), T) - X)
+//   condensation (bridge liquid, where a_w reaches the deliquescence activity a_c):
+//                rho_b dW/dt = mdot_c = eps h_c (rho_v - a_c rho_sat(T)),  W >= 0
+//   mdot = mdot_a + mdot_c; bridges: solute crystallises where the solids' moisture falls.
+//
+// Time integration (why): every step is backward Euler, so dt is limited by accuracy only. The
+// sorption exchange is far stiffer than the diffusion (the vapour holds ~1 % of the water and
+// relaxes to the solids in seconds to minutes), so it is not split off explicitly: the isotherm is
+// linearised about the latest iterate, X^{n+1} is eliminated exactly from the implicit sorption
+// law, and the result enters the vapour matrix as a positive diagonal term. The vapour system
+// stays SPD and an M-matrix (no sign-changing or negative vapour), and the exchange is exact for
+// the linearised isotherm at any k_m dt. Condensation is a complementarity (W >= 0) handled by a
+// small active-set loop: cells switch off -> condensing -> dried-out (evaporating exactly the
+// liquid they hold), each switch followed by a re-solve. Temperature then takes the latent heat of
+// the exchanged mass as a known source. `picard_passes` (default 2) repeats moisture -> heat with
+// the new temperature, removing the lag of the splitting. Conservation by construction: after each
+// solve the new state is formed from the exact discrete flux balance of the solved field
+// (T = T^n + dt/(rho c V) (sum of face fluxes + L V mdot), same for rho_v), so total water and
+// energy change only by round-off and by the boundary heat flow, whatever the solver residual.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "core/mesh.hpp"
+#include "models/caking/ambient.hpp"
+#include "models/caking/bridges.hpp"
+#include "models/caking/implicit_diffusion.hpp"
+#include "models/caking/isotherm.hpp"
+#include "models/caking/psychrometrics.hpp"
+
+namespace granflow::caking {
+
+// Properties of one mesh region. A region with zero voidage holds no moisture (the wall).
+struct RegionProps {
+  std::string name;
+  Real voidage = 0;                // eps
+  Real solid_density = 0;          // kg/m^3 of the solid (bulk density = (1 - eps) rho_s)
+  Real conductivity = 1;           // W/(m K), effective
+  Real heat_capacity = 1;          // J/(m^3 K), effective volumetric (rho c)
+  bool moist() const { return voidage > 0 && solid_density > 0; }
+};
+
+struct MoistureProps {
+  GabIsotherm isotherm;
+  Real sorption_rate = 1e-3;            // k_m, 1/s
+  Real condensation_rate = 1.0;         // h_c, 1/s
+  Real deliquescence_activity = 0.85;   // a_c, activity at which bridge liquid forms (<= 1)
+  Real latent_heat = 2.45e6;            // J/kg released when vapour goes to the solids
+  VapourDiffusivity vapour;             // D_v(T)
+  Real tortuosity_exponent = 4.0 / 3.0; // D_eff = D_v eps^p (Millington-Quirk: p = 4/3)
+  Real pressure = 101325;               // Pa, for the mixing ratio
+};
+
+enum class HeatBCKind { Adiabatic, Fixed, Film };
+
+struct HeatBC {
+  std::string patch;
+  HeatBCKind kind = HeatBCKind::Adiabatic;
+  Real film_coefficient = 10;  // W/(m^2 K)
+  AmbientSchedule ambient;
+};
+
+struct BagSettings {
+  std::vector<RegionProps> regions;  // indexed by the mesh's cell_region
+  MoistureProps moisture;
+  BridgeModel bridges;
+  std::vector<HeatBC> heat_bcs;      // patches not listed are adiabatic; moisture is closed everywhere
+  int picard_passes = 2;
+  int active_set_iterations = 20;
+  SolverSettings solver;
+};
+
+struct BagDiagnostics {
+  Real water_total = 0;        // kg: vapour + adsorbed + bridge liquid
+  Real water_vapour = 0, water_adsorbed = 0, water_liquid = 0;
+  Real energy = 0;             // J, relative to the initial temperature field's reference T0
+  Real max_strength = 0;       // Pa
+  Index max_strength_cell = 0;
+  Real max_moisture = 0, min_moisture = 0;  // X + W, kg/kg, over moist cells
+};
+
+struct StepStats {
+  int vapour_solves = 0, vapour_iterations = 0, heat_iterations = 0;
+  int condensing_cells = 0;
+};
+
+class BagModel {
+ public:
+  BagModel(const Mesh& mesh, BagSettings settings);
+
+  // Uniform equilibrium: temperature T0 and solids moisture x0 (kg/kg); the vapour is set to the
+  // isotherm's activity (above the deliquescence point the excess becomes bridge liquid).
+  void initialise_equilibrium(Real temp_k, Real x0);
+  // Advances from t to t + dt. Throws NumericalError (field, cell, position, time) on NaN,
+  // negative moisture or supersaturation without condensation.
+  StepStats step(Real t, Real dt);
+
+  BagDiagnostics diagnostics() const;
+  Real boundary_heat_in() const { return heat_in_; }        // J, integral of the boundary inflow
+  Real boundary_heat_gross() const { return heat_gross_; }  // J, integral of |inflow|
+  Real initial_water() const { return water0_; }
+  Real initial_energy() const { return energy0_; }
+
+  const ScalarField& temperature() const { return T_; }
+  const ScalarField& vapour_density() const { return rv_; }
+  const ScalarField& adsorbed() const { return X_; }
+  const ScalarField& liquid() const { return W_; }
+  const ScalarField& bridge_mass() const { return S_; }
+  const ScalarField& neck_radius() const { return neck_; }
+  const ScalarField& strength() const { return sigma_; }
+  const ScalarField& exchange_rate() const { return mdot_; }  // kg/(m^3 s), vapour -> solids
+  // Relative humidity of the interstitial air per cell (0 in dry regions), freshly computed.
+  ScalarField relative_humidity_field() const;
+  Real value_at(const ScalarField& f, Index cell) const;
+  const BagSettings& settings() const { return settings_; }
+  Index cells() const { return n_; }
+
+ private:
+  void set_heat_bcs(Real t_mid);
+  void check_state(Real t) const;
+
+  const Mesh* mesh_;
+  BagSettings settings_;
+  Index n_ = 0;
+  ImplicitDiffusion heat_, vap_;
+  std::vector<const Patch*> bc_patch_;
+  // Per-cell properties.
+  ScalarField vol_, eps_, rhob_, rhoc_, kcell_, gamma_v_;
+  // State and work.
+  ScalarField T_, rv_, X_, W_, S_, neck_, sigma_, mdot_;
+  ScalarField T_old_, rv_old_, X_old_, W_old_, T_m_, rv_star_, rv_sol_, T_sol_;
+  ScalarField ga_, sa_, gc_, sc_, cap_, rhs_, inflow_;
+  IndexView mode_;
+  Real T0_ = 293.15;
+  Real water0_ = 0, energy0_ = 0, heat_in_ = 0, heat_gross_ = 0;
+};
+
+}  // namespace granflow::caking

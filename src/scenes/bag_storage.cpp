@@ -1,0 +1,518 @@
+// bag_storage: reads the case and the material file, builds the strip (or a line/box cross-section
+// mesh) with the polyethylene wall as its own region, runs the coupled caking model and writes
+// profiles (CSV + HDF5/XDMF), monitors and the summary.
+#include "scenes/bag_storage.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <sstream>
+
+#include "core/error.hpp"
+#include "core/generators.hpp"
+#include "io/field_writer.hpp"
+#include "io/mesh_case.hpp"
+#include "io/progress.hpp"
+#include "models/caking/bag_model.hpp"
+
+namespace granflow {
+
+namespace {
+
+using namespace caking;
+
+constexpr int region_bulk = 0;
+constexpr int region_wall = 1;
+
+AmbientSchedule read_ambient(const CaseNode& a) {
+  AmbientSchedule s;
+  const std::string type = a.choice("type", {"constant", "square", "sine", "series"});
+  const Range temp = Range::between(-100, 200);
+  if (type == "constant") {
+    s.kind = AmbientSchedule::Kind::Constant;
+    s.value_c = a.number("temperature_c", temp);
+  } else if (type == "square") {
+    // Day/night switch: `start` phase for high_fraction of each period, then the other.
+    s.kind = AmbientSchedule::Kind::Square;
+    s.high_c = a.number("high_c", temp);
+    s.low_c = a.number("low_c", temp);
+    s.period_s = a.number("period_s", 86400.0, Range::positive());
+    s.high_fraction = a.number("first_phase_fraction", 0.5, Range::open_unit());
+    s.start_high = a.choice("start", "high", {"high", "low"}) == "high";
+  } else if (type == "sine") {
+    s.kind = AmbientSchedule::Kind::Sine;
+    s.mean_c = a.number("mean_c", temp);
+    s.amplitude_c = a.number("amplitude_c", Range::non_negative());
+    s.period_s = a.number("period_s", 86400.0, Range::positive());
+    s.phase_s = a.number("phase_s", 0.0, Range{});
+  } else {
+    s.kind = AmbientSchedule::Kind::Series;
+    s.times_s = a.numbers("times_s", Range::non_negative(), 1);
+    s.temps_c = a.numbers("temperatures_c", temp, s.times_s.size(), s.times_s.size());
+    for (std::size_t i = 1; i < s.times_s.size(); ++i)
+      if (!(s.times_s[i] > s.times_s[i - 1])) a.fail("times_s", "times must increase strictly");
+  }
+  return s;
+}
+
+// Graded 1D strip: `nw` uniform cells across the wall [0, wall], then `nb` cells to `length`,
+// geometric from `first` at the wall (or uniform). Patches as the line generator: xmin (outer
+// bag surface), xmax (bag centre), sides.
+MeshSource strip_source(const CaseNode& m, Real length, Real wall, Real area, Index& wall_cells) {
+  const Index nw = static_cast<Index>(m.integer("wall_cells", 5, 1, 100000));
+  const Index nb = static_cast<Index>(m.integer("bulk_cells", 120, 2, 100000000));
+  const std::string grading = m.choice("bulk_grading", "geometric", {"geometric", "uniform"});
+  const Real lb = length - wall;
+  std::vector<Real> x;
+  x.reserve(nw + nb + 1);
+  for (Index i = 0; i <= nw; ++i) x.push_back(wall * i / nw);
+  if (grading == "uniform") {
+    for (Index i = 1; i <= nb; ++i) x.push_back(wall + lb * i / nb);
+  } else {
+    const Real first = m.number("first_bulk_cell_m", 1e-3, Range::positive());
+    if (!(first < lb / nb)) {
+      std::ostringstream os;
+      os << "must be below the mean bulk cell size " << lb / nb << " m for geometric grading (or use bulk_grading: uniform)";
+      m.fail("first_bulk_cell_m", os.str());
+    }
+    // Ratio r with first (r^nb - 1)/(r - 1) = lb, by bisection (the sum grows with r).
+    auto total = [&](Real r) { return first * (std::pow(r, nb) - 1.0) / (r - 1.0); };
+    Real lo = 1.0 + 1e-12, hi = 2.0;
+    while (total(hi) < lb) hi *= 2;
+    for (int it = 0; it < 200; ++it) {
+      const Real mid = 0.5 * (lo + hi);
+      (total(mid) < lb ? lo : hi) = mid;
+    }
+    const Real r = 0.5 * (lo + hi);
+    Real pos = wall, h = first;
+    for (Index i = 1; i < nb; ++i) {
+      pos += h;
+      x.push_back(pos);
+      h *= r;
+    }
+    x.push_back(length);
+  }
+  BoxSpec b;
+  b.n = {nw + nb, 1, 1};
+  const Real side = std::sqrt(area);
+  b.lo = {0, 0, 0};
+  b.hi = {length, side, side};
+  b.coords[0] = x;
+  MeshSource s = box_source(b);
+  s.origin = "<bag strip generator>";
+  s.dim = 1;
+  s.patch_names = {"xmin", "xmax", "sides"};
+  s.classify = [](const std::array<Real, 3>&, const std::array<Real, 3>& nrm) {
+    if (nrm[0] < -0.5) return 0;
+    if (nrm[0] > 0.5) return 1;
+    return 2;
+  };
+  s.region_names = {"bulk", "wall"};
+  s.cell_region.assign(s.n_cells(), region_bulk);
+  for (Index i = 0; i < nw; ++i) s.cell_region[i] = region_wall;  // box cells run along x first
+  wall_cells = nw;
+  return s;
+}
+
+// Axis-plane walls of a generated line/box mesh ("xmin" -> axis 0 at its lower bound, ...).
+struct WallPlane {
+  int axis = 0;
+  Real coord = 0;
+};
+
+class BagStorageScene : public Scene {
+ public:
+  explicit BagStorageScene(const CaseNode& root) {
+    read_material(root.child("material"));
+    const CaseNode geo = root.child("geometry");
+    // DESIGN §7 / seed §3.3: 0.6 m from the bag-air interface to the centre of a 1.2 m bag,
+    // of which 5 mm are the polyethylene wall.
+    const Real length = geo.number("length_m", 0.6, Range::positive());
+    wall_thickness_ = geo.number("wall_thickness_m", 0.005, Range::positive());
+    if (!(wall_thickness_ < length)) geo.fail("wall_thickness_m", "must be smaller than length_m");
+    const Real area = geo.number("cross_section_m2", 1.0, Range::positive());
+
+    const CaseNode m = root.child("mesh");
+    const std::string type = m.choice("type", "strip", {"strip", "line", "box"});
+    if (type == "strip") {
+      strip_ = true;
+      source_ = strip_source(m, length, wall_thickness_, area, wall_cells_);
+      renumber_ = false;  // already banded; cell order is the distance order
+    } else {
+      // Generated line/box (the mesh reader's own keys), walls by patch name.
+      MeshRequest r = read_mesh_request(m, bytes_per_cell());
+      source_ = std::move(r.source);
+      renumber_ = r.renumber;
+      const auto names = geo.string("wall_patches", "xmin");
+      std::stringstream ss(names);
+      std::array<Real, 3> lo{1e300, 1e300, 1e300}, hi{-1e300, -1e300, -1e300};
+      for (const auto& p : source_.points)
+        for (int d = 0; d < 3; ++d) {
+          lo[d] = std::min(lo[d], p[d]);
+          hi[d] = std::max(hi[d], p[d]);
+        }
+      for (std::string w; std::getline(ss, w, ',');) {
+        static const std::vector<std::string> planes{"xmin", "xmax", "ymin", "ymax", "zmin", "zmax"};
+        const auto it = std::find(planes.begin(), planes.end(), w);
+        if (it == planes.end())
+          geo.fail("wall_patches", "'" + w + "' is not an axis-plane patch (xmin, xmax, ymin, ymax, zmin, zmax)");
+        const int k = static_cast<int>(it - planes.begin());
+        walls_.push_back({k / 2, k % 2 == 0 ? lo[k / 2] : hi[k / 2]});
+        wall_names_.push_back(w);
+      }
+      mark_wall_region();
+    }
+    cells_ = source_.n_cells();
+
+    // Regions: bulk (granular bed) and wall (LDPE).
+    const CaseNode bed = root.section("bed");
+    RegionProps bulk;
+    bulk.name = "bulk";
+    bulk.voidage = bed.number("voidage", 0.44, Range::open_unit());  // seed §3.3
+    bulk.solid_density = solid_density_;
+    bulk.conductivity = bed.number("conductivity_w_mk", bed_conductivity_, Range::positive());
+    // Effective volumetric heat capacity of the bed: solids only (air adds ~0.05 %).
+    bulk.heat_capacity = (1.0 - bulk.voidage) * solid_density_ * solid_cp_;
+    const CaseNode wall = root.section("wall");
+    RegionProps w;
+    w.name = "wall";
+    w.voidage = 0;  // impermeable polyethylene: no vapour, no solids moisture
+    // LDPE: k = 0.33 W/mK, rho = 920 kg/m^3, c = 1900 J/kgK (DESIGN §7, typical handbook values).
+    w.conductivity = wall.number("conductivity_w_mk", 0.33, Range::positive());
+    w.heat_capacity = wall.number("density_kg_m3", 920.0, Range::positive()) *
+                      wall.number("specific_heat_j_kgk", 1900.0, Range::positive());
+    settings_.regions = {bulk, w};
+    settings_.bridges.particle_diameter = particle_diameter_;
+    voidage_ = bulk.voidage;
+
+    const CaseNode air = root.section("air");
+    MoistureProps& mp = settings_.moisture;
+    mp.pressure = air.number("pressure_pa", 101325.0, Range::positive());
+    mp.vapour.d_ref = air.number("vapour_diffusivity_ref_m2_s", 2.178e-5, Range::positive());
+    mp.vapour.exponent = air.number("vapour_diffusivity_exponent", 1.81, Range::between(0, 3));
+    mp.vapour.pressure_ratio = 101325.0 / mp.pressure;
+    // Millington-Quirk: D_eff = D_v eps^(4/3) [est] (tortuosity of the pore space).
+    mp.tortuosity_exponent = air.number("tortuosity_exponent", 4.0 / 3.0, Range::between(0, 5));
+
+    const CaseNode init = root.child("initial");
+    T0_ = init.number("temperature_c", 18.0, Range::between(-50, 150)) + kelvin_offset;
+    X0_ = init.number("moisture_percent", 0.068, Range::between(0, 100)) / 100.0;  // seed §3.3
+
+    read_boundaries(root.child("boundaries"));
+
+    const CaseNode t = root.child("time");
+    t_end_ = t.number("end_s", 86400.0, Range::positive());
+    dt_ = t.number("dt_s", 60.0, Range::positive());
+    settings_.picard_passes = static_cast<int>(t.integer("picard_passes", 2, 1, 10));
+    settings_.active_set_iterations = static_cast<int>(t.integer("active_set_iterations", 20, 2, 1000));
+    max_steps_ = t.integer("max_steps", 100000000, 1, 2000000000);
+
+    const CaseNode sol = root.section("solver");
+    settings_.solver.tolerance = sol.number("tolerance", 1e-12, Range::open_unit());
+    settings_.solver.max_iterations = static_cast<int>(sol.integer("max_iterations", 5000, 1, 100000000));
+
+    const CaseNode out = root.section("outputs");
+    std::vector<double> def;
+    for (double s = 0; s < t_end_ * (1 - 1e-12); s += 10800.0) def.push_back(s);
+    def.push_back(t_end_);
+    out_times_ = out.numbers("times_s", def, Range::between(0, t_end_), 1);
+    std::sort(out_times_.begin(), out_times_.end());
+    out_times_.erase(std::unique(out_times_.begin(), out_times_.end()), out_times_.end());
+    profiles_csv_ = out.boolean("profiles_csv", true);
+    fields_h5_ = out.boolean("fields_hdf5", true);
+  }
+
+  std::string name() const override { return "bag_storage"; }
+  std::string figure_script() const override { return "plot_bag.py"; }
+  std::size_t estimated_bytes() const override { return static_cast<std::size_t>(cells_) * bytes_per_cell(); }
+
+  Json run(const RunContext& ctx) override {
+    MeshSource src = renumber_ ? renumber_rcm(source_) : source_;
+    const Mesh mesh = build_mesh(src);
+    BagModel model(mesh, settings_);
+    model.initialise_equilibrium(T0_, X0_);
+
+    // Distance of each cell from the bag's outer surface (the strip's x, or the nearest wall plane).
+    const Index n = mesh.n_owned;
+    const auto& cx = mesh.cell_centroid_host;
+    auto region = Kokkos::create_mirror_view_and_copy(HostMemSpace(), mesh.cell_region);
+    std::vector<Real> dist(n);
+    for (Index i = 0; i < n; ++i) dist[i] = distance_from_surface(cx(i, 0), cx(i, 1), cx(i, 2));
+    Index centre = 0, near_wall = -1;
+    for (Index i = 0; i < n; ++i) {
+      if (dist[i] > dist[centre]) centre = i;
+      if (region(i) == region_bulk && (near_wall < 0 || dist[i] < dist[near_wall])) near_wall = i;
+    }
+    if (near_wall < 0) throw InputError("bag_storage: the mesh has no bulk cells (wall thicker than the domain?)");
+
+    write_text_atomic(join_path(ctx.out_dir, "material.resolved.yaml"), material_resolved_);
+    FieldWriter fw;
+    if (fields_h5_) fw = FieldWriter(ctx.out_dir, mesh, ctx.resolved_case);
+    MonitorTable mon(join_path(ctx.out_dir, "monitors.csv"),
+                     {"time_s", "ambient_c", "outer_surface_cell_c", "centre_c", "near_wall_moisture_percent",
+                      "water_total_kg", "water_liquid_kg", "water_balance_rel_error", "energy_balance_rel_error",
+                      "max_caking_strength_pa", "min_moisture_percent", "max_moisture_percent"});
+    std::ostringstream prof;
+    prof.precision(10);
+    prof << "time_s,time_h,x_m,y_m,z_m,distance_m,region,temperature_c,moisture_percent,adsorbed_percent,"
+            "liquid_percent,relative_humidity,bridge_mass_kg_kg,neck_radius_m,caking_strength_pa\n";
+
+    const AmbientSchedule* amb = nullptr;
+    for (const auto& bc : settings_.heat_bcs)
+      if (bc.kind != HeatBCKind::Adiabatic) amb = &bc.ambient;
+
+    Real worst_water = 0, worst_energy = 0;
+    auto balances = [&](const BagDiagnostics& d) {
+      const Real ew = std::fabs(d.water_total - model.initial_water()) / model.initial_water();
+      const Real gross = model.boundary_heat_gross();
+      const Real ee = gross > 0 ? std::fabs((d.energy - model.initial_energy()) - model.boundary_heat_in()) / gross : 0.0;
+      worst_water = std::max(worst_water, ew);
+      worst_energy = std::max(worst_energy, ee);
+      return std::make_pair(ew, ee);
+    };
+    auto record = [&](Real t) {
+      const BagDiagnostics d = model.diagnostics();
+      const auto [ew, ee] = balances(d);
+      const Real pct = 100.0;
+      mon.add_row({t, amb ? amb->temperature_c(t) : std::nan(""),
+                   model.value_at(model.temperature(), 0) - kelvin_offset,
+                   model.value_at(model.temperature(), centre) - kelvin_offset,
+                   pct * (model.value_at(model.adsorbed(), near_wall) + model.value_at(model.liquid(), near_wall)),
+                   d.water_total, d.water_liquid, ew, ee, d.max_strength, pct * d.min_moisture, pct * d.max_moisture});
+      auto T = Kokkos::create_mirror_view_and_copy(HostMemSpace(), model.temperature());
+      auto X = Kokkos::create_mirror_view_and_copy(HostMemSpace(), model.adsorbed());
+      auto W = Kokkos::create_mirror_view_and_copy(HostMemSpace(), model.liquid());
+      auto S = Kokkos::create_mirror_view_and_copy(HostMemSpace(), model.bridge_mass());
+      auto B = Kokkos::create_mirror_view_and_copy(HostMemSpace(), model.neck_radius());
+      auto G = Kokkos::create_mirror_view_and_copy(HostMemSpace(), model.strength());
+      auto RH = Kokkos::create_mirror_view_and_copy(HostMemSpace(), model.relative_humidity_field());
+      if (profiles_csv_) {
+        for (Index i = 0; i < n; ++i) {
+          prof << t << ',' << t / 3600.0 << ',' << cx(i, 0) << ',' << cx(i, 1) << ',' << cx(i, 2) << ',' << dist[i]
+               << ',' << (region(i) == region_wall ? "wall" : "bulk") << ',' << T(i) - kelvin_offset << ','
+               << pct * (X(i) + W(i)) << ',' << pct * X(i) << ',' << pct * W(i) << ',' << RH(i) << ',' << S(i) << ','
+               << B(i) << ',' << G(i) << '\n';
+        }
+        write_text_atomic(join_path(ctx.out_dir, "profiles.csv"), prof.str());
+      }
+      if (fields_h5_) {
+        auto host = [&](const std::string& name, auto&& v, Real scale, Real shift) {
+          HostField h{name, std::vector<double>(n)};
+          for (Index i = 0; i < n; ++i) h.values[i] = scale * v(i) + shift;
+          return h;
+        };
+        std::vector<HostField> f;
+        f.push_back(host("temperature_c", T, 1.0, -kelvin_offset));
+        f.push_back(host("adsorbed_moisture_kg_kg", X, 1.0, 0.0));
+        f.push_back(host("bridge_liquid_kg_kg", W, 1.0, 0.0));
+        f.push_back(host("relative_humidity", RH, 1.0, 0.0));
+        f.push_back(host("solid_bridge_mass_kg_kg", S, 1.0, 0.0));
+        f.push_back(host("neck_radius_m", B, 1.0, 0.0));
+        f.push_back(host("caking_strength_pa", G, 1.0, 0.0));
+        HostField mo{"moisture_percent", std::vector<double>(n)};
+        for (Index i = 0; i < n; ++i) mo.values[i] = pct * (X(i) + W(i));
+        f.push_back(mo);
+        fw.write(t, f);
+      }
+    };
+
+    Progress prog("bag_storage", t_end_, ctx.progress);
+    Real t = 0;
+    long steps = 0;
+    std::size_t next_out = 0;
+    if (!out_times_.empty() && out_times_[0] <= 0) {
+      record(0.0);
+      next_out = 1;
+    }
+    Real centre_change = 0;
+    long vapour_solves = 0, vapour_its = 0, heat_its = 0, condensing_max = 0;
+    const Real tiny = 1e-9 * dt_;
+    while (t < t_end_ - tiny) {
+      if (steps >= max_steps_) throw NumericalError("bag_storage: time.max_steps reached before time.end_s");
+      Real target = std::min(t + dt_, t_end_);
+      if (next_out < out_times_.size()) target = std::min(target, out_times_[next_out]);
+      for (const auto& bc : settings_.heat_bcs) target = std::min(target, bc.ambient.next_event_after(t));
+      const Real dt = target - t;
+      const StepStats ss = model.step(t, dt);
+      vapour_solves += ss.vapour_solves;
+      vapour_its += ss.vapour_iterations;
+      heat_its += ss.heat_iterations;
+      condensing_max = std::max<long>(condensing_max, ss.condensing_cells);
+      t = target;
+      ++steps;
+      centre_change = std::max(centre_change, std::fabs(model.value_at(model.temperature(), centre) - T0_));
+      prog.update(t, dt, steps);
+      while (next_out < out_times_.size() && out_times_[next_out] <= t + tiny) {
+        record(t);
+        ++next_out;
+      }
+    }
+    prog.finish();
+
+    const BagDiagnostics d = model.diagnostics();
+    balances(d);
+    const Index mc = d.max_strength_cell;
+    Json s;
+    s["cells"] = n;
+    s["steps"] = steps;
+    s["mass_balance_rel_error"] = worst_water;
+    s["water_balance_rel_error"] = worst_water;
+    s["energy_balance_rel_error"] = worst_energy;
+    s["max_caking_strength_pa"] = d.max_strength;
+    s["max_caking_strength_position_m"] = dist[mc];
+    s["max_caking_strength_centroid_m"] = {cx(mc, 0), cx(mc, 1), cx(mc, 2)};
+    s["centre_temperature_change_k"] = centre_change;
+    s["centre_position_m"] = dist[centre];
+    s["final_time_s"] = t;
+    s["dt_s"] = dt_;
+    s["particle_diameter_m"] = particle_diameter_;
+    s["material"] = material_name_;
+    s["water_total_kg"] = d.water_total;
+    s["final_bridge_liquid_kg"] = d.water_liquid;
+    s["min_moisture_percent"] = 100.0 * d.min_moisture;
+    s["max_moisture_percent"] = 100.0 * d.max_moisture;
+    s["boundary_heat_in_j"] = model.boundary_heat_in();
+    s["max_cells_with_bridge_liquid"] = condensing_max;
+    s["vapour_solves"] = vapour_solves;
+    s["mean_cg_iterations_vapour"] = vapour_solves ? static_cast<double>(vapour_its) / vapour_solves : 0.0;
+    s["mean_cg_iterations_heat"] = steps ? static_cast<double>(heat_its) / (steps * settings_.picard_passes) : 0.0;
+    return s;
+  }
+
+ private:
+  static std::size_t bytes_per_cell() {
+    // ~35 cell fields, 2 matrices (~7 entries/row, value + index) with CG vectors, mesh ~600 B.
+    return sizeof(Real) * 35 + 2 * (7 * (sizeof(Real) + sizeof(Index)) + 12 * sizeof(Real)) + 600;
+  }
+
+  Real distance_from_surface(Real x, Real y, Real z) const {
+    if (strip_) return x;
+    const Real c[3] = {x, y, z};
+    Real best = std::numeric_limits<Real>::infinity();
+    for (const auto& w : walls_) best = std::min(best, std::fabs(c[w.axis] - w.coord));
+    return best;
+  }
+
+  void mark_wall_region() {
+    const Index nc = source_.n_cells();
+    source_.region_names = {"bulk", "wall"};
+    source_.cell_region.assign(nc, region_bulk);
+    for (Index c = 0; c < nc; ++c) {
+      std::array<Real, 3> m{0, 0, 0};
+      const Index b = source_.cell_node_offsets[c], e = source_.cell_node_offsets[c + 1];
+      for (Index k = b; k < e; ++k)
+        for (int d = 0; d < 3; ++d) m[d] += source_.points[source_.cell_nodes[k]][d] / (e - b);
+      if (distance_from_surface(m[0], m[1], m[2]) < wall_thickness_) source_.cell_region[c] = region_wall;
+    }
+  }
+
+  void read_material(const CaseNode& mat) {
+    const std::string path = mat.existing_path("file");
+    auto file = CaseFile::load(path);
+    const CaseNode r = file->root();
+    material_name_ = r.string("name");
+    const CaseNode solid = r.child("solid");
+    solid_density_ = solid.number("density_kg_m3", Range::positive());
+    solid_cp_ = solid.number("specific_heat_j_kgk", Range::positive());
+    bed_conductivity_ = r.child("bed").number("conductivity_w_mk", Range::positive());
+    const Real d_file = r.number("particle_diameter_m", Range::positive());
+
+    const CaseNode so = r.child("sorption");
+    so.choice("model", {"gab"});
+    GabIsotherm& g = settings_.moisture.isotherm;
+    g.monolayer = so.number("monolayer_kg_kg", Range::positive());
+    g.c_ref = so.number("c_ref", Range::positive());
+    g.c_enthalpy = so.number("c_enthalpy_j_mol", Range{});
+    g.k_ref = so.number("k_ref", Range::open_unit());
+    g.k_enthalpy = so.number("k_enthalpy_j_mol", Range{});
+    g.t_ref = so.number("reference_temperature_k", Range::positive());
+    settings_.moisture.sorption_rate = so.number("rate_1_s", Range::positive());
+    settings_.moisture.latent_heat = so.number("heat_of_sorption_j_kg", Range::non_negative());
+
+    const CaseNode br = r.child("bridges");
+    settings_.moisture.deliquescence_activity = br.number("deliquescence_activity", Range{0.0, 1.0, true, false});
+    settings_.moisture.condensation_rate = br.number("condensation_rate_1_s", Range::positive());
+    BridgeModel& bm = settings_.bridges;
+    bm.solid_density = solid_density_;
+    bm.solubility = br.number("solubility_kg_kg_water", Range::non_negative());
+    bm.contact_fraction = br.number("contact_fraction", Range::unit());
+    bm.bridge_strength = br.number("bridge_tensile_strength_pa", Range::positive());
+    bm.rumpf_coefficient = br.number("rumpf_coefficient", Range::positive());
+    bm.coordination_voidage = br.number("coordination_voidage_product", Range::positive());
+    // K(T) a_c < 1 over the storage range, or the isotherm diverges before liquid forms.
+    for (Real tk = 243.15; tk <= 343.15; tk += 5.0)
+      if (g.k_of(tk) * settings_.moisture.deliquescence_activity >= 1.0)
+        so.fail("k_ref", "K(T) x deliquescence_activity reaches 1 between -30 and 70 C; the GAB isotherm diverges");
+    file->check_unknown_keys();
+    material_resolved_ = file->resolved_yaml();
+
+    // Particle size for the bridges and Rumpf: the material's, a case override, or the Sauter
+    // mean d32 = 1 / sum(w_i / d_i) of a size distribution (what the process chain hands over).
+    particle_diameter_ = d_file;
+    const bool has_d = mat.has("particle_diameter_m");
+    const bool has_psd = mat.has("size_distribution");
+    if (has_d && has_psd) mat.fail("size_distribution", "give particle_diameter_m or size_distribution, not both");
+    if (has_d) particle_diameter_ = mat.number("particle_diameter_m", Range::positive());
+    if (has_psd) {
+      const CaseNode psd = mat.child("size_distribution");
+      const auto dd = psd.numbers("diameters_m", Range::positive(), 1);
+      const auto w = psd.numbers("mass_fractions", Range::unit(), dd.size(), dd.size());
+      Real sw = 0, inv = 0;
+      for (std::size_t i = 0; i < dd.size(); ++i) {
+        sw += w[i];
+        inv += w[i] / dd[i];
+      }
+      if (!(std::fabs(sw - 1.0) < 1e-6)) psd.fail("mass_fractions", "must sum to 1");
+      particle_diameter_ = 1.0 / inv;
+    }
+  }
+
+  void read_boundaries(const CaseNode& b) {
+    for (const std::string& name : b.keys()) {
+      if (std::find(source_.patch_names.begin(), source_.patch_names.end(), name) == source_.patch_names.end()) {
+        std::string names;
+        for (const auto& p : source_.patch_names) names += (names.empty() ? "" : ", ") + p;
+        b.fail(name, "the mesh has no patch of that name (patches: " + names + ")");
+      }
+      const CaseNode p = b.child(name);
+      HeatBC bc;
+      bc.patch = name;
+      const std::string heat = p.choice("heat", "adiabatic", {"adiabatic", "fixed", "film"});
+      // The bag is impermeable (seed §3.3): no moisture crosses any boundary.
+      p.choice("moisture", "closed", {"closed"});
+      if (heat == "adiabatic") {
+        bc.kind = HeatBCKind::Adiabatic;
+      } else {
+        bc.kind = heat == "fixed" ? HeatBCKind::Fixed : HeatBCKind::Film;
+        if (bc.kind == HeatBCKind::Film)
+          bc.film_coefficient = p.number("film_coefficient_w_m2k", 10.0, Range::positive());
+        bc.ambient = read_ambient(p.child("ambient"));
+      }
+      settings_.heat_bcs.push_back(bc);
+    }
+  }
+
+  MeshSource source_;
+  bool strip_ = false;
+  bool renumber_ = false;
+  Index wall_cells_ = 0;
+  Index cells_ = 0;
+  std::vector<WallPlane> walls_;
+  std::vector<std::string> wall_names_;
+  Real wall_thickness_ = 0.005;
+  Real voidage_ = 0.44;
+  BagSettings settings_;
+  Real T0_ = 291.15, X0_ = 6.8e-4;
+  Real t_end_ = 86400, dt_ = 60;
+  long max_steps_ = 0;
+  std::vector<double> out_times_;
+  bool profiles_csv_ = true, fields_h5_ = true;
+  std::string material_name_, material_resolved_;
+  Real solid_density_ = 0, solid_cp_ = 0, bed_conductivity_ = 0, particle_diameter_ = 0;
+};
+
+}  // namespace
+
+std::unique_ptr<Scene> make_bag_storage_scene(const CaseNode& root) { return std::make_unique<BagStorageScene>(root); }
+
+}  // namespace granflow
