@@ -21,5 +21,8 @@ struct SizeClasses {
 // when its lower edge is 0, takes `finest_diameter` (must lie in (0, edges[n-1]]).
 // `where` names the case file and key for the InputError messages.
 SizeClasses make_size_classes(const std::vector<double>& edges, double finest_diameter, const std::string& where);
+// Same, with the representative diameters given (each must lie within its class's edges).
+SizeClasses make_size_classes(const std::vector<double>& edges, const std::vector<double>& diameters,
+                              const std::string& where);
 
 }  // namespace granflow::breakage

@@ -63,7 +63,7 @@ KOKKOS_INLINE_FUNCTION double drag_acceleration(double rho_g, double mu_g, doubl
 }
 
 // Saltation (minimum conveying) air velocity by Rizk (1973), as given in Klinzing et al.,
-// Pneumatic Conveying of Solids (2010), eq. 4.26:  mu = 10^-delta Fr^chi,  Fr = u_salt/sqrt(g D),
+// Pneumatic Conveying of Solids (2nd ed., 1997):  mu = 10^-delta Fr^chi,  Fr = u_salt/sqrt(g D),
 // delta = 1.44 d + 1.96, chi = 1.1 d + 2.5, d in millimetres; mu = solids/air mass-flow ratio.
 // Returns 0 for zero loading.
 KOKKOS_INLINE_FUNCTION double rizk_saltation_velocity(double loading, double d_mm, double pipe_diameter, double g) {
