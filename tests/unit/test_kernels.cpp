@@ -1,0 +1,109 @@
+// Kernels on tiny meshes against hand-computed values: limiters, MUSCL face values, gradients,
+// face fluxes and the gather update on a 3-cell line.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "core/generators.hpp"
+#include "kernels/cell_update.hpp"
+#include "kernels/face_flux.hpp"
+#include "kernels/gradient.hpp"
+
+using namespace granflow;
+using kernels::Limiter;
+
+TEST(Kernels, LimiterFunctionsMatchTheirDefinitions) {
+  for (Limiter l : {Limiter::Minmod, Limiter::VanLeer, Limiter::Superbee}) {
+    EXPECT_DOUBLE_EQ(kernels::limiter_psi(l, 1.0), 1.0);  // second order: psi(1) = 1
+    EXPECT_DOUBLE_EQ(kernels::limiter_psi(l, -0.5), 0.0); // extrema: first order
+    for (double r = 0; r < 10; r += 0.37) {
+      EXPECT_LE(kernels::limiter_psi(l, r), std::min(2.0 * r, 2.0) + 1e-15) << "TVD region";
+    }
+  }
+  EXPECT_DOUBLE_EQ(kernels::limiter_psi(Limiter::Minmod, 3.0), 1.0);
+  EXPECT_DOUBLE_EQ(kernels::limiter_psi(Limiter::Minmod, 0.25), 0.25);
+  EXPECT_DOUBLE_EQ(kernels::limiter_psi(Limiter::VanLeer, 3.0), 1.5);
+  EXPECT_DOUBLE_EQ(kernels::limiter_psi(Limiter::Superbee, 0.25), 0.5);
+  EXPECT_DOUBLE_EQ(kernels::limiter_psi(Limiter::Superbee, 1.5), 1.5);
+  EXPECT_DOUBLE_EQ(kernels::limiter_psi(Limiter::Superbee, 3.0), 2.0);
+  EXPECT_DOUBLE_EQ(kernels::limiter_psi(Limiter::Upwind, 1.0), 0.0);
+  // Uniform 1D grid: q_U = 1, q_C = 2, q_D = 4; central gradient (4-1)/2 per cell, d = 1:
+  // r = 2*1.5/2 - 1 = 0.5; van Leer psi = 2/3; face = 2 + 0.5*(2/3)*2 = 2.6667.
+  EXPECT_NEAR(kernels::muscl_face_value(Limiter::VanLeer, 2.0, 4.0, 1.5), 2.0 + 2.0 / 3.0, 1e-15);
+  EXPECT_DOUBLE_EQ(kernels::muscl_face_value(Limiter::Upwind, 2.0, 4.0, 1.5), 2.0);
+}
+
+namespace {
+Mesh three_cells() { return build_mesh(line_source(3, 0.0, 3.0, 1.0)); }
+}  // namespace
+
+TEST(Kernels, GradientsAreExactForLinearFieldsInTheInterior) {
+  BoxSpec b;
+  b.n = {5, 4, 3};
+  b.coords[0] = {0.0, 0.1, 0.35, 0.5, 0.8, 1.0};  // non-uniform spacing
+  Mesh m = build_mesh(box_source(b));
+  CellField q("q", m.n_local, 1);
+  auto h = Kokkos::create_mirror_view(q);
+  for (Index c = 0; c < m.n_local; ++c)
+    h(c, 0) = 1.0 + 2.0 * m.cell_centroid_host(c, 0) - 3.0 * m.cell_centroid_host(c, 1) + 0.5 * m.cell_centroid_host(c, 2);
+  Kokkos::deep_copy(q, h);
+  GradField g("g", m.n_local, 1);
+  kernels::least_squares_gradient(ExecSpace(), m.views(), q, g);
+  auto hg = Kokkos::create_mirror_view_and_copy(HostMemSpace(), g);
+  for (Index c = 0; c < m.n_owned; ++c) {
+    const Real x = m.cell_centroid_host(c, 0), y = m.cell_centroid_host(c, 1), z = m.cell_centroid_host(c, 2);
+    const bool interior = x > 0.1 && x < 0.9 && y > 0.25 && y < 0.75 && z > 0.34 && z < 0.66;
+    if (!interior) continue;  // boundary faces act as zero-gradient constraints
+    EXPECT_NEAR(hg(c, 0, 0), 2.0, 1e-12);
+    EXPECT_NEAR(hg(c, 0, 1), -3.0, 1e-12);
+    EXPECT_NEAR(hg(c, 0, 2), 0.5, 1e-12);
+  }
+  // Green–Gauss with distance-weighted face values is exact for linear fields on uniform meshes.
+  Mesh u = build_mesh(box_source(BoxSpec{{4, 4, 4}, {0, 0, 0}, {1, 1, 1}, {}}));
+  CellField qu("qu", u.n_local, 1);
+  auto hu = Kokkos::create_mirror_view(qu);
+  for (Index c = 0; c < u.n_local; ++c) hu(c, 0) = 2.0 * u.cell_centroid_host(c, 0) + u.cell_centroid_host(c, 2);
+  Kokkos::deep_copy(qu, hu);
+  GradField gu("gu", u.n_local, 1);
+  kernels::green_gauss_gradient(ExecSpace(), u.views(), qu, gu);
+  auto hgu = Kokkos::create_mirror_view_and_copy(HostMemSpace(), gu);
+  for (Index c = 0; c < u.n_owned; ++c) {
+    const Real x = u.cell_centroid_host(c, 0), y = u.cell_centroid_host(c, 1), z = u.cell_centroid_host(c, 2);
+    if (x < 0.25 || x > 0.75 || y < 0.25 || y > 0.75 || z < 0.25 || z > 0.75) continue;
+    EXPECT_NEAR(hgu(c, 0, 0), 2.0, 1e-12);
+    EXPECT_NEAR(hgu(c, 0, 1), 0.0, 1e-12);
+    EXPECT_NEAR(hgu(c, 0, 2), 1.0, 1e-12);
+  }
+}
+
+TEST(Kernels, UpwindFluxAndGatherOnThreeCells) {
+  // Cells of unit volume at x = 0.5, 1.5, 2.5 holding 0.1, 0.4, 0.2; U = 0.5 m^3/s to +x on the two
+  // interior faces. Upwind fluxes: 0.05 and 0.2. With dt = 0.1 s, gather gives
+  // cell0: 0.1 - 0.1*0.05 = 0.095, cell1: 0.4 + 0.1*(0.05 - 0.2) = 0.385, cell2: 0.2 + 0.1*0.2 = 0.22.
+  Mesh m = three_cells();
+  const MeshViews mv = m.views();
+  ASSERT_EQ(m.n_interior_faces, 2);
+  CellField q("q", 3, 1);
+  auto hq = Kokkos::create_mirror_view(q);
+  for (Index c = 0; c < 3; ++c) {
+    const Real x = m.cell_centroid_host(c, 0);
+    hq(c, 0) = x < 1 ? 0.1 : (x < 2 ? 0.4 : 0.2);
+  }
+  Kokkos::deep_copy(q, hq);
+  ScalarField U("U", m.n_faces);
+  auto hu = Kokkos::create_mirror_view(U);
+  auto n = Kokkos::create_mirror_view_and_copy(HostMemSpace(), m.face_normal);
+  for (Index f = 0; f < m.n_faces; ++f) hu(f) = f < m.n_interior_faces ? 0.5 * n(f, 0) : 0.0;
+  Kokkos::deep_copy(U, hu);
+  FaceField F("F", m.n_faces, 1);
+  kernels::interior_flux(ExecSpace(), mv, U, q, GradField(), Limiter::Upwind, F);
+  kernels::zero_flux_patch(ExecSpace(), m.n_interior_faces, m.n_faces, F);
+  CellField out("out", 3, 1);
+  kernels::gather_update(ExecSpace(), mv, q, q, F, FaceField(), 0.1, 0.0, 1.0, out);
+  auto ho = Kokkos::create_mirror_view_and_copy(HostMemSpace(), out);
+  for (Index c = 0; c < 3; ++c) {
+    const Real x = m.cell_centroid_host(c, 0);
+    const Real expect = x < 1 ? 0.095 : (x < 2 ? 0.385 : 0.22);
+    EXPECT_NEAR(ho(c, 0), expect, 1e-15) << "cell at x = " << x;
+  }
+}
