@@ -11,7 +11,8 @@
 # documented choice: a 6 m horizontal pick-up run from the feeder, a 3 m vertical riser, then
 # three short horizontal legs, five 90 deg bends of 0.3 m centre-line radius (R/D = 5.7), total
 # 18 m of straight pipe. Every straight after a bend (<= 3 m) is much shorter than the acceleration
-# length of the coarse class (summary.json: acceleration_length_m, ~ 8-10 m), as the paper states.
+# length of the coarse class (summary.json: acceleration_length_m, ~19 m to 95 % of its
+# equilibrium velocity from the first bend's exit), as the paper states.
 #
 # MATERIAL [est]: the paper does not name its material. The breakage matrices are regressed from
 # cases/data/friable_impact_tests.csv, an ILLUSTRATIVE synthetic table (see its header and

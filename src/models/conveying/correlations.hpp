@@ -45,12 +45,14 @@ KOKKOS_INLINE_FUNCTION double friction_factor_colebrook(double re, double rel_ro
   return 1.0 / (x * x);
 }
 
-// Schiller & Naumann (1933) drag coefficient of a sphere, C_D = 24/Re (1 + 0.15 Re^0.687) for
-// Re < 1000 and the Newton-regime value 0.44 above.
+// Schiller & Naumann (1933) drag coefficient of a sphere, C_D = 24/Re (1 + 0.15 Re^0.687), with the
+// Newton-regime value 0.44 above Re ~ 1000. The switch is taken where the two meet
+// (C_D = max(SN, 0.44), Re ~ 985) rather than at exactly 1000, where the usual statement jumps
+// from 0.438 to 0.44: a continuous C_D keeps the ODE integration convergent (tests).
 KOKKOS_INLINE_FUNCTION double drag_coefficient_schiller_naumann(double re_p) {
-  if (re_p >= 1000.0) return 0.44;
   if (re_p <= 0.0) return 0.0;  // only ever multiplied by |u - v| (u - v) = 0
-  return 24.0 / re_p * (1.0 + 0.15 * math::pow(re_p, 0.687));
+  if (re_p >= 1000.0) return 0.44;
+  return math::max(24.0 / re_p * (1.0 + 0.15 * math::pow(re_p, 0.687)), 0.44);
 }
 
 // Drag acceleration of one particle (m/s^2), 3/4 (rho_g/rho_p) (C_D/d) |u - v| (u - v).

@@ -96,6 +96,7 @@ struct StraightParams {
   double mdot[kMaxClasses];  // solids mass flow by class, kg/s
   double area, pipe_d, sin_b, cos_b, g;
   double air_mass_flow, rho_inlet, u_inlet;
+  double p_start;  // pressure at the start of the current straight, Pa
   GasModel gas;
   SolidsModel solids;
   int strand;  // 1 when the straight follows a bend
@@ -134,29 +135,34 @@ KOKKOS_INLINE_FUNCTION double particle_acceleration(const StraightParams& sp, co
   return a_drag - a_wall - a_lift;
 }
 
-// d/ds of the state y = (v_0..v_{n-1}, p) along a straight, s from its start. The gas momentum
-// balance per unit length: A dp/ds (1 - rho u^2/p [isothermal]) = -f rho u^2/(2D) A - rho g sin(b) A
-//   - sum_i [ mdot_i dv_i/ds + mdot_i (a_wall,i + g sin b)/v_i ]
-// i.e. Darcy-Weisbach for the air, plus the drag the air spends on the solids: their acceleration
-// loss and their wall friction and lift (the Barth additional-loss term with lambda_z = lambda_p v/u).
+// d/ds of the state y = (v_0^2..v_{n-1}^2, dp) along a straight, s from its start, dp the pressure
+// lost since the start (p = p_start - dp: small numbers, so the sum keeps its digits).
+// Integrating v^2 rather than v removes the 1/v of v dv/ds = a near the slow bend exit and inlet.
+// Gas momentum per unit length, with the solids' holdup mdot_i/(A v_i):
+//   -dp/ds (1 - rho u^2/p [isothermal]) = f rho u^2/(2D) + rho g sin(b) + sum_i mdot_i a_drag,i/(A v_i)
+// i.e. Darcy-Weisbach for the air plus the drag the air spends on the solids, which equals their
+// acceleration loss mdot dv/ds plus their wall friction and lift (the Barth additional-loss term,
+// lambda_z = lambda_p v/u). The acceleration loss sum_i mdot_i dv_i/A is exact from the step's
+// velocities, so the march adds it after each step and this right-hand side carries only the
+// rest. A class at rest (v = 0) has no finite holdup and adds nothing; the march stops with
+// kStalled if it carries mass.
 KOKKOS_INLINE_FUNCTION void straight_rhs(const StraightParams& sp, double s, const double* y, double* dy) {
   const int n = sp.n;
-  const double p = y[n];
+  const double p = sp.p_start - y[n];
   const GasState gs = gas_state(sp, p);
   const double w = strand_weight(sp, s);
-  double dp = -gs.f * gs.rho * gs.u * gs.u / (2.0 * sp.pipe_d) - gs.rho * sp.g * sp.sin_b;
+  double dp = gs.f * gs.rho * gs.u * gs.u / (2.0 * sp.pipe_d) + gs.rho * sp.g * sp.sin_b;
   for (int i = 0; i < n; ++i) {
-    const double v = y[i];
+    const double v = y[i] > 0.0 ? math::sqrt(y[i]) : 0.0;
     if (sp.mdot[i] == 0.0 && !(v > 0.0)) {
-      // A class without mass is only a test particle; once it has stopped it stays stopped and
-      // carries nothing (a class with mass that stops is a blocked line: kStalled).
+      // A class without mass is only a test particle; once it has stopped it stays stopped.
       dy[i] = 0.0;
       continue;
     }
     double wl = 0.0;
     const double a = particle_acceleration(sp, gs, i, v, w, &wl);
-    dy[i] = a / v;
-    if (sp.mdot[i] > 0.0) dp -= (sp.mdot[i] * dy[i] + sp.mdot[i] * wl / v) / sp.area;
+    dy[i] = 2.0 * a;
+    if (sp.mdot[i] > 0.0 && v > 0.0) dp += sp.mdot[i] * wl / (sp.area * v);
   }
   if (sp.gas.isothermal) dp /= (1.0 - gs.rho * gs.u * gs.u / p);
   dy[n] = dp;
@@ -242,24 +248,26 @@ KOKKOS_INLINE_FUNCTION MarchResult march_line(const LineModel<M>& line, const Sc
   sp.sin_b = 0.0;
   sp.cos_b = 1.0;
   sp.strand = 0;
+  sp.p_start = line.gas.inlet_pressure;
   r.u_inlet = sp.u_inlet;
 
-  double y[kMaxClasses + 1];
+  double v[kMaxClasses];  // class velocities, m/s
+  double p = line.gas.inlet_pressure;
+  double dp_total = 0.0;  // summed element by element (keeps the digits of small drops)
   r.mass_in = 0.0;
   for (int i = 0; i < n; ++i) {
     sp.d[i] = line.diameter(i);
     sp.mdot[i] = sc.solids_flow * line.inlet_fraction(i);
     r.mass_in += sp.mdot[i];
-    y[i] = line.solids.inlet_velocity;
+    v[i] = line.solids.inlet_velocity;
   }
-  y[n] = line.gas.inlet_pressure;
   double x = 0.0;
   int station = 0;
   int prev_bend = 0;
 
   for (int e = 0; e < line.n_elements && r.status == kMarchOk; ++e) {
-    GasState gs = gas_state(sp, y[n]);
-    rec.station(station++, x, e, gs.u, y[n], y, n);
+    GasState gs = gas_state(sp, p);
+    rec.station(station++, x, e, gs.u, p, v, n);
     if (line.kind(e) == kStraight) {
       const double len = line.geom(e, kLength);
       const int ns = line.steps(e);
@@ -267,6 +275,7 @@ KOKKOS_INLINE_FUNCTION MarchResult march_line(const LineModel<M>& line, const Sc
       sp.sin_b = line.geom(e, kSinIncl);
       sp.cos_b = line.geom(e, kCosIncl);
       sp.strand = prev_bend;
+      sp.p_start = p;
       // Rizk saltation check at the entry, with the local mass-mean diameter.
       double mtot = 0.0, dm = 0.0;
       for (int i = 0; i < n; ++i) {
@@ -281,7 +290,12 @@ KOKKOS_INLINE_FUNCTION MarchResult march_line(const LineModel<M>& line, const Sc
           r.saltation_velocity = us;
         }
       }
+      double y[kMaxClasses + 1];
+      for (int i = 0; i < n; ++i) y[i] = v[i] * v[i];
+      y[n] = 0.0;
       for (int k = 0; k < ns; ++k) {
+        double vs[kMaxClasses];
+        for (int i = 0; i < n; ++i) vs[i] = v[i];
         rk4_step(sp, k * h, h, y);
         ++r.steps;
         x += h;
@@ -294,28 +308,41 @@ KOKKOS_INLINE_FUNCTION MarchResult march_line(const LineModel<M>& line, const Sc
           r.status_value = x;
           break;
         }
-        for (int i = 0; i < n; ++i)
+        for (int i = 0; i < n; ++i) {
           if (!(y[i] > 0.0) && sp.mdot[i] > 0.0) {
             r.status = kStalled;
             r.status_element = e;
             r.status_value = x;
           }
-        if (!(y[n] > 0.0)) {
+          v[i] = y[i] > 0.0 ? math::sqrt(y[i]) : 0.0;
+        }
+        // Acceleration loss of the step (exact), with the isothermal gas-acceleration factor.
+        double acc = 0.0;
+        for (int i = 0; i < n; ++i) acc += sp.mdot[i] * (v[i] - vs[i]);
+        acc /= sp.area;
+        if (sp.gas.isothermal) {
+          const GasState ge = gas_state(sp, sp.p_start - y[n]);
+          acc /= (1.0 - ge.rho * ge.u * ge.u / (sp.p_start - y[n]));
+        }
+        y[n] += acc;
+        p = sp.p_start - y[n];
+        if (!(p > 0.0)) {
           r.status = kPressureLost;
           r.status_element = e;
-          r.status_value = y[n];
+          r.status_value = p;
         }
         if (r.status != kMarchOk) break;
-        gs = gas_state(sp, y[n]);
+        gs = gas_state(sp, p);
         for (int i = 0; i < n; ++i)
-          if (sp.mdot[i] > 0.0) r.max_slip_ratio = math::max(r.max_slip_ratio, y[i] / gs.u);
-        rec.station(station++, x, e, gs.u, y[n], y, n);
+          if (sp.mdot[i] > 0.0) r.max_slip_ratio = math::max(r.max_slip_ratio, v[i] / gs.u);
+        rec.station(station++, x, e, gs.u, p, v, n);
       }
       if (r.status != kMarchOk) break;
+      dp_total += y[n];
       double ratio[kMaxClasses];
       for (int i = 0; i < n; ++i) {
         const double veq = equilibrium_velocity(sp, gs, i);
-        ratio[i] = veq > 0.0 ? y[i] / veq : 0.0;
+        ratio[i] = veq > 0.0 ? v[i] / veq : 0.0;
       }
       rec.approach(e, ratio, n);
       prev_bend = 0;
@@ -327,7 +354,7 @@ KOKKOS_INLINE_FUNCTION MarchResult march_line(const LineModel<M>& line, const Sc
       double col[kMaxClasses];
       double vn[kMaxClasses], v1[kMaxClasses];
       for (int j = 0; j < n; ++j) {
-        vn[j] = y[j] * sin_a;
+        vn[j] = v[j] * sin_a;
         const int st = line.breakage.column(j, vn[j], col);
         if (st != breakage::kColumnOk && sp.mdot[j] > 0.0) {
           r.status = st == breakage::kBelowTable ? kImpactBelowTable
@@ -338,7 +365,7 @@ KOKKOS_INLINE_FUNCTION MarchResult march_line(const LineModel<M>& line, const Sc
         }
         for (int i = 0; i < n; ++i) xm[i * n + j] = col[i];
         // Tangential velocity kept, normal reduced by e, then sliding under centrifugal action.
-        v1[j] = y[j] * math::sqrt(cos_a * cos_a + line.solids.restitution * line.solids.restitution * sin_a * sin_a) *
+        v1[j] = v[j] * math::sqrt(cos_a * cos_a + line.solids.restitution * line.solids.restitution * sin_a * sin_a) *
                 math::exp(-line.solids.wall_friction * theta);
       }
       if (r.status != kMarchOk) break;
@@ -349,32 +376,34 @@ KOKKOS_INLINE_FUNCTION MarchResult march_line(const LineModel<M>& line, const Sc
       for (int i = 0; i < n; ++i) {
         double mom = 0.0;
         for (int j = 0; j <= i; ++j) mom += xm[i * n + j] * sp.mdot[j] * v1[j];
-        y[i] = m_new[i] > 0.0 ? mom / m_new[i] : v1[i];
+        v[i] = m_new[i] > 0.0 ? mom / m_new[i] : v1[i];
       }
       for (int i = 0; i < n; ++i) sp.mdot[i] = m_new[i];
       // Air: friction over the bend's centre-line length plus its minor loss.
-      y[n] -= (gs.f * theta * radius / sp.pipe_d + line.geom(e, kLossCoefficient)) * 0.5 * gs.rho * gs.u * gs.u;
+      const double dpb = (gs.f * theta * radius / sp.pipe_d + line.geom(e, kLossCoefficient)) * 0.5 * gs.rho * gs.u * gs.u;
+      dp_total += dpb;
+      p -= dpb;
       x += theta * radius;
-      if (!(y[n] > 0.0)) {
+      if (!(p > 0.0)) {
         r.status = kPressureLost;
         r.status_element = e;
-        r.status_value = y[n];
+        r.status_value = p;
         break;
       }
-      gs = gas_state(sp, y[n]);
-      rec.station(station++, x, e, gs.u, y[n], y, n);
+      gs = gas_state(sp, p);
+      rec.station(station++, x, e, gs.u, p, v, n);
       prev_bend = 1;
     }
-    rec.element_end(e, x, gas_state(sp, y[n]).u, y[n], sp.mdot, y, n);
+    rec.element_end(e, x, gas_state(sp, p).u, p, sp.mdot, v, n);
   }
   r.mass_out = 0.0;
   for (int i = 0; i < n; ++i) {
     r.m_out[i] = sp.mdot[i];
-    r.v_out[i] = y[i];
+    r.v_out[i] = v[i];
     r.mass_out += sp.mdot[i];
   }
-  r.p_out = y[n];
-  r.pressure_drop = line.gas.inlet_pressure - y[n];
+  r.p_out = p;
+  r.pressure_drop = dp_total;
   r.dust_fraction = r.mass_out > 0.0 ? sp.mdot[n - 1] / r.mass_out : 0.0;
   return r;
 }

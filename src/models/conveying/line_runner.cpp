@@ -103,16 +103,18 @@ double acceleration_length(const LineSpec& spec, const Scenario& sc, double d, d
   disp.strand = 0;
   const double veq = equilibrium_velocity(disp, gs, 0);
   const double target = fraction * veq;
-  double y[2] = {v0, spec.gas.inlet_pressure};
+  sp.p_start = spec.gas.inlet_pressure;
+  double y[2] = {v0 * v0, 0.0};  // (v^2, dp)
   const double h = spec.max_step;
   double s = 0.0;
-  if (y[0] >= target) return 0.0;
+  if (v0 >= target) return 0.0;
   while (s < max_length) {
-    const double prev = y[0];
+    const double prev = std::sqrt(y[0]);
     rk4_step(sp, s, h, y);
     s += h;
-    if (y[0] >= target) return s - h * (y[0] - target) / (y[0] - prev);  // linear within the step
     if (!(y[0] > 0.0)) return -1.0;
+    const double v = std::sqrt(y[0]);
+    if (v >= target) return s - h * (v - target) / (v - prev);  // linear within the step
   }
   return -1.0;
 }
