@@ -160,7 +160,7 @@ class BagStorageScene : public Scene {
         walls_.push_back({k / 2, k % 2 == 0 ? lo[k / 2] : hi[k / 2]});
         wall_names_.push_back(w);
       }
-      mark_wall_region();
+      mark_wall_region(geo);
     }
     cells_ = source_.n_cells();
 
@@ -255,7 +255,7 @@ class BagStorageScene : public Scene {
     std::ostringstream prof;
     prof.precision(10);
     prof << "time_s,time_h,x_m,y_m,z_m,distance_m,region,temperature_c,moisture_percent,adsorbed_percent,"
-            "liquid_percent,relative_humidity,bridge_mass_kg_kg,neck_radius_m,caking_strength_pa\n";
+            "liquid_percent,relative_humidity,bridge_mass_kg_kg,neck_radius_m,caking_strength_pa,mixing_ratio_kg_kg\n";
 
     const AmbientSchedule* amb = nullptr;
     for (const auto& bc : settings_.heat_bcs)
@@ -286,12 +286,15 @@ class BagStorageScene : public Scene {
       auto B = Kokkos::create_mirror_view_and_copy(HostMemSpace(), model.neck_radius());
       auto G = Kokkos::create_mirror_view_and_copy(HostMemSpace(), model.strength());
       auto RH = Kokkos::create_mirror_view_and_copy(HostMemSpace(), model.relative_humidity_field());
+      auto RV = Kokkos::create_mirror_view_and_copy(HostMemSpace(), model.vapour_density());
+      const Real p_air = settings_.moisture.pressure;
+      auto mixing = [&](Index i) { return mixing_ratio(vapour_pressure_from_density(RV(i), T(i)), p_air); };
       if (profiles_csv_) {
         for (Index i = 0; i < n; ++i) {
           prof << t << ',' << t / 3600.0 << ',' << cx(i, 0) << ',' << cx(i, 1) << ',' << cx(i, 2) << ',' << dist[i]
                << ',' << (region(i) == region_wall ? "wall" : "bulk") << ',' << T(i) - kelvin_offset << ','
                << pct * (X(i) + W(i)) << ',' << pct * X(i) << ',' << pct * W(i) << ',' << RH(i) << ',' << S(i) << ','
-               << B(i) << ',' << G(i) << '\n';
+               << B(i) << ',' << G(i) << ',' << mixing(i) << '\n';
         }
         write_text_atomic(join_path(ctx.out_dir, "profiles.csv"), prof.str());
       }
@@ -309,6 +312,9 @@ class BagStorageScene : public Scene {
         f.push_back(host("solid_bridge_mass_kg_kg", S, 1.0, 0.0));
         f.push_back(host("neck_radius_m", B, 1.0, 0.0));
         f.push_back(host("caking_strength_pa", G, 1.0, 0.0));
+        HostField mx{"mixing_ratio_kg_kg", std::vector<double>(n)};
+        for (Index i = 0; i < n; ++i) mx.values[i] = mixing(i);
+        f.push_back(mx);
         HostField mo{"moisture_percent", std::vector<double>(n)};
         for (Index i = 0; i < n; ++i) mo.values[i] = pct * (X(i) + W(i));
         f.push_back(mo);
@@ -373,6 +379,8 @@ class BagStorageScene : public Scene {
     s["max_moisture_percent"] = 100.0 * d.max_moisture;
     s["boundary_heat_in_j"] = model.boundary_heat_in();
     s["max_cells_with_bridge_liquid"] = condensing_max;
+    s["matrix_nnz"] = model.matrix_nnz();
+    s["picard_passes"] = settings_.picard_passes;
     s["vapour_solves"] = vapour_solves;
     s["mean_cg_iterations_vapour"] = vapour_solves ? static_cast<double>(vapour_its) / vapour_solves : 0.0;
     s["mean_cg_iterations_heat"] = steps ? static_cast<double>(heat_its) / (steps * settings_.picard_passes) : 0.0;
@@ -393,8 +401,9 @@ class BagStorageScene : public Scene {
     return best;
   }
 
-  void mark_wall_region() {
+  void mark_wall_region(const CaseNode& geo) {
     const Index nc = source_.n_cells();
+    Index walls = 0;
     source_.region_names = {"bulk", "wall"};
     source_.cell_region.assign(nc, region_bulk);
     for (Index c = 0; c < nc; ++c) {
@@ -402,8 +411,14 @@ class BagStorageScene : public Scene {
       const Index b = source_.cell_node_offsets[c], e = source_.cell_node_offsets[c + 1];
       for (Index k = b; k < e; ++k)
         for (int d = 0; d < 3; ++d) m[d] += source_.points[source_.cell_nodes[k]][d] / (e - b);
-      if (distance_from_surface(m[0], m[1], m[2]) < wall_thickness_) source_.cell_region[c] = region_wall;
+      if (distance_from_surface(m[0], m[1], m[2]) < wall_thickness_) {
+        source_.cell_region[c] = region_wall;
+        ++walls;
+      }
     }
+    if (walls == 0)
+      geo.fail("wall_thickness_m", "no cell centroid lies within the wall thickness of the wall patches; refine the "
+                                   "mesh next to them (the wall is the cells whose centroid is closer than this)");
   }
 
   void read_material(const CaseNode& mat) {

@@ -89,26 +89,33 @@ Index update_condensation_modes(Index n, const MoistureProps& mp, Real dt, const
   return changes;
 }
 
-// New X, W and the exchange rate mdot (kg/(m^3 s)) from the solved vapour density.
-void update_solids_moisture(Index n, Real dt, const ConstScalarField& eps, const ConstScalarField& rhob,
-                            const ConstScalarField& rv, const ConstScalarField& X_old, const ConstScalarField& W_old,
-                            const ConstScalarField& ga, const ConstScalarField& sa, const ConstScalarField& gc,
-                            const ConstScalarField& sc, const ConstIndexView& mode, const ScalarField& X,
-                            const ScalarField& W, const ScalarField& mdot) {
+// New state from the solved vapour density. The bridge liquid follows its (linear) law; the
+// exchange rate is taken from the exact discrete vapour balance of the cell,
+//   V mdot = inflow(rho_v) - eps V (rho_v - rho_v^n)/dt,
+// and the adsorbed moisture takes the rest, so each cell's water balance closes to round-off. The
+// solver residual (relative 1e-12 of the step's change) thereby lands in the solids, which hold
+// ~99 % of the water, instead of being amplified in the vapour by G dt / eps.
+void update_moisture(Index n, Real dt, const ConstScalarField& vol, const ConstScalarField& eps,
+                     const ConstScalarField& rhob, const ConstScalarField& rv_sol, const ConstScalarField& inflow,
+                     const ConstScalarField& rv_old, const ConstScalarField& X_old, const ConstScalarField& W_old,
+                     const ConstScalarField& gc, const ConstScalarField& sc, const ConstIndexView& mode,
+                     const ScalarField& rv, const ScalarField& X, const ScalarField& W, const ScalarField& mdot) {
   Kokkos::parallel_for(
-      GF_LABEL("bag::solids_moisture"), CellPolicy(0, n), KOKKOS_LAMBDA(Index i) {
-        const Real rb = rhob(i);
-        if (!(eps(i) > 0 && rb > 0)) {
-          X(i) = W(i) = mdot(i) = 0;
+      GF_LABEL("bag::update_moisture"), CellPolicy(0, n), KOKKOS_LAMBDA(Index i) {
+        const Real rb = rhob(i), e = eps(i);
+        if (!(e > 0 && rb > 0)) {
+          rv(i) = X(i) = W(i) = mdot(i) = 0;
           return;
         }
-        const Real x = X_old(i) + dt * (ga(i) * rv(i) + sa(i)) / rb;
+        const Real r = rv_sol(i);
         const int m = mode(i);
-        const Real w = m == ModeCondensing ? W_old(i) + dt * (gc(i) * rv(i) + sc(i)) / rb
-                                           : (m == ModeDriedOut ? 0.0 : W_old(i));
-        X(i) = x;
+        const Real w =
+            m == ModeCondensing ? W_old(i) + dt * (gc(i) * r + sc(i)) / rb : (m == ModeDriedOut ? 0.0 : W_old(i));
+        const Real md = inflow(i) / vol(i) - e * (r - rv_old(i)) / dt;
+        rv(i) = r;
         W(i) = w;
-        mdot(i) = rb * ((x - X_old(i)) + (w - W_old(i))) / dt;
+        X(i) = X_old(i) + dt * md / rb - (w - W_old(i));
+        mdot(i) = md;
       });
 }
 
@@ -242,9 +249,15 @@ void BagModel::set_heat_bcs(Real t_mid) {
     const HeatBC& bc = settings_.heat_bcs[k];
     const Patch& p = *bc_patch_[k];
     switch (bc.kind) {
-      case HeatBCKind::Adiabatic: heat_.set_zero_flux(p); break;
-      case HeatBCKind::Fixed: heat_.set_fixed_value(p, bc.ambient.temperature_k(t_mid)); break;
-      case HeatBCKind::Film: heat_.set_film(p, bc.film_coefficient, bc.ambient.temperature_k(t_mid)); break;
+      case HeatBCKind::Adiabatic:
+        heat_.set_zero_flux(p);
+        break;
+      case HeatBCKind::Fixed:
+        heat_.set_fixed_value(p, bc.ambient.temperature_k(t_mid));
+        break;
+      case HeatBCKind::Film:
+        heat_.set_film(p, bc.film_coefficient, bc.ambient.temperature_k(t_mid));
+        break;
     }
   }
 }
@@ -269,68 +282,73 @@ StepStats BagModel::step(Real t, Real dt) {
         KOKKOS_LAMBDA(Index i) { mode(i) = (eps(i) > 0 && W_old(i) > 0) ? ModeCondensing : ModeOff; });
   }
   Real q_rate = 0;
-  for (int pass = 0; pass < settings_.picard_passes; ++pass) {
-    // Linearisation point: the step's start on the first pass, the latest iterate afterwards.
-    Kokkos::deep_copy(T_m_, pass == 0 ? T_old_ : T_);
-    Kokkos::deep_copy(rv_star_, pass == 0 ? rv_old_ : rv_);
-    {
-      auto T_m = T_m_;
-      auto eps = eps_;
-      auto gam = gamma_v_;
-      const VapourDiffusivity dv = mp.vapour;
-      const Real p = mp.tortuosity_exponent;
-      Kokkos::parallel_for(
-          GF_LABEL("bag::vapour_diffusivity"), CellPolicy(0, n), KOKKOS_LAMBDA(Index i) {
-            const Real e = eps(i);
-            gam(i) = e > 0 ? dv(T_m(i)) * math::pow(e, p) : 0.0;
-          });
-      vap_.set_diffusivity(gamma_v_);
-    }
-    Kokkos::deep_copy(rv_sol_, rv_star_);
-    int as = 0;
-    for (;; ++as) {
-      exchange_coefficients(n, mp, dt, vol_, eps_, rhob_, T_m_, rv_star_, rv_old_, X_old_, W_old_, mode_, ga_, sa_,
-                            gc_, sc_, cap_, rhs_);
-      const SolveStats s = vap_.solve(cap_, rhs_, rv_sol_);
-      ++st.vapour_solves;
-      st.vapour_iterations += s.iterations;
-      const Index changes =
-          update_condensation_modes(n, mp, dt, eps_, rhob_, T_m_, rv_sol_, W_old_, gc_, sc_, mode_);
-      if (changes == 0) break;
-      if (as + 1 >= settings_.active_set_iterations) {
-        std::ostringstream os;
-        os << "bag model: the condensation active set did not settle after " << settings_.active_set_iterations
-           << " re-solves at t = " << t << " s (dt = " << dt << " s); " << changes
-           << " cells still switching. Reduce time.dt_s.";
-        throw NumericalError(os.str());
+  try {
+    for (int pass = 0; pass < settings_.picard_passes; ++pass) {
+      // Linearisation point: the step's start on the first pass, the latest iterate afterwards.
+      Kokkos::deep_copy(T_m_, pass == 0 ? T_old_ : T_);
+      Kokkos::deep_copy(rv_star_, pass == 0 ? rv_old_ : rv_);
+      {
+        auto T_m = T_m_;
+        auto eps = eps_;
+        auto gam = gamma_v_;
+        const VapourDiffusivity dv = mp.vapour;
+        const Real p = mp.tortuosity_exponent;
+        Kokkos::parallel_for(
+            GF_LABEL("bag::vapour_diffusivity"), CellPolicy(0, n), KOKKOS_LAMBDA(Index i) {
+              const Real e = eps(i);
+              gam(i) = e > 0 ? dv(T_m(i)) * math::pow(e, p) : 0.0;
+            });
+        vap_.set_diffusivity(gamma_v_);
       }
-    }
-    update_solids_moisture(n, dt, eps_, rhob_, rv_sol_, X_old_, W_old_, ga_, sa_, gc_, sc_, mode_, X_, W_, mdot_);
-    vap_.net_inflow(rv_sol_, inflow_);
-    conservative_update(n, dt, eps_, vol_, rv_old_, inflow_, mdot_, -1.0, rv_);
+      Kokkos::deep_copy(rv_sol_, rv_star_);
+      int as = 0;
+      for (;; ++as) {
+        exchange_coefficients(n, mp, dt, vol_, eps_, rhob_, T_m_, rv_star_, rv_old_, X_old_, W_old_, mode_, ga_, sa_,
+                              gc_, sc_, cap_, rhs_);
+        const SolveStats s = vap_.solve(cap_, rhs_, rv_sol_);
+        ++st.vapour_solves;
+        st.vapour_iterations += s.iterations;
+        const Index changes = update_condensation_modes(n, mp, dt, eps_, rhob_, T_m_, rv_sol_, W_old_, gc_, sc_, mode_);
+        if (changes == 0) break;
+        if (as + 1 >= settings_.active_set_iterations) {
+          std::ostringstream os;
+          os << "bag model: the condensation active set did not settle after " << settings_.active_set_iterations
+             << " re-solves at t = " << t << " s (dt = " << dt << " s); " << changes
+             << " cells still switching. Reduce time.dt_s.";
+          throw NumericalError(os.str());
+        }
+      }
+      vap_.net_inflow(rv_sol_, inflow_);
+      update_moisture(n, dt, vol_, eps_, rhob_, rv_sol_, inflow_, rv_old_, X_old_, W_old_, gc_, sc_, mode_, rv_, X_, W_,
+                      mdot_);
 
-    // Heat with the latent heat of the exchanged mass as a known source.
-    {
-      auto rhoc = rhoc_;
-      auto vol = vol_;
-      auto T_old = T_old_;
-      auto mdot = mdot_;
-      auto cap = cap_;
-      auto rhs = rhs_;
-      const Real L = mp.latent_heat;
-      Kokkos::parallel_for(
-          GF_LABEL("bag::heat_rows"), CellPolicy(0, n), KOKKOS_LAMBDA(Index i) {
-            const Real c = rhoc(i) * vol(i) / dt;
-            cap(i) = c;
-            rhs(i) = c * T_old(i) + L * vol(i) * mdot(i);
-          });
+      // Heat with the latent heat of the exchanged mass as a known source.
+      {
+        auto rhoc = rhoc_;
+        auto vol = vol_;
+        auto T_old = T_old_;
+        auto mdot = mdot_;
+        auto cap = cap_;
+        auto rhs = rhs_;
+        const Real L = mp.latent_heat;
+        Kokkos::parallel_for(
+            GF_LABEL("bag::heat_rows"), CellPolicy(0, n), KOKKOS_LAMBDA(Index i) {
+              const Real c = rhoc(i) * vol(i) / dt;
+              cap(i) = c;
+              rhs(i) = c * T_old(i) + L * vol(i) * mdot(i);
+            });
+      }
+      Kokkos::deep_copy(T_sol_, T_);
+      const SolveStats sh = heat_.solve(cap_, rhs_, T_sol_);
+      st.heat_iterations += sh.iterations;
+      heat_.net_inflow(T_sol_, inflow_);
+      conservative_update(n, dt, rhoc_, vol_, T_old_, inflow_, mdot_, mp.latent_heat, T_);
+      if (pass + 1 == settings_.picard_passes) q_rate = heat_.boundary_inflow(T_sol_);
     }
-    Kokkos::deep_copy(T_sol_, T_);
-    const SolveStats sh = heat_.solve(cap_, rhs_, T_sol_);
-    st.heat_iterations += sh.iterations;
-    heat_.net_inflow(T_sol_, inflow_);
-    conservative_update(n, dt, rhoc_, vol_, T_old_, inflow_, mdot_, mp.latent_heat, T_);
-    if (pass + 1 == settings_.picard_passes) q_rate = heat_.boundary_inflow(T_sol_);
+  } catch (const NumericalError& e) {
+    std::ostringstream os;
+    os << e.what() << "; during the step from t = " << t << " s to " << t + dt << " s";
+    throw NumericalError(os.str());
   }
   heat_in_ += dt * q_rate;
   heat_gross_ += dt * std::fabs(q_rate);
@@ -390,14 +408,22 @@ void BagModel::check_state(Real t) const {
   auto sub = [&](const ScalarField& f) { return value_at(f, bad); };
   const Real tv = sub(T_), rvv = sub(rv_), xv = sub(X_), wv = sub(W_), sv = sub(S_);
   std::string what;
-  if (!std::isfinite(tv) || !(tv > 0)) what = "temperature = " + std::to_string(tv) + " K";
-  else if (!std::isfinite(rvv)) what = "vapour density is not finite";
-  else if (!std::isfinite(xv)) what = "adsorbed moisture X is not finite";
-  else if (!std::isfinite(wv)) what = "bridge liquid W is not finite";
-  else if (!std::isfinite(sv)) what = "solid-bridge mass is not finite";
-  else if (rvv < 0) what = "negative vapour density " + std::to_string(rvv) + " kg/m^3";
-  else if (xv < 0) what = "negative adsorbed moisture X = " + std::to_string(xv);
-  else if (wv < 0) what = "negative bridge liquid W = " + std::to_string(wv);
+  if (!std::isfinite(tv) || !(tv > 0))
+    what = "temperature = " + std::to_string(tv) + " K";
+  else if (!std::isfinite(rvv))
+    what = "vapour density is not finite";
+  else if (!std::isfinite(xv))
+    what = "adsorbed moisture X is not finite";
+  else if (!std::isfinite(wv))
+    what = "bridge liquid W is not finite";
+  else if (!std::isfinite(sv))
+    what = "solid-bridge mass is not finite";
+  else if (rvv < 0)
+    what = "negative vapour density " + std::to_string(rvv) + " kg/m^3";
+  else if (xv < 0)
+    what = "negative adsorbed moisture X = " + std::to_string(xv);
+  else if (wv < 0)
+    what = "negative bridge liquid W = " + std::to_string(wv);
   else {
     std::ostringstream os;
     os << "relative humidity " << rvv / saturation_vapour_density(tv) << " > 1 without condensation";

@@ -21,9 +21,12 @@
 // liquid they hold), each switch followed by a re-solve. Temperature then takes the latent heat of
 // the exchanged mass as a known source. `picard_passes` (default 2) repeats moisture -> heat with
 // the new temperature, removing the lag of the splitting. Conservation by construction: after each
-// solve the new state is formed from the exact discrete flux balance of the solved field
-// (T = T^n + dt/(rho c V) (sum of face fluxes + L V mdot), same for rho_v), so total water and
-// energy change only by round-off and by the boundary heat flow, whatever the solver residual.
+// solve the new state is formed from the exact discrete flux balance of the solved field:
+// T = T^n + dt/(rho c V) (sum of face fluxes + L V mdot), and the exchange rate mdot of each cell
+// is the vapour's own balance (face fluxes minus storage), the adsorbed moisture taking what the
+// bridge liquid does not. Total water and energy therefore change only by round-off and by the
+// boundary heat flow, whatever the solver residual; CG stops at a residual 1e-12 of the step's
+// initial one, so a state at rest stays at rest.
 #pragma once
 
 #include <string>
@@ -122,6 +125,7 @@ class BagModel {
   Real value_at(const ScalarField& f, Index cell) const;
   const BagSettings& settings() const { return settings_; }
   Index cells() const { return n_; }
+  Index matrix_nnz() const { return heat_.nnz(); }
 
  private:
   void set_heat_bcs(Real t_mid);

@@ -37,7 +37,8 @@ ImplicitDiffusion::ImplicitDiffusion(const Mesh& mesh, std::string field_name, S
       offsets_(mesh.cell_face_offsets),
       cell_faces_(mesh.cell_faces),
       face_cells_(mesh.face_cells),
-      face_area_(mesh.face_area) {
+      face_area_(mesh.face_area),
+      cell_x_(mesh.cell_centroid_host) {
   const std::string p = "granflow::diffusion::" + name_ + "::";
   d_own_ = alloc(p + "d_own", n_faces_);
   d_nb_ = alloc(p + "d_nb", n_faces_);
@@ -85,8 +86,24 @@ SolveStats ImplicitDiffusion::solve(const ConstScalarField& capacity, const Cons
 
   SolveStats st;
   const Real bnorm = KokkosBlas::nrm2(rhs_);
-  if (!std::isfinite(bnorm))
-    throw NumericalError("implicit solve for " + name_ + ": right-hand side is not finite (NaN/Inf in the inputs)");
+  if (!std::isfinite(bnorm)) {
+    // Name the first cell whose right-hand side is not finite (NaN/Inf in the state or sources).
+    auto rhs = rhs_;
+    Index bad = n_cells_;
+    Kokkos::parallel_reduce(
+        GF_LABEL("diffusion::find_nonfinite"), CellPolicy(0, n_cells_),
+        KOKKOS_LAMBDA(Index i, Index & first) {
+          if (!math::isfinite(rhs(i)) && i < first) first = i;
+        },
+        Kokkos::Min<Index>(bad));
+    std::ostringstream os;
+    os << "implicit solve for " << name_ << ": right-hand side is not finite";
+    if (bad < n_cells_)
+      os << " in cell " << bad << " at (" << cell_x_(bad, 0) << ", " << cell_x_(bad, 1) << ", " << cell_x_(bad, 2)
+         << ") m";
+    os << " (NaN/Inf in the state or the sources)";
+    throw NumericalError(os.str());
+  }
   if (bnorm == 0.0) {
     Kokkos::deep_copy(u, 0.0);
     return st;
@@ -95,7 +112,12 @@ SolveStats ImplicitDiffusion::solve(const ConstScalarField& capacity, const Cons
   Kokkos::deep_copy(r_, rhs_);
   KokkosSparse::spmv("N", -1.0, a, u, 1.0, r_);
   Real rnorm = KokkosBlas::nrm2(r_);
-  const Real target = settings_.tolerance * bnorm;
+  // Converged when the residual has fallen by `tolerance` from that of the initial guess (the
+  // previous state): the error is then relative to the change over the step, not to the field's
+  // magnitude (T ~ 300 K), so a state at rest stays at rest to round-off. The floor is the
+  // round-off level of the right-hand side itself.
+  const Real r0 = rnorm;
+  const Real target = std::max(settings_.tolerance * r0, 1e-15 * bnorm);
   KokkosBlas::mult(0.0, z_, 1.0, inv_diag_, r_);  // z = D^-1 r
   Kokkos::deep_copy(p_, z_);
   Real rz = KokkosBlas::dot(r_, z_);
@@ -116,11 +138,11 @@ SolveStats ImplicitDiffusion::solve(const ConstScalarField& capacity, const Cons
     rz = rz_new;
   }
   st.iterations = it;
-  st.relative_residual = rnorm / bnorm;
+  st.relative_residual = r0 > 0 ? rnorm / r0 : 0.0;
   if (!(rnorm <= target)) {
     std::ostringstream os;
     os << "implicit solve for " << name_ << " did not converge: relative residual " << st.relative_residual
-       << " after " << it << " CG iterations (tolerance " << settings_.tolerance << ", limit "
+       << " (of the initial residual) after " << it << " CG iterations (tolerance " << settings_.tolerance << ", limit "
        << settings_.max_iterations << ", " << n_cells_ << " cells)";
     throw NumericalError(os.str());
   }

@@ -18,7 +18,7 @@ struct SolveStats {
 };
 
 struct SolverSettings {
-  Real tolerance = 1e-12;  // on ||r||_2 / ||b||_2
+  Real tolerance = 1e-12;  // on ||r||_2 / ||r_0||_2, r_0 the residual of the initial guess
   int max_iterations = 5000;
 };
 
@@ -58,6 +58,7 @@ class ImplicitDiffusion {
   ConstIndexView offsets_, cell_faces_;
   ConstFaceCellsView face_cells_;
   ConstScalarField face_area_;
+  Kokkos::View<const Real* [3], Layout, HostMemSpace> cell_x_;  // for messages only
   ScalarField d_own_, d_nb_, cond_, bc_coef_, bc_value_;
   Matrix::row_map_type::non_const_type row_map_;
   Matrix::index_type::non_const_type entries_;

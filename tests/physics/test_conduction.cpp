@@ -1,0 +1,159 @@
+// Implicit face-based conduction (kernels/diffusion.hpp + ImplicitDiffusion): the erfc solution
+// of a semi-infinite slab after a surface step (L-infinity bound and second order in space), the
+// same on a 2D box, exact series conduction through a two-region wall with a film, and the
+// discrete energy balance against the boundary heat flow.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <vector>
+
+#include "core/error.hpp"
+#include "core/generators.hpp"
+#include "core/mesh.hpp"
+#include "models/caking/implicit_diffusion.hpp"
+
+using namespace granflow;
+using namespace granflow::caking;
+
+namespace {
+
+struct Slab {
+  Real linf = 0;
+  Real energy_error = 0;
+};
+
+// alpha = 1 (k = 1, rho c = 1), T0 = 0, T(x=0) = 1 for t > 0, adiabatic far end at x = 1;
+// backward Euler with dt = 0.5 h^2 so the O(dt) time error scales like h^2 too.
+Slab run_slab(const Mesh& m, Real h, Real t_end) {
+  const Index n = m.n_owned;
+  ImplicitDiffusion op(m, "temperature");
+  ScalarField k("granflow::test::k", n), cap("granflow::test::cap", n), rhs("granflow::test::rhs", n),
+      T("granflow::test::T", n), Told("granflow::test::Told", n), inflow("granflow::test::inflow", n);
+  Kokkos::deep_copy(k, 1.0);
+  op.set_diffusivity(k);
+  op.set_fixed_value(m.patch("xmin"), 1.0);
+  const int steps = static_cast<int>(std::ceil(t_end / (0.5 * h * h)));
+  const Real dt = t_end / steps;
+  auto vol = m.cell_volume;
+  Kokkos::parallel_for(
+      "granflow::test::cap", CellPolicy(0, n), KOKKOS_LAMBDA(Index i) { cap(i) = vol(i) / dt; });
+  Real heat_in = 0;
+  for (int s = 0; s < steps; ++s) {
+    Kokkos::deep_copy(Told, T);
+    Kokkos::parallel_for(
+        "granflow::test::rhs", CellPolicy(0, n), KOKKOS_LAMBDA(Index i) { rhs(i) = cap(i) * Told(i); });
+    op.solve(cap, rhs, T);
+    heat_in += dt * op.boundary_inflow(T);
+  }
+  Slab r;
+  auto Th = Kokkos::create_mirror_view_and_copy(HostMemSpace(), T);
+  Real energy = 0;
+  for (Index i = 0; i < n; ++i) {
+    const Real x = m.cell_centroid_host(i, 0);
+    const Real exact = std::erfc(x / (2.0 * std::sqrt(t_end)));
+    r.linf = std::max(r.linf, std::fabs(Th(i) - exact));
+    energy += Th(i) * m.cell_volume_host(i);
+  }
+  r.energy_error = std::fabs(energy - heat_in) / heat_in;
+  return r;
+}
+
+}  // namespace
+
+// L-infinity error at t = 0.01 (penetration 2 sqrt(t) = 0.2, the far end at x = 1 sees
+// erfc(5) ~ 1.5e-12). Bound: 2e-3 at h = 0.01, a factor 2 above the measured 1.01e-3 (errors
+// 1.63e-2, 4.07e-3, 1.01e-3, 2.53e-4 for n = 25..200: order 2.0); a first-order boundary
+// treatment (e.g. the half-cell distance taken as h) gives errors of ~1e-2 at h = 0.01.
+// The energy balance here uses the solved field directly, so it closes to the CG tolerance.
+TEST(Conduction, ErfcSemiInfiniteSlabSecondOrder) {
+  const Real t_end = 0.01;
+  std::vector<Real> err;
+  for (Index n : {25, 50, 100, 200}) {
+    const Mesh m = build_mesh(line_source(n, 0.0, 1.0, 1.0));
+    const Slab s = run_slab(m, 1.0 / n, t_end);
+    err.push_back(s.linf);
+    std::printf("erfc slab: n = %d  Linf = %.4e  energy balance = %.2e\n", n, s.linf, s.energy_error);
+    EXPECT_LT(s.energy_error, 1e-9) << "energy balance vs boundary heat flow, n = " << n;
+  }
+  EXPECT_LT(err[2], 2e-3);
+  for (std::size_t k = 1; k < err.size(); ++k) {
+    const Real order = std::log2(err[k - 1] / err[k]);
+    EXPECT_GT(order, 1.8) << "observed order between refinements " << k - 1 << " and " << k << ": errors "
+                          << err[k - 1] << " -> " << err[k];
+  }
+}
+
+// The same solution on a 2D box (cells 100 x 4) with the step on xmin: the face-based operator
+// must give the 1D answer (the y faces carry no flux) with the same error as the line.
+TEST(Conduction, ErfcOnBoxMeshMatchesLine) {
+  BoxSpec b;
+  b.n = {100, 4, 1};
+  b.hi = {1.0, 0.2, 0.05};
+  const Mesh box = build_mesh(box_source(b));
+  const Mesh line = build_mesh(line_source(100, 0.0, 1.0, 1.0));
+  const Slab sb = run_slab(box, 0.01, 0.01);
+  const Slab sl = run_slab(line, 0.01, 0.01);
+  EXPECT_LT(sb.linf, 2e-3);
+  EXPECT_NEAR(sb.linf, sl.linf, 1e-9);
+  EXPECT_LT(sb.energy_error, 1e-9);
+}
+
+// Steady conduction through a 5 mm LDPE layer (k = 0.33) and 95 mm of bed (k = 0.13) with a film
+// (h = 10) outside at 40 C and 18 C fixed inside: the series resistances give the exact flux
+// q = 22 / (1/10 + 0.005/0.33 + 0.095/0.13) and a piecewise-linear profile, which the two-point
+// flux with the series face mean reproduces to round-off on any mesh aligned with the interface.
+TEST(Conduction, SeriesWallWithFilmIsExact) {
+  MeshSource src = line_source(40, 0.0, 0.1, 1.0);  // 2.5 mm cells: the interface at 5 mm is a face
+  src.region_names = {"bulk", "wall"};
+  src.cell_region.assign(40, 0);
+  for (int i = 0; i < 40; ++i)
+    if ((i + 0.5) * 0.1 / 40 < 0.005) src.cell_region[i] = 1;
+  const Mesh m = build_mesh(src);
+  const Index n = m.n_owned;
+  ScalarField k("granflow::test::k", n), cap("granflow::test::cap", n), rhs("granflow::test::rhs", n),
+      T("granflow::test::T", n);
+  auto reg = m.cell_region;
+  Kokkos::parallel_for(
+      "granflow::test::k", CellPolicy(0, n), KOKKOS_LAMBDA(Index i) { k(i) = reg(i) == 1 ? 0.33 : 0.13; });
+  ImplicitDiffusion op(m, "temperature", SolverSettings{1e-14, 10000});
+  op.set_diffusivity(k);
+  op.set_film(m.patch("xmin"), 10.0, 40.0);
+  op.set_fixed_value(m.patch("xmax"), 18.0);
+  Kokkos::deep_copy(cap, 0.0);  // steady state: no capacity
+  Kokkos::deep_copy(rhs, 0.0);
+  const SolveStats st = op.solve(cap, rhs, T);
+  EXPECT_GT(st.iterations, 0);
+  const Real q = 22.0 / (1.0 / 10 + 0.005 / 0.33 + 0.095 / 0.13);
+  EXPECT_NEAR(op.boundary_inflow(m.patch("xmin"), T), q, 1e-10 * q);
+  EXPECT_NEAR(op.boundary_inflow(m.patch("xmax"), T), -q, 1e-10 * q);
+  auto Th = Kokkos::create_mirror_view_and_copy(HostMemSpace(), T);
+  const Real ts = 40.0 - q / 10.0;  // outer surface
+  for (Index i = 0; i < n; ++i) {
+    const Real x = m.cell_centroid_host(i, 0);
+    const Real exact = x < 0.005 ? ts - q * x / 0.33 : ts - q * 0.005 / 0.33 - q * (x - 0.005) / 0.13;
+    EXPECT_NEAR(Th(i), exact, 1e-9) << "cell " << i;
+  }
+}
+
+TEST(Conduction, NonConvergedSolveThrowsWithResidualAndIterations) {
+  const Mesh m = build_mesh(line_source(200, 0.0, 1.0, 1.0));
+  const Index n = m.n_owned;
+  ScalarField k("granflow::test::k", n), cap("granflow::test::cap", n), rhs("granflow::test::rhs", n),
+      T("granflow::test::T", n);
+  Kokkos::deep_copy(k, 1.0);
+  Kokkos::deep_copy(cap, 1e-6);
+  Kokkos::deep_copy(rhs, 0.0);
+  ImplicitDiffusion op(m, "temperature", SolverSettings{1e-12, 3});
+  op.set_diffusivity(k);
+  op.set_fixed_value(m.patch("xmin"), 1.0);
+  try {
+    op.solve(cap, rhs, T);
+    FAIL() << "expected NumericalError";
+  } catch (const NumericalError& e) {
+    const std::string w = e.what();
+    EXPECT_NE(w.find("temperature"), std::string::npos) << w;
+    EXPECT_NE(w.find("residual"), std::string::npos) << w;
+    EXPECT_NE(w.find("after 3 CG iterations"), std::string::npos) << w;
+  }
+}
