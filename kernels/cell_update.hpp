@@ -6,10 +6,13 @@
 
 namespace granflow::kernels {
 
+// Classes accumulated together per pass over a cell's faces.
+constexpr Index kGatherBlock = 8;
+
 // q_out = a * q_base + b * (q_stage - dt/V * sum_faces sign * (F + G))   (one SSP-RK stage)
 inline void gather_update(const ExecSpace& exec, const MeshViews& m, const ConstCellField& q_base,
                           const ConstCellField& q_stage, const Kokkos::View<const Real**, Layout, MemSpace>& F,
-                          const Kokkos::View<const Real**, Layout, MemSpace>& G, Real dt, Real a, Real b,
+                          const Kokkos::View<const Real**, Layout, MemSpace>& G, Real dt, Real a, Real b_coef,
                           const CellField& q_out) {
   const Index ncls = static_cast<Index>(q_stage.extent(1));
   const bool has_g = G.extent(0) > 0;
@@ -21,14 +24,21 @@ inline void gather_update(const ExecSpace& exec, const MeshViews& m, const Const
       GF_LABEL("cell_gather_update"), Kokkos::RangePolicy<ExecSpace>(exec, 0, m.n_owned),
       KOKKOS_LAMBDA(const Index c) {
         const Real s = dt / vol(c);
-        for (Index k = 0; k < ncls; ++k) {
-          Real div = 0;
+        // Classes in blocks of kBlock held in registers, so the CSR map is read once per block
+        // (not once per class); the face order per class stays fixed, so sums are reproducible.
+        for (Index k0 = 0; k0 < ncls; k0 += kGatherBlock) {
+          const Index nb = ncls - k0 < kGatherBlock ? ncls - k0 : kGatherBlock;
+          Real div[kGatherBlock] = {};
           for (Index j = off(c); j < off(c + 1); ++j) {
             const Index f = cf(j);
-            div += sg(j) * (has_g ? F(f, k) + G(f, k) : F(f, k));
+            const Real sj = sg(j);
+            for (Index b = 0; b < nb; ++b) div[b] += sj * (has_g ? F(f, k0 + b) + G(f, k0 + b) : F(f, k0 + b));
           }
-          const Real euler = q_stage(c, k) - s * div;
-          q_out(c, k) = a == 0.0 ? b * euler : a * q_base(c, k) + b * euler;
+          for (Index b = 0; b < nb; ++b) {
+            const Index k = k0 + b;
+            const Real euler = q_stage(c, k) - s * div[b];
+            q_out(c, k) = a == 0.0 ? b_coef * euler : a * q_base(c, k) + b_coef * euler;
+          }
         }
       });
 }

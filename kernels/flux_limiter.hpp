@@ -10,6 +10,7 @@
 // exactly: a min() would let more in than alpha planned for); the outside has factor 1.
 #pragma once
 
+#include "kernels/cell_update.hpp"
 #include "kernels/mesh_views.hpp"
 
 namespace granflow::kernels {
@@ -35,16 +36,22 @@ inline void positivity_factors(const ExecSpace& exec, const MeshViews& m, const 
   Kokkos::parallel_for(
       GF_LABEL("limiter_positivity"), Kokkos::RangePolicy<ExecSpace>(exec, 0, m.n_owned),
       KOKKOS_LAMBDA(const Index c) {
-        for (Index k = 0; k < ncls; ++k) {
-          Real out_bulk = 0, out_ex = 0;
+        for (Index k0 = 0; k0 < ncls; k0 += kGatherBlock) {
+          const Index nb = ncls - k0 < kGatherBlock ? ncls - k0 : kGatherBlock;
+          Real out_bulk[kGatherBlock] = {}, out_ex[kGatherBlock] = {};
           for (Index j = off(c); j < off(c + 1); ++j) {
             const Index f = cf(j);
-            const Real fb = sg(j) * F(f, k);
-            if (sg(j) * U(f) > 0) out_bulk += math::fabs(fb);
-            if (has_g) out_ex += math::max(sg(j) * G(f, k), 0.0);
+            const bool leaving = sg(j) * U(f) > 0;
+            for (Index b = 0; b < nb; ++b) {
+              if (leaving) out_bulk[b] += math::fabs(F(f, k0 + b));
+              if (has_g) out_ex[b] += math::max(sg(j) * G(f, k0 + b), 0.0);
+            }
           }
-          const Real avail = q(c, k) * vol(c) / dt - out_ex;
-          beta(c, k) = out_bulk > avail ? math::max(avail, 0.0) / out_bulk : 1.0;
+          for (Index b = 0; b < nb; ++b) {
+            const Index k = k0 + b;
+            const Real avail = q(c, k) * vol(c) / dt - out_ex[b];
+            beta(c, k) = out_bulk[b] > avail ? math::max(avail, 0.0) / out_bulk[b] : 1.0;
+          }
         }
       });
 }

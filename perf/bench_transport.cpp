@@ -38,6 +38,7 @@ MeshSource shuffled(const MeshSource& s, unsigned seed) {
 struct Result {
   double step_s, flux_gather_s, atomic_s;
   double bytes_step, bytes_fg;
+  int sweeps;
 };
 
 Result measure(const Mesh& m, int nk, kernels::Limiter lim, int rk, int reps) {
@@ -45,22 +46,30 @@ Result measure(const Mesh& m, int nk, kernels::Limiter lim, int rk, int reps) {
   o.limiter = lim;
   o.rk_order = rk;
   o.cfl = 0.5;
-  Transport tr(m, nk, o, std::vector<PatchBC>(m.patches.size()), false);
+  // Uniform flow through the box: inflow on the min faces, outflow on the max faces, so the field is
+  // divergence-free and the packing limiter's first sweep already finds nothing to limit (as in
+  // full material); a compressing field would pile material against walls and iterate.
+  std::vector<PatchBC> bcs(m.patches.size());
+  for (std::size_t p = 0; p < m.patches.size(); ++p) {
+    const std::string& name = m.patches[p].name;
+    if (name.find("min") != std::string::npos) bcs[p] = PatchBC{BCKind::Inflow, std::vector<Real>(nk, 0.1)};
+    if (name.find("max") != std::string::npos) bcs[p] = PatchBC{BCKind::Outflow, {}};
+  }
+  Transport tr(m, nk, o, bcs, false);
   CellField q(GF_LABEL("bench_q"), m.n_local, nk);
   Kokkos::deep_copy(q, 0.1);
   ScalarField U(GF_LABEL("bench_U"), m.n_faces);
   {
     auto n = m.face_normal;
     auto a = m.face_area;
-    auto fc = m.face_cells;
     Kokkos::parallel_for(
-        GF_LABEL("bench_velocity"), CellPolicy(0, m.n_faces), KOKKOS_LAMBDA(const Index f) {
-          U(f) = fc(f, 1) >= 0 ? a(f) * (1.0 * n(f, 0) + 0.5 * n(f, 1) + 0.25 * n(f, 2)) : 0.0;
-        });
+        GF_LABEL("bench_velocity"), CellPolicy(0, m.n_faces),
+        KOKKOS_LAMBDA(const Index f) { U(f) = a(f) * (1.0 * n(f, 0) + 0.5 * n(f, 1) + 0.25 * n(f, 2)); });
   }
   const Real dt = tr.stable_dt(U);
   Result r{};
   r.step_s = perf::time_best(reps, [&] { tr.step(q, U, dt); });
+  r.sweeps = tr.last_limiter_sweeps();
   // Minimal pair: face flux + gather (one Euler stage without limiting).
   const MeshViews mv = m.views();
   FaceField F(GF_LABEL("bench_F"), m.n_faces, nk);
@@ -130,6 +139,7 @@ int main(int argc, char** argv) {
           row("flux+gather", r.flux_gather_s, r.bytes_fg);
           row("flux+atomic scatter", r.atomic_s, r.bytes_fg);
           row("step upwind/Euler", r.step_s, r.bytes_step);
+          if (r.sweeps != 1) std::printf("  (packing limiter needed %d sweeps)\n", r.sweeps);
         } else {
           row("step MUSCL/SSP-RK2", r.step_s, r.bytes_step);
         }

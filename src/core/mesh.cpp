@@ -153,6 +153,33 @@ Mesh build_mesh(const MeshSource& src) {
                         std::to_string(src.cell_nodes[k]) + ", outside 0.." + std::to_string(np - 1));
   }
 
+  if (src.tagged_face_nodes.size() != src.tagged_face_patch.size())
+    throw MeshError(src.origin + ": " + std::to_string(src.tagged_face_nodes.size()) + " tagged boundary faces but " +
+                    std::to_string(src.tagged_face_patch.size()) + " patch tags");
+  for (std::size_t t = 0; t < src.tagged_face_nodes.size(); ++t) {
+    const auto& tf = src.tagged_face_nodes[t];
+    if (tf.size() != 3 && tf.size() != 4)
+      throw MeshError(src.origin + ": tagged boundary face " + std::to_string(t) + " has " + std::to_string(tf.size()) +
+                      " nodes; only triangles and quadrilaterals bound the supported cells");
+    for (Index n : tf)
+      if (n < 0 || n >= np)
+        throw MeshError(src.origin + ": tagged boundary face " + std::to_string(t) + " refers to node " +
+                        std::to_string(n) + ", outside 0.." + std::to_string(np - 1));
+    if (src.tagged_face_patch[t] < 0 || src.tagged_face_patch[t] >= static_cast<int>(src.patch_names.size()))
+      throw MeshError(src.origin + ": tagged boundary face " + std::to_string(t) + " has patch index " +
+                      std::to_string(src.tagged_face_patch[t]) + " but there are " +
+                      std::to_string(src.patch_names.size()) + " patch names");
+  }
+  if (!src.cell_region.empty()) {
+    if (static_cast<Index>(src.cell_region.size()) != nc)
+      throw MeshError(src.origin + ": " + std::to_string(src.cell_region.size()) + " cell regions for " +
+                      std::to_string(nc) + " cells");
+    for (Index c = 0; c < nc; ++c)
+      if (src.cell_region[c] < 0 || src.cell_region[c] >= static_cast<int>(src.region_names.size()))
+        throw MeshError(src.origin + ": cell " + std::to_string(c) + " has region " + std::to_string(src.cell_region[c]) +
+                        " but only " + std::to_string(src.region_names.size()) + " regions are named");
+  }
+
   // 1. All cell faces, keyed by their sorted nodes; matching keys are the same face.
   std::vector<FaceKey> keys;
   keys.reserve(static_cast<std::size_t>(nc) * 6);
@@ -227,7 +254,8 @@ Mesh build_mesh(const MeshSource& src) {
         auto it = std::lower_bound(tagged.begin(), tagged.end(), k,
                                    [](const FaceKey& a, const FaceKey& b) { return a.n < b.n; });
         if (it != tagged.end() && it->n == k.n) f.patch = it->local;
-      } else if (src.classify) {
+      }
+      if (f.patch < 0 && src.classify) {  // untagged faces fall back to the classifier, if any
         const FaceGeom g = polygon_geometry(pts);
         const Real a = std::sqrt(dot(g.area_vec, g.area_vec));
         const Vec3 n{g.area_vec[0] / a, g.area_vec[1] / a, g.area_vec[2] / a};
