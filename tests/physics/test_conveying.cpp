@@ -324,3 +324,29 @@ TEST(Conveying, SweepReproducesTheTracedMarch) {
     EXPECT_EQ(res[k].v_out[0], t.v_out[0]);
   }
 }
+
+TEST(Conveying, IsothermalAirOnlyPressureDropMatchesTheCompressibleDarcyLaw) {
+  // Isothermal ideal gas with constant f (Re = G D/mu is constant): integrating
+  // -dp/dx (1 - G^2 R T/p^2) = f G^2 R T/(2 D p) gives p1^2 - p2^2 = G^2 R T (f L/D + 2 ln(p1/p2)),
+  // solved here for p2 by Newton. A long, fast, thin line makes the compressibility matter (~20 %).
+  const double D = 0.03, q = 0.02, L = 60.0, R = 287.05, T = 293.15, p1 = 101325.0;
+  auto s = base_spec({straight(L)});
+  s.gas.isothermal = 1;
+  const auto r = trace(s, Scenario{q, 0.0, D}).result;
+  ASSERT_EQ(r.status, kMarchOk);
+  const double area = 0.25 * kPi * D * D;
+  const double G = p1 / (R * T) * q / area;
+  const double f = 0.3164 / std::pow(G * D / s.gas.viscosity, 0.25);
+  const double c = G * G * R * T;
+  double p2 = 0.5 * p1;
+  for (int it = 0; it < 60; ++it) {
+    const double g = p1 * p1 - p2 * p2 - c * (f * L / D + 2.0 * std::log(p1 / p2));
+    const double dg = -2.0 * p2 + 2.0 * c / p2;
+    p2 -= g / dg;
+  }
+  const double dp = p1 - p2;
+  const double dp_incompressible = f * L / D * 0.5 * (p1 / (R * T)) * std::pow(q / area, 2);
+  EXPECT_GT(dp / dp_incompressible, 1.1);  // the test does see compressibility
+  // RK4 at h = 5 mm on a smooth right-hand side: error far below 1e-9 relative.
+  EXPECT_NEAR(r.pressure_drop / dp, 1.0, 1e-9);
+}

@@ -97,6 +97,7 @@ struct StraightParams {
   double area, pipe_d, sin_b, cos_b, g;
   double air_mass_flow, rho_inlet, u_inlet;
   double p_start;  // pressure at the start of the current straight, Pa
+  double f;        // Darcy factor: Re = mdot_air D/(A mu) is the same everywhere (isothermal too)
   GasModel gas;
   SolidsModel solids;
   int strand;  // 1 when the straight follows a bend
@@ -112,9 +113,15 @@ KOKKOS_INLINE_FUNCTION GasState gas_state(const StraightParams& sp, double p) {
     s.rho = sp.rho_inlet;
     s.u = sp.u_inlet;
   }
-  const double re = s.rho * s.u * sp.pipe_d / s.mu;
-  s.f = sp.gas.colebrook ? friction_factor_colebrook(re, sp.gas.roughness / sp.pipe_d) : friction_factor_blasius(re);
+  s.f = sp.f;
   return s;
+}
+
+// Darcy factor of the line: the Reynolds number rho u D/mu = mdot_air D/(A mu) does not change
+// along the pipe (constant temperature, so constant viscosity), so it is evaluated once.
+KOKKOS_INLINE_FUNCTION double line_friction_factor(const StraightParams& sp) {
+  const double re = sp.air_mass_flow * sp.pipe_d / (sp.area * sp.gas.viscosity);
+  return sp.gas.colebrook ? friction_factor_colebrook(re, sp.gas.roughness / sp.pipe_d) : friction_factor_blasius(re);
 }
 
 // Strand weight after a bend: 1 at the bend exit, decaying as exp(-s/L) (0 when there is none).
@@ -249,6 +256,7 @@ KOKKOS_INLINE_FUNCTION MarchResult march_line(const LineModel<M>& line, const Sc
   sp.cos_b = 1.0;
   sp.strand = 0;
   sp.p_start = line.gas.inlet_pressure;
+  sp.f = line_friction_factor(sp);
   r.u_inlet = sp.u_inlet;
 
   double v[kMaxClasses];  // class velocities, m/s

@@ -24,8 +24,9 @@ int count_steps(const LineSpec& spec) {
   return s;
 }
 
-namespace {
-// Plain functions holding the kernels (no captured `this`).
+namespace detail {
+// Plain functions holding the kernels (no captured `this`); named namespace, not an anonymous
+// one, so that CUDA extended lambdas are allowed in them.
 void traced_kernel(const LineModel<MemSpace>& line, const Scenario& sc, const ViewRecorder<MemSpace>& rec,
                    const Kokkos::View<MarchResult*, MemSpace>& out) {
   const LineModel<MemSpace> l = line;
@@ -44,7 +45,7 @@ void sweep_kernel(const LineModel<MemSpace>& line, const Kokkos::View<const Scen
       GF_LABEL("conveyor_sweep"), Kokkos::RangePolicy<ExecSpace>(0, static_cast<int>(sc.extent(0))),
       KOKKOS_LAMBDA(const int k) { out(k) = march_line(l, sc(k), none); });
 }
-}  // namespace
+}  // namespace detail
 
 LineTrace run_traced(const LineModel<MemSpace>& line, const Scenario& sc, int n_stations) {
   const int n = line.n_classes, ne = line.n_elements;
@@ -55,7 +56,7 @@ LineTrace run_traced(const LineModel<MemSpace>& line, const Scenario& sc, int n_
   rec.impact_operator = Kokkos::View<double***, MemSpace>(GF_LABEL("trace_impact_x"), ne, n, n);
   rec.approach_ratio = Kokkos::View<double**, MemSpace>(GF_LABEL("trace_approach"), ne, n);
   Kokkos::View<MarchResult*, MemSpace> out(GF_LABEL("trace_result"), 1);
-  traced_kernel(line, sc, rec, out);
+  detail::traced_kernel(line, sc, rec, out);
   LineTrace t;
   t.n_classes = n;
   t.station = Kokkos::create_mirror_view_and_copy(HostMemSpace(), rec.stations);
@@ -75,7 +76,7 @@ std::vector<MarchResult> run_sweep(const LineModel<MemSpace>& line, const std::v
   for (int k = 0; k < ns; ++k) hsc(k) = scenarios[k];
   Kokkos::deep_copy(sc, hsc);
   Kokkos::View<MarchResult*, MemSpace> out(Kokkos::view_alloc(Kokkos::WithoutInitializing, GF_LABEL("sweep_results")), ns);
-  sweep_kernel(line, sc, out);
+  detail::sweep_kernel(line, sc, out);
   auto h = Kokkos::create_mirror_view_and_copy(HostMemSpace(), out);
   return std::vector<MarchResult>(h.data(), h.data() + ns);
 }
@@ -98,6 +99,7 @@ double acceleration_length(const LineSpec& spec, const Scenario& sc, double d, d
   sp.rho_inlet = spec.gas.inlet_pressure / (spec.gas.gas_constant * spec.gas.temperature);
   sp.u_inlet = sc.air_flow / sp.area;
   sp.air_mass_flow = sp.rho_inlet * sc.air_flow;
+  sp.f = line_friction_factor(sp);
   const GasState gs = gas_state(sp, spec.gas.inlet_pressure);
   StraightParams disp = sp;
   disp.strand = 0;
