@@ -182,6 +182,10 @@ class PneumaticConveyorScene : public Scene {
 
   void read_breakage(const CaseNode& b) {
     fit_.model = b.choice("model", {"impact_table", "vogel_peukert", "matrix"});
+    // Only the chosen model's block may carry settings (null is allowed, e.g. from --set).
+    for (const std::string blk : {"impact_table", "vogel_peukert", "matrix"})
+      if (blk != fit_.model && b.has(blk))
+        b.fail(blk, "is given but breakage.model is '" + fit_.model + "'; remove it or set it to null");
     auto& op = spec_.breakage;
     op.n = n_;
     if (fit_.model == "impact_table") {
@@ -245,7 +249,6 @@ class PneumaticConveyorScene : public Scene {
   }
 
   void read_pipeline(const CaseNode& p) {
-    double x = 0;
     for (const auto& el : p.items("elements")) {
       ElementSpec e;
       const std::string type = el.choice("type", {"straight", "bend"});
@@ -253,26 +256,21 @@ class PneumaticConveyorScene : public Scene {
         e.kind = kStraight;
         e.length = el.number("length_m", Range{0.0, 1e4, true, false});
         e.inclination = el.number("inclination_deg", 0.0, Range::between(-90.0, 90.0)) * kDeg;
-        x += e.length;
       } else {
         e.kind = kBend;
         e.angle = el.number("angle_deg", 90.0, Range{0.0, 180.0, true, false}) * kDeg;
         e.radius = el.number("radius_m", Range::positive());
         e.impact_angle = el.number("impact_angle_deg", 90.0, Range{0.0, 90.0, true, false}) * kDeg;
         e.loss_coefficient = el.number("loss_coefficient", 0.2, Range::non_negative());  // [est] smooth 90 deg bend
-        x += e.angle * e.radius;
       }
       spec_.elements.push_back(e);
     }
-    (void)x;
   }
 
   void read_sweep(const CaseNode& root) {
     if (!root.has("sweep")) return;
     const CaseNode sw = root.child("sweep");
     sweep_.enabled = true;
-    const double area = 0.25 * M_PI * base_.diameter * base_.diameter;
-    (void)area;
     sweep_.air_flow = sw.numbers("air_volumetric_flow_m3_s", {base_.air_flow}, Range::positive());
     sweep_.solids_flow = sw.numbers("solids_mass_flow_kg_s", {base_.solids_flow}, Range::non_negative());
     sweep_.diameter = sw.numbers("pipe_diameter_m", {base_.diameter}, Range{0.0, 2.0, true, false});

@@ -137,3 +137,29 @@ TEST(PaperConveyor, BadInputNamesTheKeyAndRange) {
   w = input_error({"solids.restitutoin=0.4"});
   EXPECT_NE(w.find("restitution"), std::string::npos) << w;
 }
+
+TEST(PaperConveyor, OtherBreakageModelsRunThroughTheScene) {
+  // Vogel-Peukert with the parameters the illustrative table was generated from: close to the
+  // table-regressed result (same physics; the table adds +/-3 % scatter and rounding).
+  const auto vp = run_case({"breakage.model=vogel_peukert", "breakage.impact_table=null",
+                            "breakage.vogel_peukert={f_mat_kg_j_m: 12.0, x_w_min_j_m_kg: 0.004, "
+                            "fragments: {form: vogel_peukert, q: 0.25, y_min_m: 5.0e-5}}",
+                            "sweep=null"},
+                           "vp");
+  const auto tab = run_case({"sweep=null"}, "tab");
+  EXPECT_LT(vp.summary["mass_balance_rel_error"].get<double>(), 1e-12);
+  EXPECT_NEAR(vp.summary["dust_fraction_outlet"].get<double>(), tab.summary["dust_fraction_outlet"].get<double>(), 0.02);
+  // A matrix given directly: identity at 0 m/s and a fixed matrix at 40 m/s.
+  const auto mx = run_case({"breakage.model=matrix", "breakage.impact_table=null",
+                            "breakage.matrix={nodes: [{velocity_m_s: 0, entries: [1,0,0,0,0, 0,1,0,0,0, 0,0,1,0,0, "
+                            "0,0,0,1,0, 0,0,0,0,1]}, {velocity_m_s: 40, entries: [0.5,0,0,0,0, 0.1,0.6,0,0,0, "
+                            "0.1,0.1,0.7,0,0, 0.1,0.1,0.1,0.8,0, 0.2,0.2,0.2,0.2,1]}]}",
+                            "sweep=null"},
+                           "mx");
+  EXPECT_LT(mx.summary["mass_balance_rel_error"].get<double>(), 1e-12);
+  EXPECT_GT(mx.summary["dust_fraction_outlet"].get<double>(), 0.0);
+  EXPECT_LT(mx.summary["dust_fraction_outlet"].get<double>(), tab.summary["dust_fraction_outlet"].get<double>());
+  // A block for a model that is not chosen is refused.
+  const std::string w = input_error({"breakage.model=vogel_peukert"});
+  EXPECT_NE(w.find("breakage.impact_table"), std::string::npos) << w;
+}
