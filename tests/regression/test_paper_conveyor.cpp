@@ -163,3 +163,15 @@ TEST(PaperConveyor, OtherBreakageModelsRunThroughTheScene) {
   const std::string w = input_error({"breakage.model=vogel_peukert"});
   EXPECT_NE(w.find("breakage.impact_table"), std::string::npos) << w;
 }
+
+TEST(PaperConveyor, WarnsBelowTheRizkSaltationVelocity) {
+  // 15.9 m/s air with 1.2 kg/s: Rizk's saltation velocity for ~4 mm at loading ~28 is ~16.4 m/s.
+  const auto r = run_case({"air.volumetric_flow_m3_s=0.035", "solids.mass_flow_kg_s=1.2", "sweep=null"}, "salt");
+  EXPECT_LT(r.summary["saltation_margin"].get<double>(), 0.0);
+  ASSERT_EQ(r.summary["warnings"].size(), 1u);
+  EXPECT_NE(r.summary["warnings"][0].get<std::string>().find("saltation"), std::string::npos);
+  // The paper's conditions are above it, without a warning.
+  const auto p = run_case({"sweep=null"}, "salt_ok");
+  EXPECT_GT(p.summary["saltation_margin"].get<double>(), 0.0);
+  EXPECT_TRUE(p.summary["warnings"].empty());
+}

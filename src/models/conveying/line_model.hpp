@@ -53,6 +53,7 @@ struct GasModel {
   double roughness = 0.0;            // m (Colebrook only)
 };
 
+// Defaults are placeholders only; every case sets these (see cases/paper_conveyor.yaml, [est]).
 struct SolidsModel {
   double density = 1500.0;         // particle density, kg/m^3
   double inlet_velocity = 1.0;     // m/s, all classes
