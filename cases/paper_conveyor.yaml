@@ -11,7 +11,7 @@
 # documented choice: a 6 m horizontal pick-up run from the feeder, a 3 m vertical riser, then
 # three short horizontal legs, five 90 deg bends of 0.3 m centre-line radius (R/D = 5.7), total
 # 18 m of straight pipe. Every straight after a bend (<= 3 m) is much shorter than the acceleration
-# length of the coarse class (summary.json: acceleration_length_m, ~19 m to 95 % of its
+# length of the coarse class (summary.json: acceleration_length_m, ~17 m to 95 % of its
 # equilibrium velocity from the first bend's exit), as the paper states.
 #
 # MATERIAL [est]: the paper does not name its material. The breakage matrices are regressed from
@@ -33,9 +33,10 @@ pipe:
 air:
   volumetric_flow_m3_s: 0.041   # paper §3.2, at the inlet (18.6 m/s)
   temperature_k: 293.15         # [est] 20 C
-  inlet_pressure_pa: 101325     # [est] absolute, at the pick-up point
-  friction: blasius             # Blasius smooth-pipe factor (Re ~ 6.6e4, inside its 4e3-1e5 range)
-  density_model: incompressible # inlet density throughout; isothermal ideal gas available
+  inlet_pressure_pa: 125000     # [est] absolute, at the pick-up point: a positive-pressure line
+                                # whose outlet comes out near 1 atm (summary: outlet_pressure_pa)
+  friction: blasius             # Blasius smooth-pipe factor (Re ~ 8e4, inside its 4e3-1e5 range)
+  density_model: isothermal     # ideal gas at constant temperature: the air expands along the line
 
 solids:
   mass_flow_kg_s: 0.61                         # paper §3.2

@@ -165,8 +165,8 @@ TEST(PaperConveyor, OtherBreakageModelsRunThroughTheScene) {
 }
 
 TEST(PaperConveyor, WarnsBelowTheRizkSaltationVelocity) {
-  // 15.9 m/s air with 1.2 kg/s: Rizk's saltation velocity for ~4 mm at loading ~28 is ~16.4 m/s.
-  const auto r = run_case({"air.volumetric_flow_m3_s=0.035", "solids.mass_flow_kg_s=1.2", "sweep=null"}, "salt");
+  // 13.6 m/s air with 1.2 kg/s (loading ~27): below Rizk's saltation velocity (~15.4 m/s).
+  const auto r = run_case({"air.volumetric_flow_m3_s=0.03", "solids.mass_flow_kg_s=1.2", "sweep=null"}, "salt");
   EXPECT_LT(r.summary["saltation_margin"].get<double>(), 0.0);
   ASSERT_EQ(r.summary["warnings"].size(), 1u);
   EXPECT_NE(r.summary["warnings"][0].get<std::string>().find("saltation"), std::string::npos);
