@@ -40,6 +40,8 @@ LineSpec paper_line() {
   s.diameters = {4.5033e-3, 3.1843e-3, 1.8385e-3, 0.8062e-3, 0.25e-3};
   s.inlet_fraction = {0.7, 0.0, 0.3, 0.0, 0.0};
   s.gas.viscosity = air_viscosity_sutherland(293.15);
+  s.gas.isothermal = 1;
+  s.gas.inlet_pressure = 125000.0;
   s.solids.density = 1600;
   s.solids.inlet_velocity = 1.0;
   s.solids.wall_friction = 0.4;
