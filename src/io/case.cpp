@@ -442,6 +442,31 @@ std::vector<double> CaseNode::numbers(const std::string& key, const std::vector<
   return numbers(key, r, min_len, max_len);
 }
 
+std::vector<std::string> CaseNode::assignments(const std::string& key) const {
+  const YAML::Node v = raw(key);
+  std::vector<std::string> out;
+  if (!v || v.IsNull()) return out;
+  if (!v.IsMap()) fail(key, std::string("must be a mapping of key: value overrides, got ") + type_name(v));
+  std::function<void(const YAML::Node&, const std::string&, const std::string&)> walk =
+      [&](const YAML::Node& n, const std::string& prefix, const std::string& path) {
+        for (const auto& kv : n) {
+          const std::string k = kv.first.as<std::string>();
+          const std::string p = prefix.empty() ? k : prefix + "." + k;
+          file_->known_[path].insert(k);
+          if (kv.second.IsMap()) {
+            walk(kv.second, p, path + "." + k);
+          } else {
+            YAML::Emitter e;
+            e << YAML::Flow << kv.second;
+            out.push_back(p + "=" + e.c_str());
+          }
+        }
+      };
+  walk(v, "", key_path(key));
+  resolve(key, v);
+  return out;
+}
+
 std::string CaseNode::existing_path(const std::string& key) const {
   const std::string s = string(key);
   fs::path p(s);

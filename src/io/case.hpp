@@ -61,6 +61,9 @@ class CaseNode {
                               std::size_t max_len = std::numeric_limits<std::size_t>::max()) const;
   std::vector<double> numbers(const std::string& key, const std::vector<double>& def, const Range& r,
                               std::size_t min_len = 1, std::size_t max_len = std::numeric_limits<std::size_t>::max()) const;
+  // A mapping of overrides, nested or with dotted keys, flattened to "a.b.c=value" strings (lists
+  // as YAML flow sequences) — e.g. the `set:` of a process-chain stage. All its keys are accepted.
+  std::vector<std::string> assignments(const std::string& key) const;
   // Path of a file relative to the case file's folder (absolute paths unchanged); must exist.
   std::string existing_path(const std::string& key) const;
 

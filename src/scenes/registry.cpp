@@ -4,7 +4,9 @@
 #include "core/error.hpp"
 #include "scenes/advect.hpp"
 #include "scenes/bag_storage.hpp"
+#include "scenes/bin_discharge.hpp"
 #include "scenes/pneumatic_conveyor.hpp"
+#include "scenes/process_chain.hpp"
 #include "scenes/scene.hpp"
 
 namespace granflow {
@@ -14,7 +16,9 @@ const std::map<std::string, SceneFactory>& registry() {
   static const std::map<std::string, SceneFactory> r{
       {"advect", make_advect_scene},
       {"bag_storage", make_bag_storage_scene},
+      {"bin_discharge", make_bin_discharge_scene},
       {"pneumatic_conveyor", make_pneumatic_conveyor_scene},
+      {"process_chain", make_process_chain_scene},
   };
   return r;
 }
