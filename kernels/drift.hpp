@@ -66,8 +66,8 @@ inline void drift_exchange(const ExecSpace& exec, const MeshViews& m, const Drif
         Real cA[kMaxDriftClasses], cB[kMaxDriftClasses];
         Real dbarA = 0, dbarB = 0;
         for (Index k = 0; k < nk; ++k) {
-          cA[k] = q(A, k) / phiA;
-          cB[k] = q(B, k) / phiB;
+          cA[k] = math::max(q(A, k), 0.0) / phiA;
+          cB[k] = math::max(q(B, k), 0.0) / phiB;
           dbarA += cA[k] * p.d[k];
           dbarB += cB[k] * p.d[k];
         }

@@ -141,7 +141,7 @@ inline void classify_cells(const ExecSpace& exec, const MeshViews& m, const Flow
       });
 }
 
-// Masked target flux: U* on interior faces joining two flowing cells, the prescribed outlet flux
+// Masked target flux: U* on interior faces joining two full flowing cells, the prescribed outlet flux
 // on outlet faces of flowing cells, zero elsewhere (walls, stagnant boundary, air).
 inline void masked_flux(const ExecSpace& exec, const MeshViews& m, const ConstScalarField& Ustar,
                         const ConstScalarField& Uout, const Kokkos::View<const int*, Layout, MemSpace>& state,
@@ -151,8 +151,11 @@ inline void masked_flux(const ExecSpace& exec, const MeshViews& m, const ConstSc
   Kokkos::parallel_for(
       GF_LABEL("kinematic_masked_flux"), Kokkos::RangePolicy<ExecSpace>(exec, 0, m.n_faces), KOKKOS_LAMBDA(const Index f) {
         const Index a = fc(f, 0);
+        // Faces touching a surface cell carry only the pressure-driven flux: with p = 0 there and
+        // suction (p <= 0) in the full cells, a partly filled cell then only ever gives material
+        // to the full ones and cannot be overfilled by the kinematic field.
         if (f < nint)
-          Um(f) = (state(a) > 0 && state(fc(f, 1)) > 0) ? Ustar(f) : 0.0;
+          Um(f) = (state(a) == 1 && state(fc(f, 1)) == 1) ? Ustar(f) : 0.0;
         else
           Um(f) = state(a) > 0 ? Uout(f) : 0.0;
       });
@@ -244,17 +247,22 @@ inline Real max_flowing_divergence(const ExecSpace& exec, const MeshViews& m, co
   return r;
 }
 
-// Material top of the column through each cell: for a non-empty cell its own material top
-// z_bot + min(1, phi/phi_flow) h (settled material rests at the bottom of a cell); for an empty
-// cell that of the first non-empty cell below it (the floor if none). Pointer jumping on the
-// `down` links; `ptr` and `tmp` are work arrays. Returns the number of sweeps.
+// Free-surface height of the column through each cell: the material top z_bot + min(1,
+// phi/phi_flow) h (settled material rests at the bottom of a cell) of the topmost cell of the
+// contiguous material above a non-empty cell, or of the first non-empty cell below an empty one
+// (the floor if none). Pointer jumping; `ptr` and `tmp` are work arrays. Returns the sweeps.
 inline int column_surface(const ExecSpace& exec, const MeshViews& m, const FlowThresholds th, const ConstScalarField& phi,
-                          const ConstScalarField& z_bot, const ConstScalarField& z_top, const ConstIndexView& down,
-                          const IndexView& ptr, const IndexView& tmp, const ScalarField& e) {
+                          const ConstScalarField& z_bot, const ConstScalarField& z_top, const ConstIndexView& up,
+                          const ConstIndexView& down, const IndexView& ptr, const IndexView& tmp, const ScalarField& e) {
   const Index n = m.n_local;
+  // Empty cells follow `down` to the first non-empty cell; non-empty cells follow `up` while the
+  // cell above has material, to the top of their contiguous material column.
   Kokkos::parallel_for(
       GF_LABEL("kinematic_column_init"), Kokkos::RangePolicy<ExecSpace>(exec, 0, n), KOKKOS_LAMBDA(const Index c) {
-        ptr(c) = (phi(c) <= th.phi_min && down(c) >= 0) ? down(c) : c;
+        if (phi(c) <= th.phi_min)
+          ptr(c) = down(c) >= 0 ? down(c) : c;
+        else
+          ptr(c) = (up(c) >= 0 && phi(up(c)) > th.phi_min) ? up(c) : c;
       });
   int sweeps = 0;
   IndexView a = ptr, b = tmp;
@@ -292,9 +300,10 @@ struct SurfaceParams {
 
 // Surface avalanche and settling, as packed-bulk volume rates [m^3/s] owner -> neighbour.
 //  - settling (floor faces): material above a cell that is not full falls into it.
-//  - avalanche (side faces): the top material cell D of a column spills into a side neighbour R
-//    that is not full when the free-surface slope (e_D - e_R)/d_h exceeds tan(theta_r); the rate
-//    grows linearly with the excess up to `relax_tan`, and fades as R fills.
+//  - avalanche (side faces): a material cell D spills into a side neighbour R that is not full
+//    when the free-surface slope between their columns, (e_D - e_R)/d_h, exceeds tan(theta_r);
+//    every cell of a steep face spills at once (a collapsing cliff, a surface layer thicker than
+//    one cell), the rate grows linearly with the excess up to `relax_tan` and fades as R fills.
 inline void surface_flux(const ExecSpace& exec, const MeshViews& m, const FlowThresholds th, const SurfaceParams sp,
                          const ConstScalarField& phi, const ConstScalarField& z_bot, const ConstScalarField& z_top,
                          const ConstIndexView& up, const ConstScalarField& e, const ScalarField& Uav) {
@@ -322,18 +331,14 @@ inline void surface_flux(const ExecSpace& exec, const MeshViews& m, const FlowTh
         }
         const Real dh = math::sqrt(dh2);
         if (dh <= 0) return;
-        auto is_top = [&](Index c) { return phi(c) > th.phi_min && (up(c) < 0 || phi(up(c)) <= th.phi_min); };
-        auto own_top = [&](Index c) {
-          return z_bot(c) + math::min(1.0, phi(c) / th.phi_flow) * (z_top(c) - z_bot(c));
-        };
         Real flux = 0;
         for (int side = 0; side < 2; ++side) {
           const Index D = side == 0 ? A : B, R = side == 0 ? B : A;
-          if (!is_top(D) || phi(R) >= th.phi_full) continue;
-          const Real excess = (own_top(D) - e(R)) / dh - sp.tan_repose;
+          if (phi(D) <= th.phi_min || phi(R) >= th.phi_full) continue;
+          const Real excess = (e(D) - e(R)) / dh - sp.tan_repose;
           if (excess <= 0) continue;
           const Real rate = af * sp.avalanche_speed * math::min(1.0, excess / sp.relax_tan) *
-                            math::max(0.0, 1.0 - phi(R) / th.phi_flow);
+                            math::min(1.0, phi(D) / th.phi_flow) * math::max(0.0, 1.0 - phi(R) / th.phi_flow);
           flux += side == 0 ? rate : -rate;
         }
         Uav(f) = flux;
@@ -353,6 +358,50 @@ inline void transport_flux(const ExecSpace& exec, const MeshViews& m, const Flow
         const Index d = (u >= 0 || fc(f, 1) < 0) ? fc(f, 0) : fc(f, 1);
         const Real pd = phi(d);
         UT(f) = pd > th.phi_min ? u * th.phi_flow / pd : 0.0;
+      });
+}
+
+// Caps what any cell gives up through the transport flux in one step of length dt at the
+// fraction theta of its content: Sigma_out U_T <= theta V / dt (solids out = U_T phi_donor). A
+// draining cell then empties geometrically and never exactly, so no class goes negative by
+// round-off and the transport's positivity limiter stays a safety net. Full cells within the
+// bulk CFL (cfl <= theta) are untouched, so the divergence-free field is kept.
+// Cells that are not full flowing cells (surface, stagnant) also take in at most theta of their
+// room (phi_room - phi) V per step: their inflow is only surface flux, never the kinematic field,
+// so capping it leaves the divergence-free field alone and keeps the packing limit without the
+// transport's limiter having to iterate through the full material.
+inline void cap_outflow(const ExecSpace& exec, const MeshViews& m, Real dt, Real theta, Real phi_room,
+                        const ConstScalarField& phi, const Kokkos::View<const int*, Layout, MemSpace>& state,
+                        const ScalarField& lambda, const ScalarField& mu, const ScalarField& UT) {
+  auto off = m.cell_face_offsets;
+  auto cf = m.cell_faces;
+  auto sg = m.cell_face_sign;
+  auto fc = m.face_cells;
+  Kokkos::parallel_for(
+      GF_LABEL("kinematic_cap_rate"), Kokkos::RangePolicy<ExecSpace>(exec, 0, m.n_local), KOKKOS_LAMBDA(const Index c) {
+        Real out = 0, in = 0;
+        for (Index j = off(c); j < off(c + 1); ++j) {
+          const Index f = cf(j);
+          const Real v = sg(j) * UT(f);
+          if (v > 0) {
+            out += v;
+          } else if (v < 0) {
+            const Index nb = fc(f, 0) == c ? fc(f, 1) : fc(f, 0);
+            if (nb >= 0) in -= v * phi(nb);
+          }
+        }
+        const Real lim = theta * m.cell_volume(c) / dt;
+        lambda(c) = out > lim ? lim / out : 1.0;
+        const Real room = theta * math::max(phi_room - phi(c), 0.0) * m.cell_volume(c) / dt;
+        mu(c) = (state(c) != 1 && in > room) ? room / in : 1.0;
+      });
+  Kokkos::parallel_for(
+      GF_LABEL("kinematic_cap_apply"), Kokkos::RangePolicy<ExecSpace>(exec, 0, m.n_faces), KOKKOS_LAMBDA(const Index f) {
+        const Real u = UT(f);
+        const bool fwd = u >= 0 || fc(f, 1) < 0;
+        const Index d = fwd ? fc(f, 0) : fc(f, 1);
+        const Index r = fwd ? fc(f, 1) : fc(f, 0);
+        UT(f) = u * lambda(d) * (r >= 0 ? mu(r) : 1.0);
       });
 }
 

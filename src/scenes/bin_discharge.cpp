@@ -1,0 +1,702 @@
+// bin_discharge: case reading (geometry, fill profile, outflow rate, models), the time loop
+// (flow update -> dt -> transport with the segregation exchange -> guard -> monitors), and the
+// summary figures (discharge time, stagnant volume and angle, channel breakthrough, outlet
+// composition, mass balance).
+#include "scenes/bin_discharge.hpp"
+
+#include <spdlog/spdlog.h>
+
+#include <algorithm>
+#include <cstdlib>
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+
+#include "core/error.hpp"
+#include "io/field_writer.hpp"
+#include "io/mesh_case.hpp"
+#include "io/progress.hpp"
+#include "models/bulk_flow/kinematic.hpp"
+#include "models/segregation/segregation.hpp"
+#include "models/size_classes.hpp"
+#include "models/transport/transport.hpp"
+
+namespace granflow {
+
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+// Per step, a cell gives up at most kBulkShare of each class through the bulk flux and at most
+// kExchangeShare through the segregation exchange: 0.95 in all, so no class can reach zero (or
+// go negative by round-off) in one step. The case's cfl must not exceed kBulkShare.
+constexpr double kBulkShare = 0.7;
+constexpr double kExchangeShare = 0.25;
+
+// Composition of the fill: c(r, z) = wall(z) + (axis(z) - wall(z)) (1 - (r/R)^n), the axis and
+// wall compositions varying linearly from the bottom (z = 0) to the fill level. n is fitted so
+// the mass-weighted mean of the fitted class equals `mean` (when given).
+struct FillSpec {
+  double level = 0;
+  std::vector<double> axis, wall, axis_top, wall_top, mean;
+  double exponent = 2.0;
+  int fit_class = -1;
+};
+
+struct Geometry {
+  double R = 0.275, H = 0.77, r_o = 0.0375;
+  double sector = 1.0;  // mesh volume / (pi R^2 H)
+};
+
+// Weighted packed fill sum_c w(c) phi(c) / phi_max (kernels stay out of member functions).
+double weighted_fill(const ConstCellField& q, const ConstScalarField& w, Real phi_max, Index n) {
+  const Index nk = static_cast<Index>(q.extent(1));
+  double s = 0;
+  Kokkos::parallel_reduce(
+      GF_LABEL("bin_weighted_fill"), CellPolicy(0, n),
+      KOKKOS_LAMBDA(const Index c, double& a) {
+        Real phi = 0;
+        for (Index k = 0; k < nk; ++k) phi += q(c, k);
+        a += w(c) * phi / phi_max;
+      },
+      s);
+  return s;
+}
+
+class BinDischargeScene : public Scene {
+ public:
+  explicit BinDischargeScene(const CaseNode& root) {
+    classes_ = read_size_classes(root, 1);
+    const int nk = static_cast<int>(classes_.size());
+    const CaseNode mat = root.section("material");
+    rho_b_ = mat.number("bulk_density_kg_m3", 1000.0, Range::positive());
+    repose_deg_ = mat.number("angle_of_repose_deg", 32.0, Range{0.0, 90.0, true, true});
+
+    const CaseNode tnode = root.section("transport");
+    topt_ = read_transport_options(tnode);
+    if (topt_.cfl > kBulkShare) {
+      std::ostringstream os;
+      os << "must be <= " << kBulkShare << " for bin_discharge (a draining cell may give up at most that share "
+         << "of its content per step), got " << topt_.cfl;
+      tnode.fail("cfl", os.str());
+    }
+    const CaseNode mnode = root.child("mesh");
+    const std::string mtype = mnode.choice("type", {"line", "box", "wedge_bin", "cylinder_bin", "gmsh"});
+    if (mtype != "wedge_bin" && mtype != "cylinder_bin" && mtype != "gmsh")
+      mnode.fail("type", "bin_discharge needs a bin mesh: wedge_bin, cylinder_bin or gmsh (a flat-bottomed bin, "
+                         "axis along z, orifice centred at x = y = 0)");
+    // Bin geometry: the generators' own keys (same defaults); required for a Gmsh mesh.
+    if (mtype == "gmsh") {
+      geo_.R = 0.5 * mnode.number("diameter_m", Range::positive());
+      geo_.H = mnode.number("height_m", Range::positive());
+      geo_.r_o = 0.5 * mnode.number("orifice_diameter_m", Range::positive());
+      if (!(geo_.r_o < geo_.R))
+        mnode.fail("orifice_diameter_m", "orifice diameter must be smaller than the bin diameter_m");
+    } else {
+      geo_.R = 0.5 * mnode.number("diameter_m", 0.55, Range::positive());
+      geo_.H = mnode.number("height_m", 0.77, Range::positive());
+      geo_.r_o = 0.5 * mnode.number("orifice_diameter_m", 0.075, Range::positive());
+    }
+    const std::size_t bytes_per_cell = sizeof(Real) * (40 + 8 * nk) + 64;
+    mesh_ = std::make_unique<Mesh>(build_mesh_from_case(mnode, bytes_per_cell));
+    geo_.sector = mesh_->total_volume() / (kPi * geo_.R * geo_.R * geo_.H);
+
+    read_fill(root.child("fill"), nk);
+
+    // Outflow rate (packed bulk, full bin).
+    const CaseNode bf = root.section("bulk_flow");
+    bf.choice("model", "kinematic", {"kinematic"});
+    const CaseNode of = bf.child("outflow");
+    const std::string otype = of.choice("type", {"prescribed", "beverloo"});
+    d_mean_ = 0;
+    {
+      const auto mc = mean_composition();
+      for (int k = 0; k < nk; ++k) d_mean_ += mc[k] * classes_[k].diameter_m;
+    }
+    if (otype == "prescribed") {
+      Q_full_ = of.number("volume_rate_m3_s", Range::positive());
+    } else {
+      // Beverloo et al. (1961); C = 0.58 (0.55-0.65), k = 1.5 (1.4-1.6) (Nedderman 1992; Mankoc et al. 2007).
+      const double C = of.number("C", 0.58, Range::positive());
+      const double kb = of.number("k", 1.5, Range::non_negative());
+      const double d = of.number("particle_diameter_m", d_mean_, Range::positive());
+      try {
+        Q_full_ = beverloo_volume_rate(C, kb, 2 * geo_.r_o, d);
+      } catch (const std::domain_error&) {
+        std::ostringstream os;
+        os << "Beverloo needs orifice diameter > k d: " << 2 * geo_.r_o << " m <= " << kb << " x " << d << " m";
+        of.fail("k", os.str());
+      }
+    }
+    kopt_ = read_kinematic_options(bf, d_mean_, repose_deg_);
+    flow_update_steps_ = bf.integer("update_interval_steps", 1, 1, 1000);
+    if (!mesh_->find_patch(kopt_.outlet_patch)) bf.fail("outlet_patch", "the mesh has no patch '" + kopt_.outlet_patch + "'");
+    if (!mesh_->find_patch(kopt_.top_patch)) bf.fail("top_patch", "the mesh has no patch '" + kopt_.top_patch + "'");
+
+    sopt_ = read_segregation_options(root.section("segregation"));
+
+    const CaseNode t = root.section("time");
+    t_end_ = t.number("end_s", 120.0, Range::positive());
+    out_dt_ = t.number("output_interval_s", 0.5, Range::positive());
+    field_times_ = t.numbers("field_times_s", {2.0, 30.0, 60.0}, Range::non_negative(), 0);
+    field_dt_ = t.number("field_interval_s", 0.0, Range::non_negative());
+    dt_max_ = t.number("dt_max_s", 0.05, Range::positive());
+    stop_window_ = t.number("stop_after_no_flow_s", 2.0, Range::non_negative());
+    max_steps_ = t.integer("max_steps", 100000000, 1, 2000000000);
+
+    const CaseNode r = root.section("report");
+    late_fraction_ = r.number("late_stage_mass_fraction", 0.2, Range{0.0, 1.0, true, false});
+    early_fraction_ = r.number("early_stage_mass_fraction", 0.05, Range{0.0, 1.0, true, false});
+    breakthrough_depth_ = r.number("breakthrough_depth_fraction", 0.05, Range{0.0, 1.0, true, true});
+
+    // Packed (settled or flowing) material sits 0.1 % below phi_max: full cells keep a little
+    // room, so a local excess inflow in one step (several surface fluxes into one cell, solver
+    // round-off) is absorbed where it happens instead of cascading through the incompressible
+    // full material via the transport's packing limiter; the density correction of the
+    // projection brings such cells back to phi_flow. The bulk density refers to phi_flow.
+    phi_flow_ = topt_.phi_max * (1.0 - 1e-3);
+  }
+
+  std::string name() const override { return "bin_discharge"; }
+  std::size_t estimated_bytes() const override { return mesh_->device_bytes(); }
+  std::string figure_script() const override { return "plot_bin.py"; }
+
+  Json run(const RunContext& ctx) override {
+    const int nk = static_cast<int>(classes_.size());
+    const Mesh& m = *mesh_;
+    std::vector<PatchBC> bcs(m.patches.size());
+    const std::size_t outlet = static_cast<std::size_t>(m.find_patch(kopt_.outlet_patch) - m.patches.data());
+    bcs[outlet].kind = BCKind::Outflow;
+    std::vector<Real> diam;
+    for (const auto& c : classes_) diam.push_back(c.diameter_m);
+    Segregation seg(m, diam, sopt_);
+    Transport tr(m, nk, topt_, bcs, seg.active());
+    KinematicFlow flow(m, kopt_, phi_flow_, Q_full_, geo_.sector);
+    CellField q(GF_LABEL("fractions"), m.n_local, nk);
+    const double mean_achieved = set_fill(q);
+    spdlog::info("bin_discharge: fill profile exponent n = {:.4g}; achieved mean composition {}", fill_.exponent,
+                 format_vec(fill_mean_));
+    tr.check(q, 0.0, "f");
+
+    // Axis cells for the channel breakthrough (r < r_o / 2, at least the innermost cells).
+    ScalarField w_axis(GF_LABEL("axis_weight"), m.n_local);
+    double axis_area = 0;
+    {
+      auto h = Kokkos::create_mirror_view(w_axis);
+      double rmin = 1e300;
+      for (Index c = 0; c < m.n_local; ++c) rmin = std::min(rmin, radius(c));
+      const double rcut = std::max(0.5 * geo_.r_o, rmin * 1.0001);
+      for (Index c = 0; c < m.n_local; ++c) {
+        h(c) = radius(c) <= rcut ? m.cell_volume_host(c) : 0.0;
+        axis_area += h(c);
+      }
+      axis_area /= geo_.H;
+      Kokkos::deep_copy(w_axis, h);
+    }
+    auto axis_level = [&]() { return weighted_fill(q, w_axis, phi_flow_, m.n_owned) / axis_area; };
+    const double axis0 = axis_level();
+
+    FieldWriter fw(ctx.out_dir, m, ctx.resolved_case);
+    std::vector<std::string> cols{"time_s", "discharged_mass_kg", "outlet_mass_rate_kg_s"};
+    for (const auto& c : classes_) cols.push_back("outlet_mass_fraction_" + c.name);
+    for (const auto& c : classes_) cols.push_back("discharged_mass_" + c.name + "_kg");
+    cols.insert(cols.end(), {"bin_volume_m3", "axis_surface_m", "flowing_cells", "mass_balance_rel_error", "dt_s",
+                             "cg_iterations", "max_divergence"});
+    MonitorTable mon(join_path(ctx.out_dir, "monitors.csv"), cols);
+
+    const std::vector<double> v0 = tr.class_volumes(q);
+    double v0_total = 0;
+    for (double x : v0) v0_total += x;
+    const double to_mass = rho_b_ / phi_flow_;  // kg per m^3 of solid
+    double worst_balance = 0;
+    std::vector<double> hist_t{0.0};
+    std::vector<std::vector<double>> hist_out{std::vector<double>(nk, 0.0)};
+    std::vector<double> last_out(nk, 0.0);
+    double last_mon_t = 0;
+    FlowStats fs;
+    double breakthrough = -1;
+
+    auto outlet_out = [&]() { return tr.boundary_outflow()[outlet]; };
+    auto balance = [&]() {
+      const auto v = tr.class_volumes(q);
+      std::vector<double> out(nk, 0.0);
+      for (const auto& p : tr.boundary_outflow())
+        for (int k = 0; k < nk; ++k) out[k] += p[k];
+      double err = 0;
+      for (int k = 0; k < nk; ++k) err = std::max(err, std::fabs(v[k] - v0[k] + out[k]) / v0_total);
+      worst_balance = std::max(worst_balance, err);
+      double vol = 0;
+      for (double x : v) vol += x;
+      return std::make_pair(err, vol / phi_flow_);
+    };
+    auto record = [&](double t, double dt) {
+      const auto& o = outlet_out();
+      double tot = 0, dtot = 0;
+      std::vector<double> frac(nk, 0.0);
+      for (int k = 0; k < nk; ++k) {
+        tot += o[k];
+        dtot += o[k] - last_out[k];
+      }
+      for (int k = 0; k < nk; ++k) frac[k] = dtot > 0 ? (o[k] - last_out[k]) / dtot : 0.0;
+      const double rate = t > last_mon_t ? dtot * to_mass / (t - last_mon_t) : 0.0;
+      const auto [err, vol] = balance();
+      std::vector<double> row{t, tot * to_mass, rate};
+      row.insert(row.end(), frac.begin(), frac.end());
+      for (int k = 0; k < nk; ++k) row.push_back(o[k] * to_mass);
+      row.insert(row.end(), {vol / geo_.sector, axis_level(), static_cast<double>(fs.flowing_cells), err, dt,
+                             static_cast<double>(fs.cg_iterations), fs.max_divergence});
+      mon.add_row(row);
+      last_out = o;
+      last_mon_t = t;
+    };
+
+    std::vector<double> ftimes = field_times_;
+    std::sort(ftimes.begin(), ftimes.end());
+    std::size_t next_field = 0;
+    while (next_field < ftimes.size() && ftimes[next_field] <= 0) ++next_field;
+    double next_field_regular = field_dt_ > 0 ? field_dt_ : 1e300;
+
+    fs = flow.update(q);
+    seg.set_shear_rate(flow.shear_rate());
+    record(0.0, 0.0);
+    write_fields_impl(fw, q, flow, 0.0);
+
+    Progress prog("bin_discharge", t_end_, ctx.progress);
+    double t = 0, next_out = out_dt_, dt = 0, dt_bulk = 1e300, dt_seg = 1e300;
+    long step = 0;
+    int max_cg = 0;
+    double max_div = 0;
+    long limiter_steps = 0;
+    const double cfl = topt_.cfl;
+    double no_flow_since = -1;
+    while (t < t_end_ * (1 - 1e-12)) {
+      if (step >= max_steps_) throw NumericalError("bin_discharge: time.max_steps reached before the end");
+      if (step % flow_update_steps_ == 0) {
+        fs = flow.update(q);
+        max_cg = std::max(max_cg, fs.cg_iterations);
+        max_div = std::max(max_div, fs.max_divergence);
+        seg.set_shear_rate(flow.shear_rate());
+        if (debug_) debug_check(flow);
+        const double rb = flow.bulk_rate();
+        dt_bulk = rb > 0 ? cfl / rb : 1e300;
+        dt_seg = seg.stable_dt(q, kExchangeShare);
+      }
+      double stop = std::min(next_out, t_end_);
+      if (next_field < ftimes.size()) stop = std::min(stop, ftimes[next_field]);
+      stop = std::min(stop, next_field_regular);
+      dt = std::min({dt_bulk, dt_seg, dt_max_, stop - t});
+      if (!(dt > 0)) dt = std::max(stop - t, 1e-12);
+      flow.cap_outflow(dt, kBulkShare, topt_.phi_max * (1.0 - 1e-9));
+      Kokkos::View<Real**, Layout, HostMemSpace> qold;
+      if (debug_) qold = Kokkos::create_mirror_view_and_copy(HostMemSpace(), q);
+      tr.step(q, flow.transport_flux(), dt, seg.hook());
+      if (debug_) {
+        auto hq = Kokkos::create_mirror_view_and_copy(HostMemSpace(), q);
+        auto UT = Kokkos::create_mirror_view_and_copy(HostMemSpace(), flow.transport_flux());
+        auto Ub = Kokkos::create_mirror_view_and_copy(HostMemSpace(), flow.kinematic_flux());
+        auto Ua = Kokkos::create_mirror_view_and_copy(HostMemSpace(), flow.surface_flux());
+        auto fcs = Kokkos::create_mirror_view_and_copy(HostMemSpace(), m.face_cells);
+        auto off = Kokkos::create_mirror_view_and_copy(HostMemSpace(), m.cell_face_offsets);
+        auto cfs = Kokkos::create_mirror_view_and_copy(HostMemSpace(), m.cell_faces);
+        auto hs = Kokkos::create_mirror_view_and_copy(HostMemSpace(), flow.state());
+        auto hp = Kokkos::create_mirror_view_and_copy(HostMemSpace(), flow.phi());
+        for (Index c = 0; c < m.n_owned; ++c)
+          if (!std::isfinite(hq(c, 0)) || hq(c, 0) + hq(c, 1) > topt_.phi_max * (1 - 1e-6)) {
+            spdlog::warn("bad cell {} new q {} {} old phi {} state {}", c, hq(c, 0), hq(c, 1), hp(c), hs(c));
+            for (Index j = off(c); j < off(c + 1); ++j) {
+              const Index f = cfs(j);
+              const Index nb = fcs(f, 0) == c ? fcs(f, 1) : fcs(f, 0);
+              spdlog::warn("  face {} nb {} UT {} Ukin {} Uav {} nbphi {} nbstate {}", f, nb, UT(f), Ub(f), Ua(f),
+                           nb >= 0 ? hp(nb) : -1, nb >= 0 ? hs(nb) : -1);
+            }
+            break;
+          }
+      }
+      if (tr.last_limiter_sweeps() > 1) ++limiter_steps;
+      if (debug_)
+        spdlog::info("step {} t {:.4f} dt {:.3g} (bulk {:.3g}, seg {:.3g}) cg {} div {:.2e} flowing {} surface {} sweeps {}",
+                     step, t, dt, dt_bulk, dt_seg, fs.cg_iterations, fs.max_divergence, fs.flowing_cells,
+                     fs.surface_cells, tr.last_limiter_sweeps());
+      t += dt;
+      ++step;
+      tr.check(q, t, "f");
+      hist_t.push_back(t);
+      hist_out.push_back(outlet_out());
+      prog.update(t, dt, step);
+      if (breakthrough < 0) {
+        const double a = axis_level();
+        if (a < axis0 - breakthrough_depth_ * fill_.level) breakthrough = t;
+      }
+      if (t >= next_out * (1 - 1e-12) || t >= t_end_ * (1 - 1e-12)) {
+        record(t, dt);
+        next_out += out_dt_;
+      }
+      bool wrote = false;
+      if (next_field < ftimes.size() && t >= ftimes[next_field] * (1 - 1e-12)) {
+        write_fields_impl(fw, q, flow, t);
+        wrote = true;
+        while (next_field < ftimes.size() && ftimes[next_field] <= t * (1 + 1e-12)) ++next_field;
+      }
+      if (t >= next_field_regular * (1 - 1e-12)) {
+        if (!wrote) write_fields_impl(fw, q, flow, t);
+        next_field_regular += field_dt_;
+      }
+      // Stop once the outlet has carried (almost) nothing for stop_window seconds.
+      if (stop_window_ > 0 && hist_t.size() > 2) {
+        double win_out = 0;
+        const auto& a = hist_out.back();
+        const auto& b = hist_out[hist_out.size() - 2];
+        for (int k = 0; k < nk; ++k) win_out += a[k] - b[k];
+        const double rate = win_out / dt;
+        if (rate < 1e-3 * flow.outlet_rate() * phi_flow_) {
+          if (no_flow_since < 0) no_flow_since = t;
+          // Remaining field times are written from the final, static state below.
+          if (t - no_flow_since >= stop_window_) break;
+        } else {
+          no_flow_since = -1;
+        }
+      }
+    }
+    prog.finish();
+    if (hist_t.back() > last_mon_t) record(t, dt);
+    // Field times after the end of the flow: the state no longer changes, so write it there.
+    for (; next_field < ftimes.size(); ++next_field) {
+      fs = flow.update(q);
+      write_fields_impl(fw, q, flow, ftimes[next_field]);
+    }
+    balance();
+
+    // Post-processing.
+    const int nh = static_cast<int>(hist_t.size());
+    std::vector<double> vout(nh, 0.0);
+    for (int i = 0; i < nh; ++i)
+      for (int k = 0; k < nk; ++k) vout[i] += hist_out[i][k];
+    const double vfinal = vout.back();
+    auto time_at = [&](double target) {
+      for (int i = 1; i < nh; ++i)
+        if (vout[i] >= target) {
+          const double a = (target - vout[i - 1]) / std::max(vout[i] - vout[i - 1], 1e-300);
+          return hist_t[i - 1] + a * (hist_t[i] - hist_t[i - 1]);
+        }
+      return hist_t.back();
+    };
+    auto composition_between = [&](double f0, double f1) {
+      const double ta = time_at(f0 * vfinal), tb = time_at(f1 * vfinal);
+      auto at = [&](double tt) {
+        std::vector<double> o(nk, 0.0);
+        for (int i = 1; i < nh; ++i)
+          if (hist_t[i] >= tt) {
+            const double a = (tt - hist_t[i - 1]) / std::max(hist_t[i] - hist_t[i - 1], 1e-300);
+            for (int k = 0; k < nk; ++k) o[k] = hist_out[i - 1][k] + a * (hist_out[i][k] - hist_out[i - 1][k]);
+            return o;
+          }
+        return hist_out.back();
+      };
+      const auto oa = at(ta), ob = at(tb);
+      std::vector<double> c(nk, 0.0);
+      double s = 0;
+      for (int k = 0; k < nk; ++k) s += ob[k] - oa[k];
+      for (int k = 0; k < nk; ++k) c[k] = s > 0 ? (ob[k] - oa[k]) / s : 0.0;
+      return c;
+    };
+    const double t_discharge = vfinal > 0 ? time_at(0.995 * vfinal) : 0.0;
+    const auto vfin = tr.class_volumes(q);
+    double stag = 0;
+    for (double x : vfin) stag += x;
+    stag /= phi_flow_;
+    const double angle = surface_angle(q);
+
+    Json s;
+    s["cells"] = m.n_owned;
+    s["steps"] = step;
+    s["mass_balance_rel_error"] = worst_balance;
+    s["discharge_time_s"] = t_discharge;
+    s["discharge_time_definition"] = "time at which 99.5 % of the finally discharged mass has left";
+    s["stagnant_volume_m3"] = stag / geo_.sector;
+    s["stagnant_volume_mesh_m3"] = stag;
+    const double tr_ = std::tan(repose_deg_ * kPi / 180.0);
+    const double cone = 2 * kPi * tr_ *
+                        (std::pow(geo_.R, 3) / 3 - geo_.r_o * geo_.R * geo_.R / 2 + std::pow(geo_.r_o, 3) / 6);
+    s["repose_cone_volume_m3"] = cone;
+    s["bin_volume_m3"] = kPi * geo_.R * geo_.R * fill_.level;
+    s["geometric_discharge_time_s"] = (kPi * geo_.R * geo_.R * fill_.level - cone) / Q_full_;
+    s["stagnant_angle_deg"] = angle;
+    s["channel_breakthrough_time_s"] = breakthrough;
+    s["channel_breakthrough_definition"] = "first time the free surface on the axis is " +
+                                            std::to_string(breakthrough_depth_) + " x fill level below its start";
+    Json total, late, early;
+    const auto ctot = composition_between(0.0, 1.0);
+    const auto clate = composition_between(1.0 - late_fraction_, 1.0);
+    const auto cearly = composition_between(0.0, early_fraction_);
+    for (int k = 0; k < nk; ++k) {
+      total[classes_[k].name] = ctot[k];
+      late[classes_[k].name] = clate[k];
+      early[classes_[k].name] = cearly[k];
+    }
+    s["outlet_mass_fraction_by_class"] = total;
+    s["late_stage_outlet_mass_fraction_by_class"] = late;
+    s["late_stage_definition"] = "last " + std::to_string(late_fraction_) + " of the discharged mass";
+    s["early_stage_outlet_mass_fraction_by_class"] = early;
+    Json fill;
+    for (int k = 0; k < nk; ++k) fill[classes_[k].name] = fill_mean_[k];
+    s["fill_mean_mass_fraction_by_class"] = fill;
+    s["fill_profile_exponent"] = fill_.exponent;
+    s["fill_mean_fit_class_fraction"] = mean_achieved;
+    s["discharged_mass_kg"] = vfinal * to_mass;
+    s["outlet_rate_full_bin_m3_s"] = Q_full_;
+    s["sector_fraction"] = geo_.sector;
+    s["max_projection_cg_iterations"] = max_cg;
+    s["max_flowing_divergence"] = max_div;
+    s["steps_with_limiter_sweeps"] = limiter_steps;
+    s["final_time_s"] = t;
+    s["memory_bytes_per_cell"] =
+        static_cast<double>(m.device_bytes() + tr.device_bytes() + flow.device_bytes() + q.span() * sizeof(Real)) /
+        m.n_owned;
+    return s;
+  }
+
+ private:
+  static std::string format_vec(const std::vector<double>& v) {
+    std::ostringstream os;
+    os.precision(6);
+    os << "[";
+    for (std::size_t i = 0; i < v.size(); ++i) os << (i ? ", " : "") << v[i];
+    os << "]";
+    return os.str();
+  }
+
+  void write_fields_impl(FieldWriter& fw, const CellField& q, const KinematicFlow& flow, double t) const {
+    const Mesh& m = *mesh_;
+    auto fields = to_host("f", q, m.n_owned, class_names(classes_));
+    fields.push_back(to_host("phi", flow.phi(), m.n_owned));
+    auto u = Kokkos::create_mirror_view_and_copy(HostMemSpace(), flow.cell_velocity());
+    const char* names[3] = {"u_b_x", "u_b_y", "u_b_z"};
+    for (int d = 0; d < 3; ++d) {
+      HostField h{names[d], std::vector<double>(m.n_owned)};
+      for (Index c = 0; c < m.n_owned; ++c) h.values[c] = u(c, d);
+      fields.push_back(h);
+    }
+    fields.push_back(to_host("gamma_dot", flow.shear_rate(), m.n_owned));
+    fields.push_back(to_host("surface_height", flow.column_surface(), m.n_owned));
+    auto st = Kokkos::create_mirror_view_and_copy(HostMemSpace(), flow.state());
+    auto av = Kokkos::create_mirror_view_and_copy(HostMemSpace(), flow.surface_flux());
+    auto fc = Kokkos::create_mirror_view_and_copy(HostMemSpace(), m.face_cells);
+    HostField fl{"flowing", std::vector<double>(m.n_owned)}, sc{"flow_state", std::vector<double>(m.n_owned)};
+    HostField cr{"cell_r", std::vector<double>(m.n_owned)}, cz{"cell_z", std::vector<double>(m.n_owned)};
+    for (Index c = 0; c < m.n_owned; ++c) {
+      sc.values[c] = st(c);
+      fl.values[c] = st(c) > 0 ? 1.0 : 0.0;
+      cr.values[c] = radius(c);
+      cz.values[c] = m.cell_centroid_host(c, 2);
+    }
+    // Material carried by an avalanche or settling flux is flowing too (the donor cell).
+    for (Index f = 0; f < m.n_interior_faces; ++f)
+      if (av(f) != 0.0) fl.values[av(f) > 0 ? fc(f, 0) : fc(f, 1)] = 1.0;
+    fields.insert(fields.end(), {fl, sc, cr, cz});
+    fw.write(t, fields);
+  }
+
+  void debug_check(const KinematicFlow& flow) const {
+    auto chk = [&](const char* n, const ScalarField& v) {
+      auto h = Kokkos::create_mirror_view_and_copy(HostMemSpace(), v);
+      for (std::size_t i = 0; i < h.extent(0); ++i)
+        if (!std::isfinite(h(i))) {
+          spdlog::warn("debug: {}({}) = {}", n, i, h(i));
+          return;
+        }
+    };
+    chk("UT", flow.transport_flux());
+    chk("Ukin", flow.kinematic_flux());
+    chk("Uav", flow.surface_flux());
+    chk("gdot", flow.shear_rate());
+    chk("e", flow.column_surface());
+  }
+
+  double radius(Index c) const {
+    const double x = mesh_->cell_centroid_host(c, 0), y = mesh_->cell_centroid_host(c, 1);
+    return std::sqrt(x * x + y * y);
+  }
+
+  void read_fill(const CaseNode& f, int nk) {
+    fill_.level = f.number("level_m", geo_.H, Range{0.0, geo_.H, true, false});
+    auto comp = [&](const std::string& key, const std::vector<double>* def) {
+      std::vector<double> v = def ? f.numbers(key, *def, Range::unit(), nk, nk) : f.numbers(key, Range::unit(), nk, nk);
+      double s = 0;
+      for (double x : v) s += x;
+      if (std::fabs(s - 1.0) > 1e-6) {
+        std::ostringstream os;
+        os << "mass fractions must sum to 1 (one per class), they sum to " << s;
+        f.fail(key, os.str());
+      }
+      return v;
+    };
+    fill_.axis = comp("axis", nullptr);
+    fill_.wall = comp("wall", nullptr);
+    fill_.axis_top = comp("axis_top", &fill_.axis);
+    fill_.wall_top = comp("wall_top", &fill_.wall);
+    if (f.has("mean")) {
+      fill_.mean = comp("mean", nullptr);
+      // Fit on the class with the largest axis-wall contrast; the others must follow.
+      double best = -1;
+      for (int k = 0; k < nk; ++k) {
+        const double d = std::fabs(fill_.axis[k] - fill_.wall[k]) + std::fabs(fill_.axis_top[k] - fill_.wall_top[k]);
+        if (d > best) {
+          best = d;
+          fill_.fit_class = k;
+        }
+      }
+      if (best <= 0) f.fail("mean", "axis and wall compositions are equal, so there is no profile to fit");
+      fit_exponent(f);
+    } else {
+      fill_.exponent = f.number("exponent", 2.0, Range::positive());
+      fill_mean_ = mean_composition_for(fill_.exponent);
+    }
+  }
+
+  std::vector<double> composition(double r, double z, double n) const {
+    const int nk = static_cast<int>(classes_.size());
+    const double g = 1.0 - std::pow(std::min(1.0, r / geo_.R), n);
+    const double a = std::clamp(z / fill_.level, 0.0, 1.0);
+    std::vector<double> c(nk);
+    for (int k = 0; k < nk; ++k) {
+      const double ax = (1 - a) * fill_.axis[k] + a * fill_.axis_top[k];
+      const double wl = (1 - a) * fill_.wall[k] + a * fill_.wall_top[k];
+      c[k] = wl + (ax - wl) * g;
+    }
+    return c;
+  }
+
+  std::vector<double> mean_composition_for(double n) const {
+    const int nk = static_cast<int>(classes_.size());
+    std::vector<double> s(nk, 0.0);
+    double w = 0;
+    for (Index c = 0; c < mesh_->n_owned; ++c) {
+      const double zc = mesh_->cell_centroid_host(c, 2);
+      if (zc > fill_.level) continue;
+      const double v = mesh_->cell_volume_host(c);
+      const auto cc = composition(radius(c), zc, n);
+      for (int k = 0; k < nk; ++k) s[k] += v * cc[k];
+      w += v;
+    }
+    for (auto& x : s) x /= std::max(w, 1e-300);
+    return s;
+  }
+
+  std::vector<double> mean_composition() const { return fill_mean_; }
+
+  void fit_exponent(const CaseNode& f) {
+    const int k = fill_.fit_class;
+    const double target = fill_.mean[k];
+    double lo = std::log(1e-3), hi = std::log(1e4);
+    auto val = [&](double ln) { return mean_composition_for(std::exp(ln))[k]; };
+    const double vlo = val(lo), vhi = val(hi);
+    if ((target - vlo) * (target - vhi) > 0) {
+      std::ostringstream os;
+      os << "mean fraction " << target << " of class " << classes_[k].name
+         << " cannot be reached by the radial profile between wall and axis compositions (reachable: " << vlo << " to "
+         << vhi << ")";
+      f.fail("mean", os.str());
+    }
+    for (int it = 0; it < 200; ++it) {
+      const double mid = 0.5 * (lo + hi);
+      if ((val(mid) - target) * (vlo - target) > 0)
+        lo = mid;
+      else
+        hi = mid;
+    }
+    fill_.exponent = std::exp(0.5 * (lo + hi));
+    fill_mean_ = mean_composition_for(fill_.exponent);
+    for (std::size_t j = 0; j < fill_mean_.size(); ++j)
+      if (std::fabs(fill_mean_[j] - fill_.mean[j]) > 1e-3) {
+        std::ostringstream os;
+        os << "fitting class " << classes_[k].name << " gives a mean of " << fill_mean_[j] << " for class "
+           << classes_[j].name << ", not the requested " << fill_.mean[j]
+           << "; the mean must lie between the axis and wall compositions in the same proportion for every class";
+        f.fail("mean", os.str());
+      }
+  }
+
+  // Fills cells below the fill level with packed material of the profile's composition; returns
+  // the achieved mean of the fitted class (mass-weighted over the filled material).
+  double set_fill(const CellField& q) {
+    const int nk = static_cast<int>(classes_.size());
+    auto h = Kokkos::create_mirror_view(q);
+    std::vector<double> s(nk, 0.0);
+    double w = 0;
+    for (Index c = 0; c < mesh_->n_local; ++c) {
+      const double zc = mesh_->cell_centroid_host(c, 2);
+      for (int k = 0; k < nk; ++k) h(c, k) = 0.0;
+      if (zc > fill_.level) continue;
+      const auto cc = composition(radius(c), zc, fill_.exponent);
+      for (int k = 0; k < nk; ++k) {
+        h(c, k) = phi_flow_ * cc[k];
+        s[k] += mesh_->cell_volume_host(c) * cc[k];
+      }
+      w += mesh_->cell_volume_host(c);
+    }
+    Kokkos::deep_copy(q, h);
+    for (auto& x : s) x /= w;
+    fill_mean_ = s;
+    return fill_.fit_class >= 0 ? s[fill_.fit_class] : s[0];
+  }
+
+  // Free-surface angle: material height per radial ring h(r) = (packed volume in the ring) /
+  // (ring's horizontal area), fitted by a straight line between the orifice edge and the wall
+  // (inner 15 % and outer 10 % of that span left out, rings with material only).
+  double surface_angle(const CellField& q) const {
+    const int nk = static_cast<int>(classes_.size());
+    auto h = Kokkos::create_mirror_view_and_copy(HostMemSpace(), q);
+    const int nb = 24;
+    std::vector<double> vol(nb, 0.0), mat(nb, 0.0), rr(nb, 0.0);
+    for (Index c = 0; c < mesh_->n_owned; ++c) {
+      const double r = radius(c);
+      const int b = std::min(nb - 1, static_cast<int>(r / geo_.R * nb));
+      double phi = 0;
+      for (int k = 0; k < nk; ++k) phi += h(c, k);
+      const double v = mesh_->cell_volume_host(c);
+      vol[b] += v;
+      mat[b] += v * phi / phi_flow_;
+      rr[b] += v * r;
+    }
+    const double r0 = geo_.r_o + 0.15 * (geo_.R - geo_.r_o), r1 = geo_.R - 0.1 * (geo_.R - geo_.r_o);
+    double sx = 0, sy = 0, sxx = 0, sxy = 0;
+    int n = 0;
+    for (int b = 0; b < nb; ++b) {
+      if (vol[b] <= 0) continue;
+      const double r = rr[b] / vol[b];
+      const double hh = mat[b] / vol[b] * geo_.H;
+      if (r < r0 || r > r1 || hh <= 0) continue;
+      sx += r;
+      sy += hh;
+      sxx += r * r;
+      sxy += r * hh;
+      ++n;
+    }
+    if (n < 2) return 0.0;
+    const double slope = (n * sxy - sx * sy) / (n * sxx - sx * sx);
+    return std::atan(slope) * 180.0 / kPi;
+  }
+
+  std::vector<SizeClass> classes_;
+  double rho_b_ = 1000, repose_deg_ = 32, d_mean_ = 0, Q_full_ = 0, phi_flow_ = 0.64;
+  TransportOptions topt_;
+  Geometry geo_;
+  std::unique_ptr<Mesh> mesh_;
+  FillSpec fill_;
+  std::vector<double> fill_mean_;
+  KinematicOptions kopt_;
+  SegregationOptions sopt_;
+  long flow_update_steps_ = 1;
+  double t_end_ = 120, out_dt_ = 0.5, field_dt_ = 0, dt_max_ = 0.05, stop_window_ = 2;
+  std::vector<double> field_times_;
+  long max_steps_ = 0;
+  bool debug_ = std::getenv("GRANFLOW_BIN_DEBUG") != nullptr;
+  double late_fraction_ = 0.2, early_fraction_ = 0.05, breakthrough_depth_ = 0.05;
+};
+
+}  // namespace
+
+std::unique_ptr<Scene> make_bin_discharge_scene(const CaseNode& root) {
+  return std::make_unique<BinDischargeScene>(root);
+}
+
+}  // namespace granflow
