@@ -43,8 +43,10 @@ KOKKOS_INLINE_FUNCTION Real face_normal_distance(const MeshViews& m, Index f, In
   return dn > 1e-300 ? dn : 1e-300;
 }
 
-// G(f,k) for interior faces; `rate(f)` (optional, may be empty) receives the largest one-sided
-// exchange conductance of the face, A_f (sum_pairs |s| + D/dn) [m^3/s], for the exchange CFL.
+// G(f,k) for interior faces; `rate(f)` (optional, may be empty) receives the exchange conductance
+// of the face, A_f (max_pairs |s| + D/dn) [m^3/s], for the exchange CFL. The max (not the sum)
+// over pairs bounds what class i loses, A_f phi_f c_i sum_j |s_ij| c_j <= A_f phi_f c_i max|s|,
+// and does not change when a class is split into equal-size parts.
 inline void drift_exchange(const ExecSpace& exec, const MeshViews& m, const DriftParams p, const ConstCellField& q,
                            const ConstScalarField& gdot, const FaceField& G, const ScalarField& rate) {
   const Index nk = p.n_classes;
@@ -81,7 +83,7 @@ inline void drift_exchange(const ExecSpace& exec, const MeshViews& m, const Drif
         for (int d = 0; d < 3; ++d) gn -= p.g_hat[d] * m.face_normal(f, d);
         const Real chi = gmin > 0 ? gmin / (gmin + p.gdot_c) : 0.0;
         const Real grad_n = (gB - gA) / dn;
-        Real sum_abs = 0;
+        Real max_abs = 0;
         if (p.percolation || p.shear) {
           for (Index i = 0; i < nk; ++i)
             for (Index j = i + 1; j < nk; ++j) {
@@ -93,7 +95,7 @@ inline void drift_exchange(const ExecSpace& exec, const MeshViews& m, const Drif
               const Real ex = s > 0 ? af * phif * s * cA[i] * cB[j] : af * phif * s * cB[i] * cA[j];
               G(f, i) += ex;
               G(f, j) -= ex;
-              sum_abs += math::fabs(s);
+              max_abs = math::max(max_abs, math::fabs(s));
             }
         }
         Real dterm = 0;
@@ -102,7 +104,7 @@ inline void drift_exchange(const ExecSpace& exec, const MeshViews& m, const Drif
           dterm = D / dn;
           for (Index k = 0; k < nk; ++k) G(f, k) -= af * phif * dterm * (cB[k] - cA[k]);
         }
-        if (want_rate) rate(f) = af * (sum_abs + dterm);
+        if (want_rate) rate(f) = af * (max_abs + dterm);
       });
 }
 
