@@ -1,0 +1,97 @@
+// Kinematic bulk flow checks: the Nedderman–Tüzün field satisfies its continuity equation with a
+// height-dependent B, the projected face fluxes are discretely divergence-free in the full
+// flowing cells of a wedge and of a 3D bin, the outlet carries the prescribed rate, the
+// flow/no-flow criterion leaves a stagnant corner, and the Beverloo rate has its closed form.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "core/bin_mesh.hpp"
+#include "models/bulk_flow/kinematic.hpp"
+
+using namespace granflow;
+
+namespace {
+
+CellField full_bin(const Mesh& m, Real phi) {
+  CellField q("q", m.n_local, 2);
+  Kokkos::deep_copy(q, 0.5 * phi);
+  return q;
+}
+
+Real patch_sum(const Mesh& m, const ScalarField& U, const std::string& name) {
+  auto h = Kokkos::create_mirror_view_and_copy(HostMemSpace(), U);
+  const Patch& p = m.patch(name);
+  Real s = 0;
+  for (Index f = p.face_begin; f < p.face_end; ++f) s += h(f);
+  return s;
+}
+
+void check_projection(const Mesh& m, Real sector) {
+  KinematicOptions o;
+  o.B0_m = 0.009;
+  o.B_slope = 0.01;
+  const Real phi = 0.64 * (1 - 1e-3);
+  KinematicFlow flow(m, o, phi, 2.8e-3, sector);
+  CellField q = full_bin(m, phi);
+  const FlowStats st = flow.update(q);
+  // CG to 1e-8 relative: the per-cell imbalance is round-off-sized against the cell throughput.
+  EXPECT_LT(st.max_divergence, 1e-6);
+  EXPECT_GT(st.flowing_cells, 0);
+  EXPECT_GT(st.surface_cells, 0);  // the open top is the free surface
+  EXPECT_NEAR(patch_sum(m, flow.kinematic_flux(), "orifice"), 2.8e-3 * sector, 1e-12);
+  // Stagnant material exists (bottom corner) and the axis flows.
+  auto s = Kokkos::create_mirror_view_and_copy(HostMemSpace(), flow.state());
+  Index stagnant = 0;
+  for (Index c = 0; c < m.n_owned; ++c) stagnant += s(c) == 0 ? 1 : 0;
+  EXPECT_GT(stagnant, 0);
+}
+
+}  // namespace
+
+TEST(BulkFlow, NeddermanTuzunSatisfiesContinuity) {
+  kernels::NTParams p{2.8e-3, 0.009, 0.02, 0.0375 * 0.0375};
+  // Continuity of the kinematic model, div u = 0 with u = (B dw/dr, -w), by central differences.
+  const Real h = 1e-5;
+  for (Real z : {0.05, 0.3, 0.7})
+    for (Real x : {0.01, 0.05, 0.12}) {
+      Real u[3], a[3], b[3];
+      Real div = 0;
+      for (int d = 0; d < 3; ++d) {
+        Real xp[3] = {x, 0.013, z}, xm[3] = {x, 0.013, z};
+        xp[d] += h;
+        xm[d] -= h;
+        kernels::nt_velocity(p, xp[0], xp[1], xp[2], a);
+        kernels::nt_velocity(p, xm[0], xm[1], xm[2], b);
+        div += (a[d] - b[d]) / (2 * h);
+      }
+      kernels::nt_velocity(p, x, 0.013, z, u);
+      // Derivatives scale as w / 1 cm; central differences with h = 1e-5 m are good to ~1e-7 of that,
+      // while a wrong spread law (e.g. s' = 2B) leaves div ~ w / L.
+      EXPECT_LT(std::fabs(div), 1e-5 * std::fabs(u[2]) / 0.01) << "x " << x << " z " << z;
+    }
+}
+
+TEST(BulkFlow, ProjectionDivergenceFreeWedge) {
+  WedgeBinSpec w;
+  w.nr = 12;
+  w.nz = 30;
+  Mesh m = build_mesh(wedge_bin_source(w));
+  check_projection(m, std::sin(5.0 * M_PI / 180) / (2 * M_PI));
+}
+
+TEST(BulkFlow, ProjectionDivergenceFreeCylinder) {
+  CylinderBinSpec c;
+  c.n_core = 4;
+  c.n_ring = 8;
+  c.nz = 12;
+  Mesh m = build_mesh(cylinder_bin_source(c));
+  check_projection(m, m.total_volume() / (M_PI * 0.275 * 0.275 * 0.77));
+}
+
+TEST(BulkFlow, BeverlooClosedForm) {
+  // W/rho_b = C sqrt(g) (D0 - k d)^2.5: C = 0.58, k = 1.5, D0 = 0.075 m, d = 3.6 mm.
+  const Real q = beverloo_volume_rate(0.58, 1.5, 0.075, 3.6e-3);
+  EXPECT_NEAR(q, 0.58 * std::sqrt(9.81) * std::pow(0.075 - 5.4e-3, 2.5), 1e-15);
+  EXPECT_THROW(beverloo_volume_rate(0.58, 1.5, 0.005, 3.6e-3), std::domain_error);
+}
