@@ -50,7 +50,8 @@ inline void positivity_factors(const ExecSpace& exec, const MeshViews& m, const 
           for (Index b = 0; b < nb; ++b) {
             const Index k = k0 + b;
             const Real avail = q(c, k) * vol(c) / dt - out_ex[b];
-            beta(c, k) = out_bulk[b] > avail ? math::max(avail, 0.0) / out_bulk[b] : 1.0;
+            // out_bulk > 0 first: a class with round-off negative content and no outflow keeps beta = 1.
+            beta(c, k) = (out_bulk[b] > 0 && out_bulk[b] > avail) ? math::max(avail, 0.0) / out_bulk[b] : 1.0;
           }
         }
       });

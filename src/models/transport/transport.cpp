@@ -137,7 +137,10 @@ void Transport::stage(const ConstCellField& q_base, const ConstCellField& q_in, 
   for (; sweeps < opt_.max_limiter_sweeps; ++sweeps) {
     const Real change = kernels::packing_sweep(exec_, mv_, q_in, U, F_, beta_, a_old, a_new, opt_.phi_max, dt);
     std::swap(a_old, a_new);
-    if (change <= 1e-15) break;
+    // alpha changes below 1e-13 move at most that fraction of a step's inflow: far below the
+    // guard's 1e-12 tolerance on sum f - phi_max, so round-off imbalances in full material do not
+    // cascade through sweep after sweep.
+    if (change <= 1e-13) break;
   }
   last_sweeps_ = sweeps + 1;
   kernels::apply_flux_factors(exec_, mv_, U, beta_, a_old, F_);
