@@ -84,20 +84,29 @@ inline void least_squares_gradient(const ExecSpace& exec, const MeshViews& m, co
         const Real c11 = a00 * a22 - a02 * a02, c12 = a01 * a02 - a00 * a12, c22 = a00 * a11 - a01 * a01;
         const Real det = a00 * c00 + a01 * c01 + a02 * c02;
         const Real inv = det != 0 ? 1.0 / det : 0.0;
-        for (Index k = 0; k < ncls; ++k) {
-          Real b[3] = {0, 0, 0};
+        // Right-hand sides for a block of classes per pass over the faces (CSR read once per block).
+        constexpr Index kB = 8;
+        for (Index k0 = 0; k0 < ncls; k0 += kB) {
+          const Index nb = ncls - k0 < kB ? ncls - k0 : kB;
+          Real b[kB][3] = {};
           for (Index j = off(c); j < off(c + 1); ++j) {
             const Index f = cf(j);
             const Index n = other_cell(fc, f, c);
             if (n < 0) continue;  // boundary: zero difference
             Real d[3];
             for (int e = 0; e < 3; ++e) d[e] = xc(n, e) - xc(c, e);
-            const Real w = (q(n, k) - q(c, k)) / (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
-            for (int e = 0; e < 3; ++e) b[e] += w * d[e];
+            const Real w = 1.0 / (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+            for (Index bk = 0; bk < nb; ++bk) {
+              const Real dq = w * (q(n, k0 + bk) - q(c, k0 + bk));
+              for (int e = 0; e < 3; ++e) b[bk][e] += dq * d[e];
+            }
           }
-          grad(c, k, 0) = inv * (c00 * b[0] + c01 * b[1] + c02 * b[2]);
-          grad(c, k, 1) = inv * (c01 * b[0] + c11 * b[1] + c12 * b[2]);
-          grad(c, k, 2) = inv * (c02 * b[0] + c12 * b[1] + c22 * b[2]);
+          for (Index bk = 0; bk < nb; ++bk) {
+            const Index k = k0 + bk;
+            grad(c, k, 0) = inv * (c00 * b[bk][0] + c01 * b[bk][1] + c02 * b[bk][2]);
+            grad(c, k, 1) = inv * (c01 * b[bk][0] + c11 * b[bk][1] + c12 * b[bk][2]);
+            grad(c, k, 2) = inv * (c02 * b[bk][0] + c12 * b[bk][1] + c22 * b[bk][2]);
+          }
         }
       });
 }
