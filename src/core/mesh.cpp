@@ -97,46 +97,8 @@ std::string cell_where(const MeshSource& src, Index c, const Vec3& x) {
   return os.str();
 }
 
-}  // namespace
-
-void MeshSource::add_cell(CellShape s, std::initializer_list<Index> nodes, int region) {
-  shapes.push_back(s);
-  for (Index n : nodes) cell_nodes.push_back(n);
-  cell_node_offsets.push_back(static_cast<Index>(cell_nodes.size()));
-  if (region != 0 || !cell_region.empty()) {
-    cell_region.resize(shapes.size() - 1, 0);
-    cell_region.push_back(region);
-  }
-}
-
-const Patch* Mesh::find_patch(const std::string& name) const {
-  for (const auto& p : patches)
-    if (p.name == name) return &p;
-  return nullptr;
-}
-
-const Patch& Mesh::patch(const std::string& name) const {
-  if (const Patch* p = find_patch(name)) return *p;
-  std::string names;
-  for (const auto& p : patches) names += (names.empty() ? "" : ", ") + p.name;
-  throw MeshError(origin + ": no boundary patch named '" + name + "' (patches: " + names + ")");
-}
-
-Real Mesh::total_volume() const {
-  Real v = 0;
-  for (Index c = 0; c < n_owned; ++c) v += cell_volume_host(c);
-  return v;
-}
-
-std::size_t Mesh::device_bytes() const {
-  return cell_volume.span() * sizeof(Real) + cell_centroid.span() * sizeof(Real) +
-         cell_region.span() * sizeof(Index) + face_area.span() * sizeof(Real) +
-         face_normal.span() * sizeof(Real) + face_centroid.span() * sizeof(Real) +
-         face_cells.span() * sizeof(Index) + cell_face_offsets.span() * sizeof(Index) +
-         cell_faces.span() * sizeof(Index) + cell_face_sign.span() * sizeof(Real);
-}
-
-Mesh build_mesh(const MeshSource& src) {
+// Structural checks on a source before any indexing with its node lists.
+void validate_source(const MeshSource& src) {
   const Index nc = src.n_cells();
   if (nc <= 0) throw MeshError(src.origin + ": the mesh has no cells");
   if (static_cast<Index>(src.cell_node_offsets.size()) != nc + 1)
@@ -180,7 +142,11 @@ Mesh build_mesh(const MeshSource& src) {
                         " but only " + std::to_string(src.region_names.size()) + " regions are named");
   }
 
-  // 1. All cell faces, keyed by their sorted nodes; matching keys are the same face.
+}
+
+// Every cell face keyed by its sorted nodes and sorted, so equal neighbours are the same face.
+std::vector<FaceKey> sorted_face_keys(const MeshSource& src) {
+  const Index nc = src.n_cells();
   std::vector<FaceKey> keys;
   keys.reserve(static_cast<std::size_t>(nc) * 6);
   std::vector<Index> fn;
@@ -194,6 +160,54 @@ Mesh build_mesh(const MeshSource& src) {
     }
   }
   std::sort(keys.begin(), keys.end());
+  return keys;
+}
+
+}  // namespace
+
+void MeshSource::add_cell(CellShape s, std::initializer_list<Index> nodes, int region) {
+  shapes.push_back(s);
+  for (Index n : nodes) cell_nodes.push_back(n);
+  cell_node_offsets.push_back(static_cast<Index>(cell_nodes.size()));
+  if (region != 0 || !cell_region.empty()) {
+    cell_region.resize(shapes.size() - 1, 0);
+    cell_region.push_back(region);
+  }
+}
+
+const Patch* Mesh::find_patch(const std::string& name) const {
+  for (const auto& p : patches)
+    if (p.name == name) return &p;
+  return nullptr;
+}
+
+const Patch& Mesh::patch(const std::string& name) const {
+  if (const Patch* p = find_patch(name)) return *p;
+  std::string names;
+  for (const auto& p : patches) names += (names.empty() ? "" : ", ") + p.name;
+  throw MeshError(origin + ": no boundary patch named '" + name + "' (patches: " + names + ")");
+}
+
+Real Mesh::total_volume() const {
+  Real v = 0;
+  for (Index c = 0; c < n_owned; ++c) v += cell_volume_host(c);
+  return v;
+}
+
+std::size_t Mesh::device_bytes() const {
+  return cell_volume.span() * sizeof(Real) + cell_centroid.span() * sizeof(Real) +
+         cell_region.span() * sizeof(Index) + face_area.span() * sizeof(Real) +
+         face_normal.span() * sizeof(Real) + face_centroid.span() * sizeof(Real) +
+         face_cells.span() * sizeof(Index) + cell_face_offsets.span() * sizeof(Index) +
+         cell_faces.span() * sizeof(Index) + cell_face_sign.span() * sizeof(Real);
+}
+
+Mesh build_mesh(const MeshSource& src) {
+  validate_source(src);
+  const Index nc = src.n_cells();
+
+  // 1. All cell faces, keyed by their sorted nodes; matching keys are the same face.
+  std::vector<FaceKey> keys = sorted_face_keys(src);
 
   struct RawFace {
     Index owner, neigh;
@@ -471,18 +485,8 @@ Real max_cell_closure_error(const Mesh& mesh) {
 MeshSource renumber_rcm(const MeshSource& src) {
   const Index nc = src.n_cells();
   // Cell graph through shared nodes is too dense; use shared faces via sorted keys.
-  std::vector<FaceKey> keys;
-  std::vector<Index> fn;
-  for (Index c = 0; c < nc; ++c) {
-    const Index* cn = &src.cell_nodes[src.cell_node_offsets[c]];
-    const auto& lf = local_faces(src.shapes[c]);
-    for (int l = 0; l < static_cast<int>(lf.size()); ++l) {
-      fn.clear();
-      for (int k : lf[l]) fn.push_back(cn[k]);
-      keys.push_back(make_key(fn, c, l));
-    }
-  }
-  std::sort(keys.begin(), keys.end());
+  validate_source(src);
+  const std::vector<FaceKey> keys = sorted_face_keys(src);
   std::vector<std::vector<Index>> adj(nc);
   for (std::size_t i = 0; i + 1 < keys.size(); ++i)
     if (keys[i].n == keys[i + 1].n) {

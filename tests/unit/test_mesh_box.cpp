@@ -19,7 +19,9 @@ void check_csr_consistent(const Mesh& m) {
       const Index f = cf(k);
       ASSERT_TRUE(fc(f, 0) == c || fc(f, 1) == c) << "cell " << c << " lists face " << f << " it does not touch";
       EXPECT_EQ(sg(k), fc(f, 0) == c ? 1.0 : -1.0);
-      if (k > off(c)) EXPECT_LT(cf(k - 1), f) << "faces of a cell are sorted";
+      if (k > off(c)) {
+        EXPECT_LT(cf(k - 1), f) << "faces of a cell are sorted";
+      }
       ++seen[f];
     }
   for (Index f = 0; f < m.n_faces; ++f) EXPECT_EQ(seen[f], f < m.n_interior_faces ? 2 : 1) << "face " << f;
