@@ -17,7 +17,8 @@ if(GRANFLOW_ENABLE_FUZZ)
   if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
     message(FATAL_ERROR "GRANFLOW_ENABLE_FUZZ needs clang (CC=clang CXX=clang++)")
   endif()
-  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -g)
+  # fuzzer-no-link instruments the libraries for coverage; only the targets link libFuzzer.
+  add_compile_options(-fsanitize=address,undefined,fuzzer-no-link -fno-omit-frame-pointer -g)
   add_link_options(-fsanitize=address,undefined)
 endif()
 # Developer aid: leave out sources (and tests) whose path matches this regex, e.g. to build one
