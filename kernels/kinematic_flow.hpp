@@ -1,14 +1,26 @@
-// Kernels of the kinematic bulk-flow model of a flat-bottomed bin (DESIGN §5.1, level 1): the
-// Nedderman–Tüzün face fluxes, the flowing/stagnant classification, the projection system that
-// makes the face fluxes discretely divergence-free in full flowing cells, the surface (avalanche)
-// and settling fluxes, the cell velocity and the shear rate. Gravity is along -z and the bin axis
-// is the z axis (x = y = 0), as for every bin mesh the framework generates or reads.
+// Kernels of the kinematic bulk-flow model of a flat-bottomed bin in core flow (DESIGN §5.1,
+// level 1). Gravity is along -z and the bin axis is the z axis (x = y = 0), as for every bin mesh
+// the framework generates or reads; the mesh is layered (every cell has a neighbour straight above
+// / below, the wedge, the 3D O-grid and extruded Gmsh bins).
 //
-// Cell states: 0 = no kinematic flow (stagnant or empty), 1 = full flowing cell (unknown of the
-// projection, exactly divergence-free), 2 = flowing cell at the free surface (partly filled, or
-// full with an empty cell or the open top right above it): p = 0 there, it is the material's
-// source. A full cell under a partly filled one stays an unknown: otherwise it would drain too
-// and the free surface would smear downwards one layer per step.
+// The model (the classic core-flow picture, Nedderman 1992 ch. 10):
+//  - the flowing channel: the columns of cells above the orifice. Each column carries a constant
+//    downward solids rate q_col (the Nedderman–Tüzün profile at the orifice, w ~ exp(-r^2/s0),
+//    normalised to the prescribed outlet rate), so a full channel cell receives exactly what it
+//    gives: the field is discretely divergence-free in full material;
+//  - everything else is stagnant unless the free surface moves it: an avalanche carries material
+//    across a side face from a column whose free surface is higher than its neighbour's by more
+//    than tan(theta_r) times their distance, and material above a cell that is not full settles
+//    into it. Every cell of a steep face spills (a collapsing cliff), so the surface layer is as
+//    thick as the cliff, not one cell.
+// All of it is face fluxes of solids volume [m^3/s], built once per step of length dt with
+// per-cell budgets so that the transport's bound-preserving limiter never has to act:
+//  - a cell gives at most theta of its content per step (surface outflow first, at most theta/2
+//    of a channel cell, the channel flux gets the rest),
+//  - a cell takes in through surface fluxes at most its room to phi_flow (half of it in a
+//    channel cell), and the channel flux into a channel cell is capped by what that cell passes
+//    on plus its remaining room, column by column from the orifice upwards.
+// Hence 0 < f_i and phi <= phi_flow < phi_max hold by construction (no clipping anywhere).
 #pragma once
 
 #include "kernels/mesh_views.hpp"
@@ -115,138 +127,6 @@ struct FlowThresholds {
   Real phi_min = 1e-9;   // phi <= this counts as empty
 };
 
-// state(c) as described at the top. open(f) = 1 on boundary faces open to air (the top patch).
-inline void classify_cells(const ExecSpace& exec, const MeshViews& m, const FlowThresholds th,
-                           const ConstScalarField& phi, const Kokkos::View<const int*, Layout, MemSpace>& region,
-                           const ConstIndexView& up, const Kokkos::View<const int*, Layout, MemSpace>& open,
-                           const Kokkos::View<int*, Layout, MemSpace>& state) {
-  auto off = m.cell_face_offsets;
-  auto cf = m.cell_faces;
-  auto sg = m.cell_face_sign;
-  const Index nint = m.n_interior_faces;
-  Kokkos::parallel_for(
-      GF_LABEL("kinematic_classify"), Kokkos::RangePolicy<ExecSpace>(exec, 0, m.n_local), KOKKOS_LAMBDA(const Index c) {
-        if (!region(c) || phi(c) <= th.phi_min) {
-          state(c) = 0;
-          return;
-        }
-        bool surface = phi(c) < th.phi_full;
-        if (!surface && up(c) >= 0 && phi(up(c)) <= th.phi_min) surface = true;  // air right above
-        if (!surface)
-          for (Index j = off(c); j < off(c + 1); ++j) {
-            const Index f = cf(j);
-            if (f >= nint && open(f) && sg(j) * m.face_normal(f, 2) > 0.3) surface = true;
-          }
-        state(c) = surface ? 2 : 1;
-      });
-}
-
-// Masked target flux: U* on interior faces joining two full flowing cells, the prescribed outlet flux
-// on outlet faces of flowing cells, zero elsewhere (walls, stagnant boundary, air).
-inline void masked_flux(const ExecSpace& exec, const MeshViews& m, const ConstScalarField& Ustar,
-                        const ConstScalarField& Uout, const Kokkos::View<const int*, Layout, MemSpace>& state,
-                        const ScalarField& Um) {
-  auto fc = m.face_cells;
-  const Index nint = m.n_interior_faces;
-  Kokkos::parallel_for(
-      GF_LABEL("kinematic_masked_flux"), Kokkos::RangePolicy<ExecSpace>(exec, 0, m.n_faces), KOKKOS_LAMBDA(const Index f) {
-        const Index a = fc(f, 0);
-        // Faces touching a surface cell carry only the pressure-driven flux: with p = 0 there and
-        // suction (p <= 0) in the full cells, a partly filled cell then only ever gives material
-        // to the full ones and cannot be overfilled by the kinematic field.
-        if (f < nint)
-          Um(f) = (state(a) == 1 && state(fc(f, 1)) == 1) ? Ustar(f) : 0.0;
-        else
-          Um(f) = state(a) > 0 ? Uout(f) : 0.0;
-      });
-}
-
-// Projection system rows (graph from diffusion_graph: diagonal first, then one entry per interior
-// face of the cell in CSR order). Unknown rows: sum_f T_f (p_c - p_nb) = -div(Um)_c + correction,
-// with p = 0 in surface cells; every other row is the identity with a zero right-hand side.
-template <class RowMap, class Values>
-inline void projection_rows(const ExecSpace& exec, const MeshViews& m, const RowMap& row_map,
-                            const ConstScalarField& T, const ConstScalarField& Um,
-                            const Kokkos::View<const int*, Layout, MemSpace>& state, const FlowThresholds th,
-                            const ConstScalarField& phi, Real relax_time, const Values& values,
-                            const ScalarField& rhs, const ScalarField& inv_diag, const ScalarField& p) {
-  auto off = m.cell_face_offsets;
-  auto cf = m.cell_faces;
-  auto sg = m.cell_face_sign;
-  auto fc = m.face_cells;
-  const Index nint = m.n_interior_faces;
-  Kokkos::parallel_for(
-      GF_LABEL("kinematic_projection_rows"), Kokkos::RangePolicy<ExecSpace>(exec, 0, m.n_owned),
-      KOKKOS_LAMBDA(const Index c) {
-        auto e = row_map(c);
-        const bool unknown = state(c) == 1;
-        Real diag = 0, div = 0;
-        const auto e0 = e++;
-        for (Index j = off(c); j < off(c + 1); ++j) {
-          const Index f = cf(j);
-          div += sg(j) * Um(f);
-          if (f >= nint) continue;
-          const Index nb = fc(f, 0) == c ? fc(f, 1) : fc(f, 0);
-          Real v = 0;
-          if (unknown && state(nb) > 0) {
-            diag += T(f);
-            if (state(nb) == 1) v = -T(f);
-          }
-          values(e++) = v;
-        }
-        // A full cell cut off from every flowing neighbour carries no flux: identity row.
-        const bool row = unknown && diag > 0;
-        // Density correction: a full cell that drifted from phi_flow (solver round-off) is given
-        // the net inflow that restores it within `relax_time`.
-        const Real corr = row ? (th.phi_flow - phi(c)) / th.phi_flow * m.cell_volume(c) / relax_time : 0.0;
-        values(e0) = row ? diag : 1.0;
-        inv_diag(c) = row ? 1.0 / diag : 1.0;
-        rhs(c) = row ? -div + corr : 0.0;
-        if (!row) p(c) = 0.0;
-      });
-}
-
-// U_kin(f) = Um(f) - T_f (p_B - p_A) on interior faces between flowing cells.
-inline void projected_flux(const ExecSpace& exec, const MeshViews& m, const ConstScalarField& T,
-                           const ConstScalarField& Um, const ConstScalarField& p,
-                           const Kokkos::View<const int*, Layout, MemSpace>& state, const ScalarField& Ukin) {
-  auto fc = m.face_cells;
-  const Index nint = m.n_interior_faces;
-  Kokkos::parallel_for(
-      GF_LABEL("kinematic_projected_flux"), Kokkos::RangePolicy<ExecSpace>(exec, 0, m.n_faces),
-      KOKKOS_LAMBDA(const Index f) {
-        Real u = Um(f);
-        if (f < nint) {
-          const Index a = fc(f, 0), b = fc(f, 1);
-          if (state(a) > 0 && state(b) > 0) u -= T(f) * (p(b) - p(a));
-        }
-        Ukin(f) = u;
-      });
-}
-
-// Largest |sum_f sign U| / (sum_f |U|) over the full flowing cells: the discrete divergence.
-inline Real max_flowing_divergence(const ExecSpace& exec, const MeshViews& m, const ConstScalarField& U,
-                                   const Kokkos::View<const int*, Layout, MemSpace>& state) {
-  auto off = m.cell_face_offsets;
-  auto cf = m.cell_faces;
-  auto sg = m.cell_face_sign;
-  Real r = 0;
-  Kokkos::parallel_reduce(
-      GF_LABEL("kinematic_divergence"), Kokkos::RangePolicy<ExecSpace>(exec, 0, m.n_owned),
-      KOKKOS_LAMBDA(const Index c, Real& acc) {
-        if (state(c) != 1) return;
-        Real s = 0, a = 0;
-        for (Index j = off(c); j < off(c + 1); ++j) {
-          s += sg(j) * U(cf(j));
-          a += math::fabs(U(cf(j)));
-        }
-        const Real x = a > 0 ? math::fabs(s) / a : 0.0;
-        if (x > acc) acc = x;
-      },
-      Kokkos::Max<Real>(r));
-  return r;
-}
-
 // Free-surface height of the column through each cell: the material top z_bot + min(1,
 // phi/phi_flow) h (settled material rests at the bottom of a cell) of the topmost cell of the
 // contiguous material above a non-empty cell, or of the first non-empty cell below an empty one
@@ -290,37 +170,70 @@ inline int column_surface(const ExecSpace& exec, const MeshViews& m, const FlowT
   return sweeps;
 }
 
+
+// Free surface of each cell column as the settled material height: e = z_bot(bottom cell) +
+// sum over the column of min(1, phi/phi_flow) h (material falling down the channel or hanging
+// above a gap counts with what it would fill), one thread per column (cells bottom-up in
+// all_cells, columns delimited by all_off). Written to every cell of the column.
+inline void column_height(const ExecSpace& exec, const FlowThresholds th, const ConstIndexView& all_off,
+                          const ConstIndexView& all_cells, const ConstScalarField& phi, const ConstScalarField& z_bot,
+                          const ConstScalarField& z_top, const ScalarField& e) {
+  const Index ncol = static_cast<Index>(all_off.extent(0)) - 1;
+  Kokkos::parallel_for(
+      GF_LABEL("kinematic_column_height"), Kokkos::RangePolicy<ExecSpace>(exec, 0, ncol), KOKKOS_LAMBDA(const Index k) {
+        const Index b = all_off(k), t = all_off(k + 1);
+        if (b == t) return;
+        Real h = z_bot(all_cells(b));
+        for (Index i = b; i < t; ++i) {
+          const Index c = all_cells(i);
+          h += math::min(1.0, phi(c) / th.phi_flow) * (z_top(c) - z_bot(c));
+        }
+        for (Index i = b; i < t; ++i) e(all_cells(i)) = h;
+      });
+}
+
 struct SurfaceParams {
-  Real tan_repose = 0.6249;  // tan(32 deg)
-  Real relax_tan = 0.05;     // excess slope (tan) at which the avalanche runs at full speed
-  Real avalanche_speed = 0.5;  // m/s
+  Real tan_repose = 0.6249;    // tan(32 deg)
+  Real relax_tan = 0.05;       // excess slope (tan) at which the avalanche runs at full speed
+  Real avalanche_speed = 3.0;  // m/s, surface-layer speed scale [est]
+  Real layer_m = 0.04;         // m, thickness of the surface layer (~10 particle diameters)
+  Real restore = 1.0;          // share of the slope-restoring volume an avalanche may move per step
   Real settle_speed = 1.0;     // m/s
   Real lateral_nz = 0.5;       // |n_z| below this: a side face; above: a floor/ceiling face
 };
 
-// Surface avalanche and settling, as packed-bulk volume rates [m^3/s] owner -> neighbour.
-//  - settling (floor faces): material above a cell that is not full falls into it.
-//  - avalanche (side faces): a material cell D spills into a side neighbour R that is not full
-//    when the free-surface slope between their columns, (e_D - e_R)/d_h, exceeds tan(theta_r);
-//    every cell of a steep face spills at once (a collapsing cliff, a surface layer thicker than
-//    one cell), the rate grows linearly with the excess up to `relax_tan` and fades as R fills.
-inline void surface_flux(const ExecSpace& exec, const MeshViews& m, const FlowThresholds th, const SurfaceParams sp,
-                         const ConstScalarField& phi, const ConstScalarField& z_bot, const ConstScalarField& z_top,
-                         const ConstIndexView& up, const ConstScalarField& e, const ScalarField& Uav) {
+// Desired surface rates Js(f) [solids m^3/s, owner -> neighbour] on interior faces:
+//  - settling on floor faces (not on the channel's own column faces): material above a cell that
+//    is not full falls into it at settle_speed;
+//  - avalanche on side faces: where the settled free surface e_D of a column exceeds its
+//    neighbour's by more than tan(theta_r) d_h, every cell D of its surface layer (the cells
+//    reaching within `layer_m` of e_D) spills into the neighbour cell R at its level (R not full)
+//    at avalanche_speed over the face (full speed from an excess slope relax_tan on). vmax(f) [solids m^3] is the volume that restores
+//    the slope between the two columns (half of it: a cell may spill to two sides), the most an
+//    avalanche may move in one step, so the surface never overshoots below the repose angle
+//    whatever dt is.
+inline void surface_rates(const ExecSpace& exec, const MeshViews& m, const FlowThresholds th, const SurfaceParams sp,
+                          const ConstScalarField& phi, const ConstScalarField& e, const ConstScalarField& z_bot,
+                          const ConstScalarField& z_top, const ConstIndexView& up,
+                          const Kokkos::View<const int*, Layout, MemSpace>& channel_face,
+                          const Kokkos::View<const int*, Layout, MemSpace>& channel_cell,
+                          const ConstScalarField& pass_on, Real dt_prev, const ScalarField& Js,
+                          const ScalarField& vmax) {
   auto fc = m.face_cells;
   Kokkos::parallel_for(
-      GF_LABEL("kinematic_surface_flux"), Kokkos::RangePolicy<ExecSpace>(exec, 0, m.n_faces), KOKKOS_LAMBDA(const Index f) {
-        Uav(f) = 0.0;
-        if (f >= m.n_interior_faces) return;
+      GF_LABEL("kinematic_surface_rates"), Kokkos::RangePolicy<ExecSpace>(exec, 0, m.n_faces),
+      KOKKOS_LAMBDA(const Index f) {
+        Js(f) = 0.0;
+        vmax(f) = 1e300;
+        if (f >= m.n_interior_faces || channel_face(f)) return;
         const Index A = fc(f, 0), B = fc(f, 1);
         const Real nz = m.face_normal(f, 2);
         const Real af = m.face_area(f);
         if (math::fabs(nz) >= sp.lateral_nz) {
           const Index hi = nz < 0 ? A : B, lo = nz < 0 ? B : A;  // normal A->B points down: A is above
           if (phi(hi) > th.phi_min && phi(lo) < th.phi_full) {
-            const Real rate = af * sp.settle_speed * math::min(1.0, phi(hi) / th.phi_flow) *
-                              math::max(0.0, 1.0 - phi(lo) / th.phi_flow);
-            Uav(f) = hi == A ? rate : -rate;
+            const Real rate = af * sp.settle_speed * phi(hi);
+            Js(f) = hi == A ? rate : -rate;
           }
           return;
         }
@@ -331,78 +244,205 @@ inline void surface_flux(const ExecSpace& exec, const MeshViews& m, const FlowTh
         }
         const Real dh = math::sqrt(dh2);
         if (dh <= 0) return;
-        Real flux = 0;
         for (int side = 0; side < 2; ++side) {
           const Index D = side == 0 ? A : B, R = side == 0 ? B : A;
           if (phi(D) <= th.phi_min || phi(R) >= th.phi_full) continue;
-          const Real excess = (e(D) - e(R)) / dh - sp.tan_repose;
-          if (excess <= 0) continue;
-          const Real rate = af * sp.avalanche_speed * math::min(1.0, excess / sp.relax_tan) *
-                            math::min(1.0, phi(D) / th.phi_flow) * math::max(0.0, 1.0 - phi(R) / th.phi_flow);
-          flux += side == 0 ? rate : -rate;
+          // The surface layer: cells within layer_m below the settled free surface e_D (and any
+          // material above it) spill; cells deeper in the column do not.
+          if (z_top(D) < e(D) - sp.layer_m) continue;
+          const Real drop = e(D) - e(R) - sp.tan_repose * dh;
+          if (drop <= 0) continue;
+          const Real hD = z_top(D) - z_bot(D), hR = z_top(R) - z_bot(R);
+          const Real aD = m.cell_volume(D) / hD, aR = m.cell_volume(R) / hR;  // column cross-sections
+          const Real excess = drop / dh;
+          const Real rate = sp.avalanche_speed * af * phi(D) * math::min(1.0, excess / sp.relax_tan);
+          Js(f) = side == 0 ? rate : -rate;
+          // The layer's cells share the slope-restoring volume by their height, plus what the
+          // receiver passed on in the last step (so a chain of cells carries a steady surface
+          // flow at a small excess slope). Into the channel there is no cap: it carries the
+          // material away.
+          if (!channel_cell(R))
+            vmax(f) = (sp.restore * th.phi_flow * drop / (1.0 / aD + 1.0 / aR) + pass_on(R) * dt_prev) *
+                      math::min(1.0, hD / sp.layer_m);
         }
-        Uav(f) = flux;
       });
 }
 
-// Transport flux from the packed-bulk rate Ub: material moves at the packing phi_flow with the
-// donor's composition, so U_T = Ub phi_flow / phi_donor (zero out of empty cells). Boundary faces
-// take their owner as donor.
-inline void transport_flux(const ExecSpace& exec, const MeshViews& m, const FlowThresholds th, const ConstScalarField& phi,
-                           const ConstScalarField& Ub, const ScalarField& UT) {
-  auto fc = m.face_cells;
-  Kokkos::parallel_for(
-      GF_LABEL("kinematic_transport_flux"), Kokkos::RangePolicy<ExecSpace>(exec, 0, m.n_faces),
-      KOKKOS_LAMBDA(const Index f) {
-        const Real u = Ub(f);
-        const Index d = (u >= 0 || fc(f, 1) < 0) ? fc(f, 0) : fc(f, 1);
-        const Real pd = phi(d);
-        UT(f) = pd > th.phi_min ? u * th.phi_flow / pd : 0.0;
-      });
-}
-
-// Caps what any cell gives up through the transport flux in one step of length dt at the
-// fraction theta of its content: Sigma_out U_T <= theta V / dt (solids out = U_T phi_donor). A
-// draining cell then empties geometrically and never exactly, so no class goes negative by
-// round-off and the transport's positivity limiter stays a safety net. Full cells within the
-// bulk CFL (cfl <= theta) are untouched, so the divergence-free field is kept.
-// Cells that are not full flowing cells (surface, stagnant) also take in at most theta of their
-// room (phi_room - phi) V per step: their inflow is only surface flux, never the kinematic field,
-// so capping it leaves the divergence-free field alone and keeps the packing limit without the
-// transport's limiter having to iterate through the full material.
-inline void cap_outflow(const ExecSpace& exec, const MeshViews& m, Real dt, Real theta, Real phi_room,
-                        const ConstScalarField& phi, const Kokkos::View<const int*, Layout, MemSpace>& state,
-                        const ScalarField& lambda, const ScalarField& mu, const ScalarField& UT) {
+// Per-cell budgets of the surface fluxes for a step dt: each avalanche moves at most vmax(f);
+// lambda(c) scales what c gives (at most
+// theta of its content, theta/2 in a channel cell), mu(c) what it takes (at most its room to
+// phi_flow, half of it in a channel cell); then Js(f) *= lambda(donor) mu(receiver).
+inline void surface_budgets(const ExecSpace& exec, const MeshViews& m, const FlowThresholds th, Real dt, Real theta,
+                            const ConstScalarField& phi, const Kokkos::View<const int*, Layout, MemSpace>& channel_cell,
+                            const ConstScalarField& vmax, const ScalarField& lambda, const ScalarField& mu,
+                            const ScalarField& Js) {
   auto off = m.cell_face_offsets;
   auto cf = m.cell_faces;
   auto sg = m.cell_face_sign;
   auto fc = m.face_cells;
   Kokkos::parallel_for(
-      GF_LABEL("kinematic_cap_rate"), Kokkos::RangePolicy<ExecSpace>(exec, 0, m.n_local), KOKKOS_LAMBDA(const Index c) {
-        Real out = 0, in = 0;
-        for (Index j = off(c); j < off(c + 1); ++j) {
-          const Index f = cf(j);
-          const Real v = sg(j) * UT(f);
-          if (v > 0) {
-            out += v;
-          } else if (v < 0) {
-            const Index nb = fc(f, 0) == c ? fc(f, 1) : fc(f, 0);
-            if (nb >= 0) in -= v * phi(nb);
-          }
-        }
-        const Real lim = theta * m.cell_volume(c) / dt;
-        lambda(c) = out > lim ? lim / out : 1.0;
-        const Real room = theta * math::max(phi_room - phi(c), 0.0) * m.cell_volume(c) / dt;
-        mu(c) = (state(c) != 1 && in > room) ? room / in : 1.0;
+      GF_LABEL("kinematic_surface_slope_cap"), Kokkos::RangePolicy<ExecSpace>(exec, 0, m.n_interior_faces),
+      KOKKOS_LAMBDA(const Index f) {
+        const Real cap = vmax(f) / dt;
+        if (math::fabs(Js(f)) > cap) Js(f) = Js(f) > 0 ? cap : -cap;
       });
   Kokkos::parallel_for(
-      GF_LABEL("kinematic_cap_apply"), Kokkos::RangePolicy<ExecSpace>(exec, 0, m.n_faces), KOKKOS_LAMBDA(const Index f) {
-        const Real u = UT(f);
-        const bool fwd = u >= 0 || fc(f, 1) < 0;
-        const Index d = fwd ? fc(f, 0) : fc(f, 1);
-        const Index r = fwd ? fc(f, 1) : fc(f, 0);
-        UT(f) = u * lambda(d) * (r >= 0 ? mu(r) : 1.0);
+      GF_LABEL("kinematic_surface_lambda"), Kokkos::RangePolicy<ExecSpace>(exec, 0, m.n_local),
+      KOKKOS_LAMBDA(const Index c) {
+        Real out = 0;
+        for (Index j = off(c); j < off(c + 1); ++j) out += math::max(sg(j) * Js(cf(j)), 0.0);
+        const Real lim = (channel_cell(c) ? 0.5 : 1.0) * theta * phi(c) * m.cell_volume(c) / dt;
+        lambda(c) = out > lim ? lim / out : 1.0;
       });
+  Kokkos::parallel_for(
+      GF_LABEL("kinematic_surface_mu"), Kokkos::RangePolicy<ExecSpace>(exec, 0, m.n_local),
+      KOKKOS_LAMBDA(const Index c) {
+        Real in = 0;
+        for (Index j = off(c); j < off(c + 1); ++j) {
+          const Index f = cf(j);
+          const Real v = sg(j) * Js(f);
+          if (v < 0) {
+            const Index nb = fc(f, 0) == c ? fc(f, 1) : fc(f, 0);
+            in -= v * lambda(nb);
+          }
+        }
+        const Real room = (channel_cell(c) ? 0.5 : 1.0) * math::max(th.phi_flow - phi(c), 0.0) * m.cell_volume(c) / dt;
+        mu(c) = in > room ? room / in : 1.0;
+      });
+  Kokkos::parallel_for(
+      GF_LABEL("kinematic_surface_apply"), Kokkos::RangePolicy<ExecSpace>(exec, 0, m.n_interior_faces),
+      KOKKOS_LAMBDA(const Index f) {
+        const Real u = Js(f);
+        if (u == 0.0) return;
+        const Index d = u > 0 ? fc(f, 0) : fc(f, 1), r = u > 0 ? fc(f, 1) : fc(f, 0);
+        Js(f) = u * lambda(d) * mu(r);
+      });
+}
+
+// Channel flux, one thread per column (cells listed from the orifice upwards in col_cells,
+// col_face(k) = the face below cell k: the outlet face for the bottom cell). From the bottom up:
+// j_k = min(q_col, theta V_k phi_k / dt - surface outflow of k,
+//           j_{k-1} + surface outflow of k-1 + room of k-1 / dt - surface inflow of k-1),
+// so no cell gives more than theta of its content and none overfills. Writes Jc on the column
+// faces (solids m^3/s, owner -> neighbour) and the cell's downward rate in jdown.
+inline void channel_flux(const ExecSpace& exec, const MeshViews& m, const FlowThresholds th, Real dt, Real theta,
+                         const ConstIndexView& col_off, const ConstIndexView& col_cells, const ConstIndexView& col_face,
+                         const ConstScalarField& col_rate, const ConstScalarField& phi, const ConstScalarField& Js,
+                         const ScalarField& Jc, const ScalarField& jdown) {
+  auto off = m.cell_face_offsets;
+  auto cf = m.cell_faces;
+  auto sg = m.cell_face_sign;
+  auto fc = m.face_cells;
+  const Index ncol = static_cast<Index>(col_off.extent(0)) - 1;
+  Kokkos::parallel_for(
+      GF_LABEL("kinematic_channel_flux"), Kokkos::RangePolicy<ExecSpace>(exec, 0, ncol), KOKKOS_LAMBDA(const Index k) {
+        const Real q = col_rate(k);
+        Real jprev = 0, slack = 0;
+        for (Index i = col_off(k); i < col_off(k + 1); ++i) {
+          const Index c = col_cells(i);
+          Real sout = 0, s_in = 0;
+          for (Index j = off(c); j < off(c + 1); ++j) {
+            const Real v = sg(j) * Js(cf(j));
+            if (v > 0) sout += v; else s_in -= v;
+          }
+          const Real content = phi(c) > th.phi_min ? theta * phi(c) * m.cell_volume(c) / dt - sout : 0.0;
+          Real jj = math::min(q, content);
+          if (i > col_off(k)) jj = math::min(jj, jprev + slack);
+          jj = math::max(jj, 0.0);
+          const Index f = col_face(i);
+          Jc(f) = fc(f, 0) == c ? jj : -jj;
+          jdown(c) = jj;
+          jprev = jj;
+          slack = sout + math::max(th.phi_flow - phi(c), 0.0) * m.cell_volume(c) / dt - s_in;
+          slack = math::max(slack, 0.0);
+        }
+      });
+}
+
+// Transport flux U_T = J / phi_donor (so the solids rate is J with the donor's composition) and
+// the packed-bulk rate Ub = J / phi_flow; J = Js + Jc. Flow state per cell: 1 channel cell
+// passing material on, 2 moved by a surface flux, 0 stagnant or empty.
+inline void combine_flux(const ExecSpace& exec, const MeshViews& m, const FlowThresholds th,
+                         const ConstScalarField& phi, const ConstScalarField& Js, const ConstScalarField& Jc,
+                         const ConstScalarField& jdown, const Kokkos::View<const int*, Layout, MemSpace>& channel_cell,
+                         const ScalarField& UT, const ScalarField& Ub, const ScalarField& Ukin, const ScalarField& Uav,
+                         const Kokkos::View<int*, Layout, MemSpace>& state, const ScalarField& pass_on) {
+  auto sg = m.cell_face_sign;
+  auto fc = m.face_cells;
+  auto off = m.cell_face_offsets;
+  auto cf = m.cell_faces;
+  Kokkos::parallel_for(
+      GF_LABEL("kinematic_combine_flux"), Kokkos::RangePolicy<ExecSpace>(exec, 0, m.n_faces),
+      KOKKOS_LAMBDA(const Index f) {
+        const Real u = Js(f) + Jc(f);
+        const Index d = (u >= 0 || fc(f, 1) < 0) ? fc(f, 0) : fc(f, 1);
+        const Real pd = phi(d);
+        UT(f) = (pd > th.phi_min && u != 0.0) ? u / pd : 0.0;
+        Ub(f) = u / th.phi_flow;
+        Ukin(f) = Jc(f) / th.phi_flow;
+        Uav(f) = Js(f) / th.phi_flow;
+      });
+  Kokkos::parallel_for(
+      GF_LABEL("kinematic_flow_state"), Kokkos::RangePolicy<ExecSpace>(exec, 0, m.n_local), KOKKOS_LAMBDA(const Index c) {
+        Real out = 0;
+        for (Index j = off(c); j < off(c + 1); ++j) out += math::max(sg(j) * (Js(cf(j)) + Jc(cf(j))), 0.0);
+        pass_on(c) = out;
+        int s = 0;
+        if (phi(c) > th.phi_min) {
+          if (channel_cell(c) && jdown(c) > 0) s = 1;
+          else
+            for (Index j = off(c); j < off(c + 1); ++j)
+              if (Js(cf(j)) != 0.0) s = 2;
+        }
+        state(c) = s;
+      });
+}
+
+// Largest |sum_f sign J| / sum_f |J| over full channel cells with a full channel cell above (the
+// discrete divergence of the bulk flux in full flowing material).
+inline Real max_full_divergence(const ExecSpace& exec, const MeshViews& m, const FlowThresholds th,
+                                const ConstScalarField& U, const ConstScalarField& phi,
+                                const Kokkos::View<const int*, Layout, MemSpace>& channel_cell, const ConstIndexView& up) {
+  auto off = m.cell_face_offsets;
+  auto cf = m.cell_faces;
+  auto sg = m.cell_face_sign;
+  Real r = 0;
+  Kokkos::parallel_reduce(
+      GF_LABEL("kinematic_divergence"), Kokkos::RangePolicy<ExecSpace>(exec, 0, m.n_owned),
+      KOKKOS_LAMBDA(const Index c, Real& acc) {
+        if (!channel_cell(c) || phi(c) < th.phi_full || up(c) < 0 || phi(up(c)) < th.phi_full) return;
+        Real s = 0, a = 0;
+        for (Index j = off(c); j < off(c + 1); ++j) {
+          s += sg(j) * U(cf(j));
+          a += math::fabs(U(cf(j)));
+        }
+        const Real x = a > 0 ? math::fabs(s) / a : 0.0;
+        if (x > acc) acc = x;
+      },
+      Kokkos::Max<Real>(r));
+  return r;
+}
+
+// Largest desired outflow rate per content, sum_out |J| / (phi_flow V) [1/s] over the channel rate
+// and the settling (floor-face) rates, for the bulk CFL. Avalanches are left out: they are capped
+// per step by the slope-restoring volume and the donor's budget instead.
+inline Real desired_rate_max(const ExecSpace& exec, const MeshViews& m, const FlowThresholds th, const ConstScalarField& Js,
+                             const ConstScalarField& cell_rate, Real lateral_nz) {
+  auto off = m.cell_face_offsets;
+  auto cf = m.cell_faces;
+  auto sg = m.cell_face_sign;
+  Real r = 0;
+  Kokkos::parallel_reduce(
+      GF_LABEL("kinematic_bulk_rate"), Kokkos::RangePolicy<ExecSpace>(exec, 0, m.n_owned),
+      KOKKOS_LAMBDA(const Index c, Real& acc) {
+        Real out = cell_rate(c);
+        for (Index j = off(c); j < off(c + 1); ++j)
+          if (math::fabs(m.face_normal(cf(j), 2)) >= lateral_nz) out += math::max(sg(j) * Js(cf(j)), 0.0);
+        const Real x = out / (th.phi_flow * m.cell_volume(c));
+        if (x > acc) acc = x;
+      },
+      Kokkos::Max<Real>(r));
+  return r;
 }
 
 // Cell velocity from the face fluxes, u_c = (1/V) sum_f sign U_f (x_f - x_c) (exact for a uniform
@@ -463,27 +503,6 @@ inline void shear_rate(const ExecSpace& exec, const MeshViews& m, const ConstVec
           }
         gdot(c) = math::max(math::sqrt(2.0 * dd), 0.5 * av * iv);
       });
-}
-
-// Largest packed outflow rate per unit volume, sum_out |Ub| / V [1/s], for the bulk CFL.
-inline Real bulk_rate_max(const ExecSpace& exec, const MeshViews& m, const ConstScalarField& Ub) {
-  auto off = m.cell_face_offsets;
-  auto cf = m.cell_faces;
-  auto sg = m.cell_face_sign;
-  Real r = 0;
-  Kokkos::parallel_reduce(
-      GF_LABEL("kinematic_bulk_rate"), Kokkos::RangePolicy<ExecSpace>(exec, 0, m.n_owned),
-      KOKKOS_LAMBDA(const Index c, Real& acc) {
-        Real out = 0, in = 0;
-        for (Index j = off(c); j < off(c + 1); ++j) {
-          const Real v = sg(j) * Ub(cf(j));
-          if (v > 0) out += v; else in -= v;
-        }
-        const Real x = math::max(out, in) / m.cell_volume(c);
-        if (x > acc) acc = x;
-      },
-      Kokkos::Max<Real>(r));
-  return r;
 }
 
 }  // namespace granflow::kernels

@@ -43,7 +43,7 @@ void bench(Index nr, Index nz, int steps) {
     cg += flow.update(q).cg_iterations;
     seg.set_shear_rate(flow.shear_rate());
     const Real dt = std::min(0.5 / flow.bulk_rate(), seg.stable_dt(q, 0.25));
-    flow.cap_outflow(dt, 0.7, 0.64 * (1 - 1e-9));
+    flow.build_step_flux(dt, 0.7);
     tr.step(q, flow.transport_flux(), dt, seg.hook());
   }
   Kokkos::fence();  // all steps done before reading the clock

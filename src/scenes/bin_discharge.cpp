@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <cstdlib>
+#include <fstream>
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
@@ -128,9 +129,7 @@ class BinDischargeScene : public Scene {
       }
     }
     kopt_ = read_kinematic_options(bf, d_mean_, repose_deg_);
-    flow_update_steps_ = bf.integer("update_interval_steps", 1, 1, 1000);
     if (!mesh_->find_patch(kopt_.outlet_patch)) bf.fail("outlet_patch", "the mesh has no patch '" + kopt_.outlet_patch + "'");
-    if (!mesh_->find_patch(kopt_.top_patch)) bf.fail("top_patch", "the mesh has no patch '" + kopt_.top_patch + "'");
 
     sopt_ = read_segregation_options(root.section("segregation"));
 
@@ -270,7 +269,8 @@ class BinDischargeScene : public Scene {
     double no_flow_since = -1;
     while (t < t_end_ * (1 - 1e-12)) {
       if (step >= max_steps_) throw NumericalError("bin_discharge: time.max_steps reached before the end");
-      if (step % flow_update_steps_ == 0) {
+      {
+        // Every step: the step's fluxes are budgeted on the current content (bounds by construction).
         fs = flow.update(q);
         max_cg = std::max(max_cg, fs.cg_iterations);
         max_div = std::max(max_div, fs.max_divergence);
@@ -285,7 +285,8 @@ class BinDischargeScene : public Scene {
       stop = std::min(stop, next_field_regular);
       dt = std::min({dt_bulk, dt_seg, dt_max_, stop - t});
       if (!(dt > 0)) dt = std::max(stop - t, 1e-12);
-      flow.cap_outflow(dt, kBulkShare, topt_.phi_max * (1.0 - 1e-9));
+      flow.build_step_flux(dt, kBulkShare);
+      fs = flow.stats();
       Kokkos::View<Real**, Layout, HostMemSpace> qold;
       if (debug_) qold = Kokkos::create_mirror_view_and_copy(HostMemSpace(), q);
       tr.step(q, flow.transport_flux(), dt, seg.hook());
@@ -364,6 +365,19 @@ class BinDischargeScene : public Scene {
       write_fields_impl(fw, q, flow, ftimes[next_field]);
     }
     balance();
+    if (debug_) {
+      // Debug aid: the final state per cell.
+      flow.update(q);
+      auto hp = Kokkos::create_mirror_view_and_copy(HostMemSpace(), flow.phi());
+      auto he = Kokkos::create_mirror_view_and_copy(HostMemSpace(), flow.column_surface());
+      auto hs = Kokkos::create_mirror_view_and_copy(HostMemSpace(), flow.state());
+      auto hc = Kokkos::create_mirror_view_and_copy(HostMemSpace(), flow.channel_cells());
+      std::ofstream os(join_path(ctx.out_dir, "debug_cells.csv"));
+      os << "cell,r,z,phi,e,state,channel\n";
+      for (Index c = 0; c < m.n_owned; ++c)
+        os << c << "," << radius(c) << "," << m.cell_centroid_host(c, 2) << "," << hp(c) << "," << he(c) << "," << hs(c)
+           << "," << hc(c) << "\n";
+    }
 
     // Post-processing.
     const int nh = static_cast<int>(hist_t.size());
@@ -403,7 +417,7 @@ class BinDischargeScene : public Scene {
     double stag = 0;
     for (double x : vfin) stag += x;
     stag /= phi_flow_;
-    const double angle = surface_angle(q);
+    const double angle = surface_angle(q, join_path(ctx.out_dir, "final_surface_profile.csv"));
 
     Json s;
     s["cells"] = m.n_owned;
@@ -642,7 +656,7 @@ class BinDischargeScene : public Scene {
   // Free-surface angle: material height per radial ring h(r) = (packed volume in the ring) /
   // (ring's horizontal area), fitted by a straight line between the orifice edge and the wall
   // (inner 15 % and outer 10 % of that span left out, rings with material only).
-  double surface_angle(const CellField& q) const {
+  double surface_angle(const CellField& q, const std::string& csv = "") const {
     const int nk = static_cast<int>(classes_.size());
     auto h = Kokkos::create_mirror_view_and_copy(HostMemSpace(), q);
     const int nb = 24;
@@ -658,6 +672,17 @@ class BinDischargeScene : public Scene {
       rr[b] += v * r;
     }
     const double r0 = geo_.r_o + 0.15 * (geo_.R - geo_.r_o), r1 = geo_.R - 0.1 * (geo_.R - geo_.r_o);
+    if (!csv.empty()) {
+      // Final material height per ring next to the 32-degree cone from the orifice edge.
+      std::ofstream os(csv);
+      os << "r_m,height_m,repose_cone_height_m\n";
+      const double tr = std::tan(repose_deg_ * kPi / 180.0);
+      for (int b = 0; b < nb; ++b)
+        if (vol[b] > 0) {
+          const double r = rr[b] / vol[b];
+          os << r << "," << mat[b] / vol[b] * geo_.H << "," << std::max(0.0, r - geo_.r_o) * tr << "\n";
+        }
+    }
     double sx = 0, sy = 0, sxx = 0, sxy = 0;
     int n = 0;
     for (int b = 0; b < nb; ++b) {
@@ -685,7 +710,6 @@ class BinDischargeScene : public Scene {
   std::vector<double> fill_mean_;
   KinematicOptions kopt_;
   SegregationOptions sopt_;
-  long flow_update_steps_ = 1;
   double t_end_ = 120, out_dt_ = 0.5, field_dt_ = 0, dt_max_ = 0.05, stop_window_ = 2;
   std::vector<double> field_times_;
   long max_steps_ = 0;

@@ -1,7 +1,8 @@
 // Kinematic bulk flow checks: the Nedderman–Tüzün field satisfies its continuity equation with a
-// height-dependent B, the projected face fluxes are discretely divergence-free in the full
-// flowing cells of a wedge and of a 3D bin, the outlet carries the prescribed rate, the
-// flow/no-flow criterion leaves a stagnant corner, and the Beverloo rate has its closed form.
+// height-dependent B, the channel fluxes are discretely divergence-free in the full flowing cells
+// of a wedge and of a 3D bin, the outlet carries the prescribed rate, the material outside the
+// channel is stagnant, the step budgets keep every cell within its bounds, and the Beverloo rate
+// has its closed form.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -27,24 +28,47 @@ Real patch_sum(const Mesh& m, const ScalarField& U, const std::string& name) {
   return s;
 }
 
-void check_projection(const Mesh& m, Real sector) {
+void check_channel(const Mesh& m, Real sector) {
   KinematicOptions o;
   o.B0_m = 0.009;
-  o.B_slope = 0.01;
   const Real phi = 0.64 * (1 - 1e-3);
   KinematicFlow flow(m, o, phi, 2.8e-3, sector);
   CellField q = full_bin(m, phi);
-  const FlowStats st = flow.update(q);
-  // CG to 1e-8 relative: the per-cell imbalance is round-off-sized against the cell throughput.
-  EXPECT_LT(st.max_divergence, 1e-6);
+  flow.update(q);
+  const Real dt = 0.5 / flow.bulk_rate();
+  flow.build_step_flux(dt, 0.7);
+  const FlowStats st = flow.stats();
+  // Full channel cells below full cells receive exactly what they give (same q_col on every
+  // face of a column): only round-off of one subtraction remains.
+  EXPECT_LT(st.max_divergence, 1e-12);
+  EXPECT_GT(st.channel_columns, 0);
   EXPECT_GT(st.flowing_cells, 0);
-  EXPECT_GT(st.surface_cells, 0);  // the open top is the free surface
-  EXPECT_NEAR(patch_sum(m, flow.kinematic_flux(), "orifice"), 2.8e-3 * sector, 1e-12);
-  // Stagnant material exists (bottom corner) and the axis flows.
+  // The full bin delivers the prescribed packed rate through the orifice.
+  EXPECT_NEAR(patch_sum(m, flow.kinematic_flux(), "orifice"), 2.8e-3 * sector, 1e-12 * 2.8e-3 * sector + 1e-18);
+  // Stagnant material exists (everything outside the channel under a flat top) and the axis flows.
   auto s = Kokkos::create_mirror_view_and_copy(HostMemSpace(), flow.state());
   Index stagnant = 0;
   for (Index c = 0; c < m.n_owned; ++c) stagnant += s(c) == 0 ? 1 : 0;
-  EXPECT_GT(stagnant, 0);
+  EXPECT_GT(stagnant, m.n_owned / 2);
+  // No cell can overfill or empty in the step: solids in - out per cell within [-theta phi V, room].
+  auto U = Kokkos::create_mirror_view_and_copy(HostMemSpace(), flow.transport_flux());
+  auto ph = Kokkos::create_mirror_view_and_copy(HostMemSpace(), flow.phi());
+  auto fc = Kokkos::create_mirror_view_and_copy(HostMemSpace(), m.face_cells);
+  auto vol = Kokkos::create_mirror_view_and_copy(HostMemSpace(), m.cell_volume);
+  std::vector<Real> net(m.n_local, 0.0), out(m.n_local, 0.0);
+  for (Index f = 0; f < m.n_faces; ++f) {
+    const Index a = fc(f, 0), b = fc(f, 1);
+    const Index d = (U(f) >= 0 || b < 0) ? a : b;
+    const Real j = std::fabs(U(f)) * ph(d) * dt;
+    const Index r = d == a ? b : a;
+    net[d] -= j;
+    out[d] += j;
+    if (r >= 0) net[r] += j;
+  }
+  for (Index c = 0; c < m.n_owned; ++c) {
+    EXPECT_LE(out[c], 0.7 * ph(c) * vol(c) * (1 + 1e-12));
+    EXPECT_LE(ph(c) + net[c] / vol(c), phi * (1 + 1e-12));
+  }
 }
 
 }  // namespace
@@ -72,21 +96,21 @@ TEST(BulkFlow, NeddermanTuzunSatisfiesContinuity) {
     }
 }
 
-TEST(BulkFlow, ProjectionDivergenceFreeWedge) {
+TEST(BulkFlow, ChannelDivergenceFreeWedge) {
   WedgeBinSpec w;
   w.nr = 12;
   w.nz = 30;
   Mesh m = build_mesh(wedge_bin_source(w));
-  check_projection(m, std::sin(5.0 * M_PI / 180) / (2 * M_PI));
+  check_channel(m, std::sin(5.0 * M_PI / 180) / (2 * M_PI));
 }
 
-TEST(BulkFlow, ProjectionDivergenceFreeCylinder) {
+TEST(BulkFlow, ChannelDivergenceFreeCylinder) {
   CylinderBinSpec c;
   c.n_core = 4;
   c.n_ring = 8;
   c.nz = 12;
   Mesh m = build_mesh(cylinder_bin_source(c));
-  check_projection(m, m.total_volume() / (M_PI * 0.275 * 0.275 * 0.77));
+  check_channel(m, m.total_volume() / (M_PI * 0.275 * 0.275 * 0.77));
 }
 
 TEST(BulkFlow, BeverlooClosedForm) {

@@ -1,21 +1,14 @@
-// Kinematic bulk flow: case options, Beverloo rate, and the per-update pipeline
-// classify -> masked NT flux -> projection (Jacobi CG) -> surface fluxes -> transport flux -> shear.
+// Kinematic bulk flow: case options, Beverloo rate, the channel columns above the orifice, and
+// the per-step pipeline phi -> free surface -> surface rates -> budgets -> channel flux.
 #include "models/bulk_flow/kinematic.hpp"
 
 #include <cmath>
+#include <map>
 #include <sstream>
 #include <stdexcept>
-
-#include <KokkosBlas1_axpby.hpp>
-#include <KokkosBlas1_dot.hpp>
-#include <KokkosBlas1_mult.hpp>
-#include <KokkosBlas1_nrm2.hpp>
-#include <KokkosBlas1_update.hpp>
-#include <KokkosSparse_spmv.hpp>
+#include <vector>
 
 #include "core/error.hpp"
-#include "kernels/diffusion.hpp"
-#include "kernels/drift.hpp"
 
 namespace granflow {
 
@@ -30,195 +23,196 @@ KinematicOptions read_kinematic_options(const CaseNode& b, Real d_mean, Real rep
   o.repose_deg = repose_deg;
   // B = 2.5 mean particle diameters by default (Nedderman 1992: B ~ 2-3 d) [est].
   o.B0_m = b.number("B_m", 2.5 * d_mean, Range::positive());
-  o.B_slope = b.number("B_height_slope", 0.0, Range::between(0.0, 1.0));
-  o.flow_threshold = b.number("flow_threshold", 0.01, Range::open_unit());
-  o.surface.avalanche_speed = b.number("avalanche_speed_m_s", 0.5, Range::positive());
+  o.nt_profile = b.choice("channel_profile", "nedderman_tuzun", {"nedderman_tuzun", "plug"}) == "nedderman_tuzun";
+  // Surface flow on a heap runs at ~0.1-1 m/s in a layer of ~10 d (GDR MiDi 2004) [est]; the
+  // defaults keep the crater at the angle of repose while it feeds the channel at the outlet rate.
+  o.surface.avalanche_speed = b.number("avalanche_speed_m_s", 3.0, Range::positive());
+  o.surface.layer_m = b.number("avalanche_layer_m", 0.04, Range::positive());
+  o.surface.restore = b.number("avalanche_restore_share", 1.0, Range{0.0, 1.0, true, false});
   o.surface.relax_tan = b.number("avalanche_relax_tan", 0.05, Range{0.0, 10.0, true, false});
   o.surface.settle_speed = b.number("settling_speed_m_s", 1.0, Range::positive());
   o.surface.tan_repose = std::tan(repose_deg * M_PI / 180.0);
   o.outlet_patch = b.string("outlet_patch", "orifice");
   o.top_patch = b.string("top_patch", "top");
-  o.cg_tolerance = b.number("projection_tolerance", 1e-8, Range{0.0, 1e-3, true, false});
-  o.cg_max_iterations = static_cast<int>(b.integer("projection_max_iterations", 5000, 10, 1000000));
   return o;
 }
 
 namespace {
-ScalarField alloc(const char* label, Index n) {
-  return ScalarField(Kokkos::view_alloc(std::string("granflow::kinematic::") + label, Kokkos::WithoutInitializing), n);
-}
+ScalarField zeros(const char* label, Index n) { return ScalarField(std::string("granflow::kinematic::") + label, n); }
 }  // namespace
 
 KinematicFlow::KinematicFlow(const Mesh& mesh, KinematicOptions opt, Real phi_flow, Real Q_full, Real sector)
     : mesh_(mesh), mv_(mesh.views()), opt_(std::move(opt)) {
   th_.phi_flow = phi_flow;
-  th_.phi_full = phi_flow * (1.0 - 1e-3);
+  th_.phi_full = phi_flow * (1.0 - 1e-6);
   th_.phi_min = 1e-9 * phi_flow;
   const Index nc = mesh.n_local, nf = mesh.n_faces;
   const Patch* out = mesh.find_patch(opt_.outlet_patch);
-  const Patch* top = mesh.find_patch(opt_.top_patch);
-  if (!out || out->size() == 0) throw InputError("bulk_flow.outlet_patch: the mesh has no (non-empty) patch '" + opt_.outlet_patch + "'");
-  if (!top) throw InputError("bulk_flow.top_patch: the mesh has no patch '" + opt_.top_patch + "'");
-
-  nt_.Q = Q_full;
-  nt_.B0 = opt_.B0_m;
-  nt_.B1 = opt_.B_slope;
+  if (!out || out->size() == 0)
+    throw InputError("bulk_flow.outlet_patch: the mesh has no (non-empty) patch '" + opt_.outlet_patch + "'");
   Q_mesh_ = Q_full * sector;
 
   ExecSpace exec;
-  Ustar_ = alloc("nt_flux", nf);
-  Uout_ = ScalarField("granflow::kinematic::outlet_flux", nf);
-  Um_ = alloc("masked_flux", nf);
-  Ukin_ = ScalarField("granflow::kinematic::kinematic_flux", nf);
-  Uav_ = ScalarField("granflow::kinematic::surface_flux", nf);
-  Ub_ = ScalarField("granflow::kinematic::packed_flux", nf);
-  UT_ = ScalarField("granflow::kinematic::transport_flux", nf);
-  T_ = ScalarField("granflow::kinematic::transmissibility", nf);
-  phi_ = ScalarField("granflow::kinematic::phi", nc);
-  gdot_ = ScalarField("granflow::kinematic::shear_rate", nc);
-  e_ = ScalarField("granflow::kinematic::column_surface", nc);
-  z_bot_ = alloc("z_bot", nc);
-  z_top_ = alloc("z_top", nc);
-  lambda_ = alloc("outflow_cap", nc);
-  mu_ = alloc("inflow_cap", nc);
+  Js_ = zeros("surface_rate", nf);
+  Jc_ = zeros("channel_rate", nf);
+  vmax_ = zeros("avalanche_volume_cap", nf);
+  Ukin_ = zeros("kinematic_flux", nf);
+  Uav_ = zeros("surface_flux", nf);
+  Ub_ = zeros("packed_flux", nf);
+  UT_ = zeros("transport_flux", nf);
+  phi_ = zeros("phi", nc);
+  gdot_ = zeros("shear_rate", nc);
+  e_ = zeros("column_surface", nc);
+  z_bot_ = zeros("z_bot", nc);
+  z_top_ = zeros("z_top", nc);
+  lambda_ = zeros("outflow_cap", nc);
+  mu_ = zeros("inflow_cap", nc);
+  jdown_ = zeros("channel_down", nc);
+  pass_ = zeros("passed_on", nc);
+  cell_rate_ = zeros("channel_cell_rate", nc);
   up_ = IndexView("granflow::kinematic::up", nc);
   down_ = IndexView("granflow::kinematic::down", nc);
   ptr_ = IndexView("granflow::kinematic::ptr", nc);
   tmp_ = IndexView("granflow::kinematic::tmp", nc);
   u_ = VecField("granflow::kinematic::cell_velocity", nc);
-  region_ = Kokkos::View<int*, Layout, MemSpace>("granflow::kinematic::region", nc);
   state_ = Kokkos::View<int*, Layout, MemSpace>("granflow::kinematic::state", nc);
-  open_ = Kokkos::View<int*, Layout, MemSpace>("granflow::kinematic::open", nf);
-
-  // Outlet: the packed rate spread over the outlet faces by area (outward normal, so U > 0).
-  {
-    Real area = 0;
-    auto a = mesh.face_area;
-    Kokkos::parallel_reduce(
-        GF_LABEL("kinematic_outlet_area"), CellPolicy(out->face_begin, out->face_end),
-        KOKKOS_LAMBDA(const Index f, Real& s) { s += a(f); }, area);
-    const Real q = Q_mesh_ / area;
-    auto Uo = Uout_;
-    Kokkos::parallel_for(
-        GF_LABEL("kinematic_outlet_flux"), CellPolicy(out->face_begin, out->face_end),
-        KOKKOS_LAMBDA(const Index f) { Uo(f) = q * a(f); });
-    auto op = open_;
-    Kokkos::parallel_for(
-        GF_LABEL("kinematic_open_faces"), CellPolicy(top->face_begin, top->face_end),
-        KOKKOS_LAMBDA(const Index f) { op(f) = 1; });
-    // Spread at z = 0: the orifice radius squared, from the outlet area of the full circle.
-    nt_.s0 = area / (M_PI * sector);
-  }
-  kernels::nt_face_flux(exec, mv_, nt_, Ustar_);
-  kernels::nt_region(exec, mv_, nt_, opt_.flow_threshold, region_);
+  chan_cell_ = Kokkos::View<int*, Layout, MemSpace>("granflow::kinematic::channel_cell", nc);
+  chan_face_ = Kokkos::View<int*, Layout, MemSpace>("granflow::kinematic::channel_face", nf);
   kernels::column_geometry(exec, mv_, z_bot_, z_top_, up_, down_);
-  {
-    auto T = T_;
-    MeshViews m = mv_;
-    Kokkos::parallel_for(
-        GF_LABEL("kinematic_transmissibility"), CellPolicy(0, m.n_interior_faces), KOKKOS_LAMBDA(const Index f) {
-          T(f) = m.face_area(f) / kernels::face_normal_distance(m, f, m.face_cells(f, 0), m.face_cells(f, 1));
-        });
+
+  // Channel columns (host set-up, once): from each outlet face's cell up the column via `up`.
+  auto hfa = Kokkos::create_mirror_view_and_copy(HostMemSpace(), mesh.face_area);
+  auto hfx = Kokkos::create_mirror_view_and_copy(HostMemSpace(), mesh.face_centroid);
+  const Real r_o2 = [&] {
+    Real area = 0;
+    for (Index f = out->face_begin; f < out->face_end; ++f) area += hfa(f);
+    return area / (M_PI * sector);
+  }();
+  auto hup = Kokkos::create_mirror_view_and_copy(HostMemSpace(), up_);
+  auto hfc = Kokkos::create_mirror_view_and_copy(HostMemSpace(), mesh.face_cells);
+  auto hoff = Kokkos::create_mirror_view_and_copy(HostMemSpace(), mesh.cell_face_offsets);
+  auto hcf = Kokkos::create_mirror_view_and_copy(HostMemSpace(), mesh.cell_faces);
+  std::vector<Index> off{0}, cells, faces;
+  std::vector<Real> w;
+  std::vector<int> ccell(nc, 0), cface(nf, 0);
+  std::vector<Real> crate(nc, 0.0);
+  Real wsum = 0;
+  for (Index f = out->face_begin; f < out->face_end; ++f) {
+    Index c = hfc(f, 0);
+    if (ccell[c]) throw InputError("bulk_flow: cell " + std::to_string(c) + " has more than one outlet face");
+    const Real x = hfx(f, 0), y = hfx(f, 1);
+    const Real wf = hfa(f) * (opt_.nt_profile ? std::exp(-(x * x + y * y) / r_o2) : 1.0);
+    w.push_back(wf);
+    wsum += wf;
+    Index face = f;
+    while (c >= 0) {
+      if (ccell[c]) throw InputError("bulk_flow: the channel columns above the orifice overlap at cell " + std::to_string(c));
+      ccell[c] = 1;
+      cells.push_back(c);
+      faces.push_back(face);
+      cface[face] = 1;
+      const Index u = hup(c);
+      face = -1;
+      if (u >= 0)
+        for (Index j = hoff(c); j < hoff(c + 1); ++j) {
+          const Index g = hcf(j);
+          if ((hfc(g, 0) == c && hfc(g, 1) == u) || (hfc(g, 1) == c && hfc(g, 0) == u)) face = g;
+        }
+      c = u;
+    }
+    off.push_back(static_cast<Index>(cells.size()));
   }
-  kernels::diffusion_graph(exec, mesh.n_owned, mesh.n_interior_faces, mesh.cell_face_offsets, mesh.cell_faces,
-                           mesh.face_cells, row_map_, entries_);
-  values_ = Matrix::values_type::non_const_type("granflow::kinematic::values", entries_.extent(0));
-  const Index no = mesh.n_owned;
-  rhs_ = alloc("rhs", no);
-  p_ = ScalarField("granflow::kinematic::pressure", no);
-  r_ = alloc("cg_r", no);
-  z_ = alloc("cg_z", no);
-  d_ = alloc("cg_d", no);
-  ad_ = alloc("cg_ad", no);
-  inv_diag_ = alloc("cg_inv_diag", no);
+  // All columns (for the free surface): from every cell without a cell below, upwards.
+  std::vector<Index> aoff{0}, acells;
+  {
+    auto hdown = Kokkos::create_mirror_view_and_copy(HostMemSpace(), down_);
+    std::vector<int> seen(nc, 0);
+    for (Index c0 = 0; c0 < nc; ++c0) {
+      if (hdown(c0) >= 0) continue;
+      for (Index c = c0; c >= 0 && !seen[c]; c = hup(c)) {
+        seen[c] = 1;
+        acells.push_back(c);
+      }
+      aoff.push_back(static_cast<Index>(acells.size()));
+    }
+    for (Index c = 0; c < nc; ++c)
+      if (!seen[c]) throw InputError("bulk_flow: the bin mesh is not layered (cell " + std::to_string(c) +
+                                     " belongs to no vertical column of cells)");
+  }
+  const Index ncol = static_cast<Index>(w.size());
+  last_.channel_columns = ncol;
+  std::vector<Real> qcol(ncol);
+  for (Index k = 0; k < ncol; ++k) {
+    qcol[k] = Q_mesh_ * phi_flow * w[k] / wsum;
+    for (Index i = off[k]; i < off[k + 1]; ++i) crate[cells[i]] = qcol[k];
+  }
+  auto dev_idx = [](const char* l, const std::vector<Index>& v) {
+    IndexView d(std::string("granflow::kinematic::") + l, v.size());
+    auto h = Kokkos::create_mirror_view(d);
+    for (std::size_t i = 0; i < v.size(); ++i) h(i) = v[i];
+    Kokkos::deep_copy(d, h);
+    return d;
+  };
+  col_off_ = dev_idx("col_off", off);
+  all_off_ = dev_idx("all_col_off", aoff);
+  all_cells_ = dev_idx("all_col_cells", acells);
+  col_cells_ = dev_idx("col_cells", cells);
+  col_face_ = dev_idx("col_face", faces);
+  col_rate_ = zeros("col_rate", ncol);
+  {
+    auto h = Kokkos::create_mirror_view(col_rate_);
+    for (Index k = 0; k < ncol; ++k) h(k) = qcol[k];
+    Kokkos::deep_copy(col_rate_, h);
+    auto hc = Kokkos::create_mirror_view(chan_cell_);
+    auto hr = Kokkos::create_mirror_view(cell_rate_);
+    for (Index c = 0; c < nc; ++c) {
+      hc(c) = ccell[c];
+      hr(c) = crate[c];
+    }
+    Kokkos::deep_copy(chan_cell_, hc);
+    Kokkos::deep_copy(cell_rate_, hr);
+    auto hf = Kokkos::create_mirror_view(chan_face_);
+    for (Index f = 0; f < nf; ++f) hf(f) = cface[f];
+    Kokkos::deep_copy(chan_face_, hf);
+  }
 }
 
 std::size_t KinematicFlow::device_bytes() const {
-  return sizeof(Real) * (Ustar_.span() * 9 + phi_.span() * 12 + u_.span() + values_.span()) +
-         sizeof(Index) * (up_.span() * 4 + entries_.span() + row_map_.span()) + sizeof(int) * (3 * region_.span());
+  return sizeof(Real) * (Js_.span() * 6 + phi_.span() * 10 + u_.span()) +
+         sizeof(Index) * (up_.span() * 4 + col_cells_.span() * 2) + sizeof(int) * (2 * state_.span() + chan_face_.span());
 }
-
-void KinematicFlow::cap_outflow(Real dt, Real theta, Real phi_room) {
-  kernels::cap_outflow(ExecSpace(), mv_, dt, theta, phi_room, phi_, state_, lambda_, mu_, UT_);
-}
-
-Real KinematicFlow::bulk_rate() const { return kernels::bulk_rate_max(ExecSpace(), mv_, Ub_); }
 
 FlowStats KinematicFlow::update(const ConstCellField& q) {
   ExecSpace exec;
-  FlowStats st;
   kernels::cell_phi_field(exec, mesh_.n_local, q, phi_);
-  kernels::classify_cells(exec, mv_, th_, phi_, region_, up_, open_, state_);
-  kernels::masked_flux(exec, mv_, Ustar_, Uout_, state_, Um_);
-  kernels::projection_rows(exec, mv_, row_map_, T_, Um_, state_, th_, phi_, opt_.density_relax_s, values_, rhs_,
-                           inv_diag_, p_);
-  {
-    auto s = state_;
-    Index nf = 0, ns = 0;
-    Kokkos::parallel_reduce(
-        GF_LABEL("kinematic_count"), CellPolicy(0, mesh_.n_owned),
-        KOKKOS_LAMBDA(const Index c, Index& a, Index& b) {
-          a += s(c) > 0 ? 1 : 0;
-          b += s(c) == 2 ? 1 : 0;
-        },
-        nf, ns);
-    st.flowing_cells = nf;
-    st.surface_cells = ns;
-  }
-  // Jacobi-preconditioned CG, warm-started from the previous pressure (rows of cells that are
-  // not unknowns are the identity with zero rhs, so they stay at 0).
-  const Index no = mesh_.n_owned;
-  Matrix A("granflow::kinematic::matrix", no, no, static_cast<Index>(entries_.extent(0)), values_, row_map_, entries_);
-  const Real bnorm = KokkosBlas::nrm2(rhs_);
-  if (!std::isfinite(bnorm)) throw NumericalError("kinematic projection: right-hand side is not finite");
-  if (bnorm > 0) {
-    Kokkos::deep_copy(r_, rhs_);
-    KokkosSparse::spmv("N", -1.0, A, p_, 1.0, r_);
-    Real rnorm = KokkosBlas::nrm2(r_);
-    const Real target = opt_.cg_tolerance * bnorm;
-    int it = 0;
-    if (rnorm > target) {
-      KokkosBlas::mult(0.0, z_, 1.0, inv_diag_, r_);
-      Kokkos::deep_copy(d_, z_);
-      Real rz = KokkosBlas::dot(r_, z_);
-      while (rnorm > target && it < opt_.cg_max_iterations) {
-        KokkosSparse::spmv("N", 1.0, A, d_, 0.0, ad_);
-        const Real dad = KokkosBlas::dot(d_, ad_);
-        if (!(dad > 0)) break;
-        const Real alpha = rz / dad;
-        KokkosBlas::axpby(alpha, d_, 1.0, p_);
-        KokkosBlas::axpby(-alpha, ad_, 1.0, r_);
-        rnorm = KokkosBlas::nrm2(r_);
-        ++it;
-        if (rnorm <= target) break;
-        KokkosBlas::mult(0.0, z_, 1.0, inv_diag_, r_);
-        const Real rz_new = KokkosBlas::dot(r_, z_);
-        KokkosBlas::axpby(1.0, z_, rz_new / rz, d_);
-        rz = rz_new;
-      }
-    }
-    st.cg_iterations = it;
-    st.cg_relative_residual = rnorm / bnorm;
-    if (!(rnorm <= target)) {
-      std::ostringstream os;
-      os << "kinematic projection did not converge: relative residual " << st.cg_relative_residual << " after " << it
-         << " CG iterations (tolerance " << opt_.cg_tolerance << ", " << st.flowing_cells
-         << " flowing cells); a flowing region without a free surface makes the system singular";
-      throw NumericalError(os.str());
-    }
-  } else {
-    Kokkos::deep_copy(p_, 0.0);
-  }
-  // p_ has n_owned entries; projected_flux reads p only on flowing cells, which are owned here.
-  kernels::projected_flux(exec, mv_, T_, Um_, p_, state_, Ukin_);
-  st.max_divergence = kernels::max_flowing_divergence(exec, mv_, Ukin_, state_);
-  kernels::column_surface(exec, mv_, th_, phi_, z_bot_, z_top_, up_, down_, ptr_, tmp_, e_);
-  kernels::surface_flux(exec, mv_, th_, opt_.surface, phi_, z_bot_, z_top_, up_, e_, Uav_);
-  KokkosBlas::update(1.0, Ukin_, 1.0, Uav_, 0.0, Ub_);
-  kernels::transport_flux(exec, mv_, th_, phi_, Ub_, UT_);
-  kernels::cell_velocity(exec, mv_, Ukin_, state_, u_);
+  kernels::column_height(exec, th_, all_off_, all_cells_, phi_, z_bot_, z_top_, e_);
+  kernels::surface_rates(exec, mv_, th_, opt_.surface, phi_, e_, z_bot_, z_top_, up_, chan_face_, chan_cell_, pass_,
+                          dt_prev_, Js_, vmax_);
+  rate_max_ = kernels::desired_rate_max(exec, mv_, th_, Js_, cell_rate_, opt_.surface.lateral_nz);
+  // Velocity and shear rate of the material as it moved in the last step.
+  kernels::cell_velocity(exec, mv_, Ub_, state_, u_);
   kernels::shear_rate(exec, mv_, u_, Uav_, opt_.surface.lateral_nz, gdot_);
-  return st;
+  return last_;
+}
+
+void KinematicFlow::build_step_flux(Real dt, Real theta) {
+  ExecSpace exec;
+  kernels::surface_budgets(exec, mv_, th_, dt, theta, phi_, chan_cell_, vmax_, lambda_, mu_, Js_);
+  kernels::channel_flux(exec, mv_, th_, dt, theta, col_off_, col_cells_, col_face_, col_rate_, phi_, Js_, Jc_, jdown_);
+  kernels::combine_flux(exec, mv_, th_, phi_, Js_, Jc_, jdown_, chan_cell_, UT_, Ub_, Ukin_, Uav_, state_, pass_);
+  dt_prev_ = dt;
+  last_.max_divergence = kernels::max_full_divergence(exec, mv_, th_, Ub_, phi_, chan_cell_, up_);
+  auto s = state_;
+  Index nfl = 0, ns = 0;
+  Kokkos::parallel_reduce(
+      GF_LABEL("kinematic_count"), CellPolicy(0, mesh_.n_owned),
+      KOKKOS_LAMBDA(const Index c, Index& a, Index& b) {
+        a += s(c) > 0 ? 1 : 0;
+        b += s(c) == 2 ? 1 : 0;
+      },
+      nfl, ns);
+  last_.flowing_cells = nfl;
+  last_.surface_cells = ns;
 }
 
 }  // namespace granflow

@@ -1,17 +1,15 @@
-// The kinematic bulk-flow model of a flat-bottomed bin (DESIGN §5.1 level 1, `bulk_flow:
-// kinematic`): outflow rate from Beverloo or prescribed; inside the flow region the
-// Nedderman–Tüzün velocity field, projected (Poisson solve with Kokkos Kernels CG) so that the
-// face fluxes are discretely divergence-free in full flowing cells; a flow/no-flow criterion that
-// gives the stagnant zone; surface avalanches that hold the free surface at the angle of repose
-// and settling of loose material. Works on any bin mesh with the z axis vertical (wedge, 3D
-// cylinder, Gmsh), written over cells and faces.
-//
-// The material/air interface is the phi field itself: flowing material moves at the packing
-// phi_flow with its donor's composition, so a partly filled cell drains before the cell below it
-// stops being full (no numerical dilution of the interface).
+// The kinematic bulk-flow model of a flat-bottomed bin in core flow (DESIGN §5.1 level 1,
+// `bulk_flow: kinematic`): outflow rate from Beverloo or prescribed; the flowing channel is the
+// set of cell columns above the orifice, each carrying a constant downward rate with the
+// Nedderman–Tüzün profile at the orifice (so the field is discretely divergence-free in full
+// material); material outside the channel is stagnant unless the free surface moves it: surface
+// avalanches hold the free surface at the angle of repose and loose material settles. See
+// kernels/kinematic_flow.hpp for the fluxes and the per-step budgets that keep 0 <= f_i and
+// phi <= phi_flow < phi_max by construction. Works on layered bin meshes (wedge, 3D cylinder,
+// extruded Gmsh bins) with the z axis vertical.
 #pragma once
 
-#include <KokkosSparse_CrsMatrix.hpp>
+#include <string>
 
 #include "core/mesh.hpp"
 #include "io/case.hpp"
@@ -20,22 +18,16 @@
 namespace granflow {
 
 struct KinematicOptions {
-  // Nedderman–Tüzün kinematic constant B(z) = B0 + B1 z. B ~ 2-3 particle diameters
-  // (Nedderman & Tüzün 1979; Tüzün & Nedderman 1979) [est]; Choi, Kudrolli & Bazant (2005) found
-  // that it grows with height, hence B1.
+  // Nedderman–Tüzün kinematic constant B = B0 (2.5 mean diameters by default; Nedderman & Tüzün
+  // 1979) [est]: sets the velocity profile across the orifice, w ~ exp(-r^2 / s0),
+  // s0 = r_o^2 (plug flow with `channel_profile: plug`).
   Real B0_m = 0.01;
   Real B_slope = 0.0;
-  // Flow/no-flow criterion: material flows where w_NT >= eps w_NT(axis) at the same height
-  // (Nedderman 1995 tracks the stagnant-zone boundary with the kinematic model) [est].
-  Real flow_threshold = 0.01;
+  bool nt_profile = true;
   Real repose_deg = 32.0;
   kernels::SurfaceParams surface;  // avalanche and settling speeds [est]
   std::string outlet_patch = "orifice";
   std::string top_patch = "top";
-  Real cg_tolerance = 1e-8;  // relative residual of the projection
-  // Full flowing cells that drifted from phi_flow by solver round-off are restored over this time.
-  Real density_relax_s = 0.1;
-  int cg_max_iterations = 5000;
 };
 
 // Beverloo et al. (1961): W = C rho_b sqrt(g) (D0 - k d)^2.5 [kg/s]; returns the volume rate
@@ -46,39 +38,41 @@ Real beverloo_volume_rate(Real C, Real k, Real orifice_diameter, Real particle_d
 KinematicOptions read_kinematic_options(const CaseNode& bulk_flow, Real d_mean, Real repose_deg);
 
 struct FlowStats {
-  int cg_iterations = 0;
-  Real cg_relative_residual = 0;
-  Real max_divergence = 0;  // |sum U| / sum |U| over full flowing cells
-  Index flowing_cells = 0;
-  Index surface_cells = 0;
+  int cg_iterations = 0;    // kept for the monitors: the channel model needs no solve
+  Real max_divergence = 0;  // |sum J| / sum |J| over full channel cells below full cells (last step)
+  Index flowing_cells = 0;  // state > 0 (last step)
+  Index surface_cells = 0;  // state == 2 (last step)
+  Index channel_columns = 0;
 };
 
 class KinematicFlow {
  public:
-  using Matrix = KokkosSparse::CrsMatrix<Real, Index, ExecSpace, void, Index>;
-
   // Q_full: volume rate of packed bulk for the full bin [m^3/s]; `sector` = mesh volume / full
   // bin volume (sin(a)/(2 pi) for a wedge of angle a, ~1 for a 3D mesh).
   KinematicFlow(const Mesh& mesh, KinematicOptions opt, Real phi_flow, Real Q_full, Real sector);
 
-  // Recomputes every field below from the fractions q (cells x classes).
+  // From the fractions q: phi, the free surface per column, the desired surface rates (for the
+  // CFL), and the velocity and shear rate of the last step's fluxes.
   FlowStats update(const ConstCellField& q);
+  // Builds the step's face fluxes for dt (after update()): every cell gives at most theta of its
+  // content and none fills beyond phi_flow.
+  void build_step_flux(Real dt, Real theta);
+  const FlowStats& stats() const { return last_; }
 
-  // Transport face flux [m^3/s] for granflow::Transport (packed flux scaled by phi_flow/phi_donor).
+  // Transport face flux [m^3/s] for granflow::Transport (solids rate / phi_donor).
   const ScalarField& transport_flux() const { return UT_; }
-  // Packed-bulk volume rates [m^3/s]: kinematic part and surface (avalanche + settling) part.
+  // Packed-bulk volume rates [m^3/s] of the last step: channel part and surface part.
   const ScalarField& kinematic_flux() const { return Ukin_; }
   const ScalarField& surface_flux() const { return Uav_; }
   const ScalarField& shear_rate() const { return gdot_; }
   const VecField& cell_velocity() const { return u_; }
   const ScalarField& phi() const { return phi_; }
-  // 0 stagnant/empty, 1 full flowing, 2 flowing at the free surface (as in kernels/kinematic_flow.hpp).
+  // 0 stagnant/empty, 1 channel cell passing material on, 2 moved by a surface flux (last step).
   const Kokkos::View<int*, Layout, MemSpace>& state() const { return state_; }
+  const Kokkos::View<int*, Layout, MemSpace>& channel_cells() const { return chan_cell_; }
   const ScalarField& column_surface() const { return e_; }
-  // Caps the transport flux for a step of dt (see kernels::cap_outflow); call after update().
-  void cap_outflow(Real dt, Real theta, Real phi_room);
-  // Largest packed-bulk rate per volume [1/s] (bulk CFL: dt <= cfl / rate).
-  Real bulk_rate() const;
+  // Largest desired outflow per content [1/s] (bulk CFL: dt <= cfl / rate).
+  Real bulk_rate() const { return rate_max_; }
   Real outlet_rate() const { return Q_mesh_; }  // packed m^3/s through the mesh's outlet
   const KinematicOptions& options() const { return opt_; }
   const kernels::FlowThresholds& thresholds() const { return th_; }
@@ -89,17 +83,13 @@ class KinematicFlow {
   MeshViews mv_;
   KinematicOptions opt_;
   kernels::FlowThresholds th_;
-  kernels::NTParams nt_;
-  Real Q_mesh_ = 0;
-  ScalarField Ustar_, Uout_, Um_, Ukin_, Uav_, Ub_, UT_, T_;
-  ScalarField phi_, gdot_, e_, z_bot_, z_top_, lambda_, mu_;
-  IndexView up_, down_, ptr_, tmp_;
+  Real Q_mesh_ = 0, rate_max_ = 0, dt_prev_ = 0;
+  FlowStats last_;
+  ScalarField Js_, Jc_, vmax_, Ukin_, Uav_, Ub_, UT_;
+  ScalarField phi_, gdot_, e_, z_bot_, z_top_, lambda_, mu_, jdown_, pass_, cell_rate_, col_rate_;
+  IndexView up_, down_, ptr_, tmp_, col_off_, col_cells_, col_face_, all_off_, all_cells_;
   VecField u_;
-  Kokkos::View<int*, Layout, MemSpace> region_, state_, open_;
-  Matrix::row_map_type::non_const_type row_map_;
-  Matrix::index_type::non_const_type entries_;
-  Matrix::values_type::non_const_type values_;
-  ScalarField rhs_, p_, r_, z_, d_, ad_, inv_diag_;
+  Kokkos::View<int*, Layout, MemSpace> state_, chan_cell_, chan_face_;
 };
 
 }  // namespace granflow
