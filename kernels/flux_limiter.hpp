@@ -23,7 +23,8 @@ KOKKOS_INLINE_FUNCTION FaceEnds face_ends(const ConstFaceCellsView& fc, const Co
   return U(f) >= 0 ? FaceEnds{fc(f, 0), fc(f, 1)} : FaceEnds{fc(f, 1), fc(f, 0)};
 }
 
-inline void positivity_factors(const ExecSpace& exec, const MeshViews& m, const ConstCellField& q,
+// Returns the smallest beta (1: no class is limited anywhere, the common case).
+inline Real positivity_factors(const ExecSpace& exec, const MeshViews& m, const ConstCellField& q,
                                const ConstScalarField& U, const Kokkos::View<const Real**, Layout, MemSpace>& F,
                                const Kokkos::View<const Real**, Layout, MemSpace>& G, Real dt,
                                const CellField& beta) {
@@ -33,9 +34,10 @@ inline void positivity_factors(const ExecSpace& exec, const MeshViews& m, const 
   auto cf = m.cell_faces;
   auto sg = m.cell_face_sign;
   auto vol = m.cell_volume;
-  Kokkos::parallel_for(
+  Real min_beta = 1;
+  Kokkos::parallel_reduce(
       GF_LABEL("limiter_positivity"), Kokkos::RangePolicy<ExecSpace>(exec, 0, m.n_owned),
-      KOKKOS_LAMBDA(const Index c) {
+      KOKKOS_LAMBDA(const Index c, Real& mb) {
         for (Index k0 = 0; k0 < ncls; k0 += kGatherBlock) {
           const Index nb = ncls - k0 < kGatherBlock ? ncls - k0 : kGatherBlock;
           Real out_bulk[kGatherBlock] = {}, out_ex[kGatherBlock] = {};
@@ -51,16 +53,22 @@ inline void positivity_factors(const ExecSpace& exec, const MeshViews& m, const 
             const Index k = k0 + b;
             const Real avail = q(c, k) * vol(c) / dt - out_ex[b];
             // out_bulk > 0 first: a class with round-off negative content and no outflow keeps beta = 1.
-            beta(c, k) = (out_bulk[b] > 0 && out_bulk[b] > avail) ? math::max(avail, 0.0) / out_bulk[b] : 1.0;
+            const Real bk = (out_bulk[b] > 0 && out_bulk[b] > avail) ? math::max(avail, 0.0) / out_bulk[b] : 1.0;
+            beta(c, k) = bk;
+            if (bk < mb) mb = bk;
           }
         }
-      });
+      },
+      Kokkos::Min<Real>(min_beta));
+  return min_beta;
 }
 
 // One sweep of the packing fixed point; returns the largest decrease of alpha in this sweep.
+// unit_beta: every beta is 1 (not read); first: alpha_old is taken as 1 everywhere (not read).
 inline Real packing_sweep(const ExecSpace& exec, const MeshViews& m, const ConstCellField& q, const ConstScalarField& U,
                           const Kokkos::View<const Real**, Layout, MemSpace>& F, const ConstCellField& beta,
-                          const ConstScalarField& alpha_old, const ScalarField& alpha_new, Real phi_max, Real dt) {
+                          const ConstScalarField& alpha_old, const ScalarField& alpha_new, Real phi_max, Real dt,
+                          bool unit_beta, bool first) {
   const Index ncls = static_cast<Index>(q.extent(1));
   auto off = m.cell_face_offsets;
   auto cf = m.cell_faces;
@@ -78,17 +86,18 @@ inline Real packing_sweep(const ExecSpace& exec, const MeshViews& m, const Const
           const FaceEnds e = face_ends(fc, U, f);
           if (e.receiver == c) {
             for (Index k = 0; k < ncls; ++k)
-              in += (e.donor >= 0 ? beta(e.donor, k) : 1.0) * math::fabs(F(f, k));
+              in += (e.donor >= 0 && !unit_beta ? beta(e.donor, k) : 1.0) * math::fabs(F(f, k));
           } else if (e.donor == c) {
-            const Real ar = e.receiver >= 0 ? alpha_old(e.receiver) : 1.0;
-            for (Index k = 0; k < ncls; ++k) out += beta(c, k) * ar * math::fabs(F(f, k));
+            const Real ar = e.receiver >= 0 && !first ? alpha_old(e.receiver) : 1.0;
+            for (Index k = 0; k < ncls; ++k) out += (unit_beta ? 1.0 : beta(c, k)) * ar * math::fabs(F(f, k));
           }
         }
         const Real space = (phi_max - phi) * vol(c) / dt + out;
+        const Real a_old = first ? 1.0 : alpha_old(c);
         Real a = in > space ? math::max(space, 0.0) / in : 1.0;
-        a = math::min(a, alpha_old(c));
+        a = math::min(a, a_old);
         alpha_new(c) = a;
-        const Real d = alpha_old(c) - a;
+        const Real d = a_old - a;
         if (d > ch) ch = d;
       },
       Kokkos::Max<Real>(change));

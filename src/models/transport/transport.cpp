@@ -130,20 +130,23 @@ void Transport::stage(const ConstCellField& q_base, const ConstCellField& q_in, 
     Kokkos::deep_copy(exec_, G_, 0.0);
     if (hook) hook(q_in, G_);
   }
-  kernels::positivity_factors(exec_, mv_, q_in, U, F_, G_, dt, beta_);
-  Kokkos::deep_copy(exec_, alpha_a_, 1.0);
+  const bool unit_beta = kernels::positivity_factors(exec_, mv_, q_in, U, F_, G_, dt, beta_) >= 1.0;
   int sweeps = 0;
   ScalarField a_old = alpha_a_, a_new = alpha_b_;
+  bool limited = !unit_beta;
   for (; sweeps < opt_.max_limiter_sweeps; ++sweeps) {
-    const Real change = kernels::packing_sweep(exec_, mv_, q_in, U, F_, beta_, a_old, a_new, opt_.phi_max, dt);
+    const Real change = kernels::packing_sweep(exec_, mv_, q_in, U, F_, beta_, a_old, a_new, opt_.phi_max, dt,
+                                               unit_beta, sweeps == 0);
     std::swap(a_old, a_new);
+    if (change > 0) limited = true;
     // alpha changes below 1e-13 move at most that fraction of a step's inflow: far below the
     // guard's 1e-12 tolerance on sum f - phi_max, so round-off imbalances in full material do not
     // cascade through sweep after sweep.
     if (change <= 1e-13) break;
   }
   last_sweeps_ = sweeps + 1;
-  kernels::apply_flux_factors(exec_, mv_, U, beta_, a_old, F_);
+  // Nothing limited anywhere (the usual case): the fluxes stand as computed.
+  if (limited) kernels::apply_flux_factors(exec_, mv_, U, beta_, a_old, F_);
   // Boundary accounting with the stage's weight in the RK combination.
   for (std::size_t p = 0; p < bcs_.size(); ++p) {
     const Patch& pa = mesh_.patches[p];
