@@ -16,8 +16,10 @@ mesh:
   height_m: 0.77
   orifice_diameter_m: 0.075
   wedge_angle_deg: 5.0
-  nr: 44
-  nz: 120
+  # Default resolution 22 x 60 (1320 cells, 12.5 mm x 12.8 mm): runs faster than real time on one
+  # core; see the resolution study in the issue-3 report for 44 x 120.
+  nr: 22
+  nz: 60
 fill:
   axis: [0.62, 0.38]        # mass fractions [fine, coarse] on the axis
   wall: [0.32, 0.68]        # at the wall
@@ -25,6 +27,12 @@ fill:
 bulk_flow:
   model: kinematic
   outflow: {type: prescribed, volume_rate_m3_s: 2.8e-3}   # full bin, packed bulk volume
+  channel_profile: nedderman_tuzun   # w ~ exp(-r^2 / r_o^2) across the orifice columns (or plug)
+  avalanche_speed_m_s: 3.0           # surface-layer speed scale [est]
+  avalanche_layer_m: 0.04            # surface layer ~10 mean diameters [est]
+  avalanche_relax_tan: 0.05          # excess slope for full speed
+  avalanche_restore_share: 1.0       # share of the slope-restoring volume moved per step at most
+  settling_speed_m_s: 1.0
 segregation:
   percolation: {enabled: true, C_S: 0.26}
   shear_induced: {enabled: true, C_K: 1.0}

@@ -208,10 +208,11 @@ struct SurfaceParams {
 //  - avalanche on side faces: where the settled free surface e_D of a column exceeds its
 //    neighbour's by more than tan(theta_r) d_h, every cell D of its surface layer (the cells
 //    reaching within `layer_m` of e_D) spills into the neighbour cell R at its level (R not full)
-//    at avalanche_speed over the face (full speed from an excess slope relax_tan on). vmax(f) [solids m^3] is the volume that restores
-//    the slope between the two columns (half of it: a cell may spill to two sides), the most an
-//    avalanche may move in one step, so the surface never overshoots below the repose angle
-//    whatever dt is.
+//    at avalanche_speed over the face (full speed from an excess slope relax_tan on). vmax(f)
+//    [solids m^3] is the most an avalanche may move in one step: a share `restore` of the volume
+//    that restores the slope between the two columns plus what the receiver passed on in the
+//    last step (shared by the layer's cells by height), so the surface does not overshoot below
+//    the repose angle whatever dt is; into the channel there is no such cap.
 inline void surface_rates(const ExecSpace& exec, const MeshViews& m, const FlowThresholds th, const SurfaceParams sp,
                           const ConstScalarField& phi, const ConstScalarField& e, const ConstScalarField& z_bot,
                           const ConstScalarField& z_top, const ConstIndexView& up,

@@ -372,11 +372,13 @@ class BinDischargeScene : public Scene {
       auto he = Kokkos::create_mirror_view_and_copy(HostMemSpace(), flow.column_surface());
       auto hs = Kokkos::create_mirror_view_and_copy(HostMemSpace(), flow.state());
       auto hc = Kokkos::create_mirror_view_and_copy(HostMemSpace(), flow.channel_cells());
+      auto hg = Kokkos::create_mirror_view_and_copy(HostMemSpace(), flow.shear_rate());
+      auto hq = Kokkos::create_mirror_view_and_copy(HostMemSpace(), q);
       std::ofstream os(join_path(ctx.out_dir, "debug_cells.csv"));
-      os << "cell,r,z,phi,e,state,channel\n";
+      os << "cell,r,z,phi,e,state,channel,gdot,c0\n";
       for (Index c = 0; c < m.n_owned; ++c)
         os << c << "," << radius(c) << "," << m.cell_centroid_host(c, 2) << "," << hp(c) << "," << he(c) << "," << hs(c)
-           << "," << hc(c) << "\n";
+           << "," << hc(c) << "," << hg(c) << "," << (hp(c) > 0 ? hq(c, 0) / hp(c) : 0.0) << "\n";
     }
 
     // Post-processing.
