@@ -1,4 +1,4 @@
-// One bin time step (kinematic bulk velocity with its projection + segregation drift + transport)
+// One bin time step (kinematic bulk flow: surface, channel and budgets + segregation drift + transport)
 // on the paper wedge at three mesh sizes: cells/s and the scaling with cell count. `--tiny` runs
 // small meshes for a few steps (ctest). The ratio printed is cells/s against a plain copy of the
 // fraction field (the memory-bandwidth floor measured in the same run).
@@ -38,9 +38,8 @@ void bench(Index nr, Index nz, int steps) {
   CellField copy("copy", m.n_local, 2);
   Kokkos::fence();  // start the clock on an idle device
   const double t0 = now();
-  int cg = 0;
   for (int s = 0; s < steps; ++s) {
-    cg += flow.update(q).cg_iterations;
+    flow.update(q);
     seg.set_shear_rate(flow.shear_rate());
     const Real dt = std::min(0.5 / flow.bulk_rate(), seg.stable_dt(q, 0.25));
     flow.build_step_flux(dt, 0.7);
@@ -53,8 +52,8 @@ void bench(Index nr, Index nz, int steps) {
   const double t2 = now();
   const double rate = double(m.n_owned) * steps / (t1 - t0);
   const double copy_rate = double(m.n_owned) * 20 / (t2 - t1);
-  std::printf("bin step: %7d cells  %8.3f ms/step  %10.4g cells/s  (%.3g of a field copy)  CG its/step %.1f\n",
-              m.n_owned, 1e3 * (t1 - t0) / steps, rate, rate / copy_rate, double(cg) / steps);
+  std::printf("bin step: %7d cells  %8.3f ms/step  %10.4g cells/s  (%.3g of a field copy)\n", m.n_owned,
+              1e3 * (t1 - t0) / steps, rate, rate / copy_rate);
 }
 }  // namespace
 
