@@ -52,12 +52,8 @@ std::map<std::string, double> fractions_by_name(const Json& s, const std::string
 
 class ProcessChain : public Scene {
  public:
-  explicit ProcessChain(const CaseNode& root) : dir_(root.file().empty() ? "." : root.file()) {
+  explicit ProcessChain(const CaseNode& root) {
     const CaseNode st = root.child("stages");
-    const std::string base = [&] {
-      const auto p = root.file().find_last_of('/');
-      return p == std::string::npos ? std::string(".") : root.file().substr(0, p);
-    }();
     const std::vector<std::pair<std::string, std::string>> order{
         {"bin", "bin_discharge"}, {"conveyor", "pneumatic_conveyor"}, {"bag", "bag_storage"}};
     for (const auto& [key, scene] : order) {
@@ -96,7 +92,7 @@ class ProcessChain : public Scene {
     for (auto& g : stages_) {
       std::vector<std::string> extra;
       if (g.key == "conveyor" && prev.contains("scene_key") && prev["scene_key"] == "bin") extra = conveyor_inlet(prev, g, handoff);
-      if (g.key == "bag" && prev.contains("scene_key") && prev["scene_key"] == "conveyor") extra = bag_material(prev, g, handoff);
+      if (g.key == "bag" && prev.contains("scene_key") && prev["scene_key"] == "conveyor") extra = bag_material(prev, handoff);
       if (!extra.empty()) {
         std::vector<std::string> sets = g.sets;
         sets.insert(sets.end(), extra.begin(), extra.end());
@@ -174,7 +170,7 @@ class ProcessChain : public Scene {
   }
 
   // Conveyor outlet distribution -> the bag material's size distribution (Sauter mean inside).
-  std::vector<std::string> bag_material(const Json& conv, const Stage& bag, Json& handoff) const {
+  std::vector<std::string> bag_material(const Json& conv, Json& handoff) const {
     const auto out = fractions_by_name(conv, "outlet_mass_fraction_by_class", "conveyor");
     const Stage* cs = nullptr;
     for (const auto& g : stages_)
@@ -196,12 +192,10 @@ class ProcessChain : public Scene {
     handoff["bag_size_distribution_diameters_m"] = d;
     handoff["bag_size_distribution_mass_fractions"] = w;
     handoff["bag_particle_diameter_m"] = 1.0 / inv;  // Sauter mean, as the bag model computes it
-    (void)bag;
     return {"material.size_distribution.diameters_m=" + yaml_list(d),
             "material.size_distribution.mass_fractions=" + yaml_list(w)};
   }
 
-  std::string dir_;
   std::vector<Stage> stages_;
   std::string product_;
   std::map<std::string, std::string> class_map_;
