@@ -410,8 +410,8 @@ Mesh build_mesh(const MeshSource& src) {
   IndexView count(GF_LABEL("csr_count"), nl);
   Kokkos::parallel_for(
       GF_LABEL("csr_count"), CellPolicy(0, nf), KOKKOS_LAMBDA(const Index f) {
-        Kokkos::atomic_increment(&count(fc(f, 0)));
-        if (fc(f, 1) >= 0) Kokkos::atomic_increment(&count(fc(f, 1)));
+        Kokkos::atomic_add(&count(fc(f, 0)), 1);  // not atomic_increment: deprecated in Kokkos 4
+        if (fc(f, 1) >= 0) Kokkos::atomic_add(&count(fc(f, 1)), 1);
       });
   IndexView offsets(GF_LABEL("cell_face_offsets"), nl + 1);
   Kokkos::parallel_scan(

@@ -382,15 +382,12 @@ StepStats BagModel::step(Real t, Real dt) {
   return st;
 }
 
-void BagModel::check_state(Real t) const {
-  const Index n = n_;
-  auto T = T_;
-  auto rv = rv_;
-  auto X = X_;
-  auto W = W_;
-  auto S = S_;
-  auto eps = eps_;
-  auto mode = mode_;
+namespace {
+// First cell with a non-finite, negative or supersaturated (without condensation) state, or n.
+// A free function: nvcc rejects device lambdas in private member functions (check_state).
+Index first_bad_cell(Index n, const ConstScalarField& T, const ConstScalarField& rv, const ConstScalarField& X,
+                     const ConstScalarField& W, const ConstScalarField& S, const ConstScalarField& eps,
+                     const ConstIndexView& mode) {
   Index bad = n;
   Kokkos::parallel_reduce(
       GF_LABEL("bag::check_state"), CellPolicy(0, n),
@@ -404,6 +401,13 @@ void BagModel::check_state(Real t) const {
         if (!ok && i < first) first = i;
       },
       Kokkos::Min<Index>(bad));
+  return bad;
+}
+}  // namespace
+
+void BagModel::check_state(Real t) const {
+  const Index n = n_;
+  const Index bad = first_bad_cell(n, T_, rv_, X_, W_, S_, eps_, mode_);
   if (bad >= n) return;  // the Min reducer starts at the largest Index
   auto sub = [&](const ScalarField& f) { return value_at(f, bad); };
   const Real tv = sub(T_), rvv = sub(rv_), xv = sub(X_), wv = sub(W_), sv = sub(S_);

@@ -10,6 +10,18 @@
 
 namespace granflow {
 
+namespace transport_detail {
+// Sum of F(f, k) over faces [begin, end). A free function: nvcc rejects device lambdas in private
+// member functions such as Transport::stage.
+Real face_range_sum(const ExecSpace& exec, const FaceField& F, int k, Index begin, Index end) {
+  Real s = 0;
+  Kokkos::parallel_reduce(
+      GF_LABEL("boundary_flux_sum"), CellPolicy(exec, begin, end),
+      KOKKOS_LAMBDA(const Index f, Real& acc) { acc += F(f, k); }, s);
+  return s;
+}
+}  // namespace transport_detail
+
 TransportOptions read_transport_options(const CaseNode& t, Real default_phi_max) {
   TransportOptions o;
   const std::string scheme = t.choice("scheme", "muscl", {"upwind", "muscl"});
@@ -151,14 +163,8 @@ void Transport::stage(const ConstCellField& q_base, const ConstCellField& q_in, 
   for (std::size_t p = 0; p < bcs_.size(); ++p) {
     const Patch& pa = mesh_.patches[p];
     if (pa.size() == 0 || bcs_[p].kind == BCKind::Wall || bcs_[p].kind == BCKind::Symmetry) continue;
-    auto F = F_;
-    for (int k = 0; k < ncls_; ++k) {
-      Real s = 0;
-      Kokkos::parallel_reduce(
-          GF_LABEL("boundary_flux_sum"), CellPolicy(exec_, pa.face_begin, pa.face_end),
-          KOKKOS_LAMBDA(const Index f, Real& acc) { acc += F(f, k); }, s);
-      outflow_[p][k] += weight * dt * s;
-    }
+    for (int k = 0; k < ncls_; ++k)
+      outflow_[p][k] += weight * dt * transport_detail::face_range_sum(exec_, F_, k, pa.face_begin, pa.face_end);
   }
   kernels::gather_update(exec_, mv_, q_base, q_in, F_, G_, dt, a, b, q_out);
 }
