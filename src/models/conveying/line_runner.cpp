@@ -47,6 +47,21 @@ void sweep_kernel(const LineModel<MemSpace>& line, const Kokkos::View<const Scen
 }
 }  // namespace detail
 
+namespace {
+// The trace is LayoutRight on the host whatever the device layout (LayoutLeft on CUDA): mirror,
+// then remap on the host (a plain copy where the layouts already agree).
+void copy_to_host(Kokkos::View<double**, HostMemSpace>& dst, const Kokkos::View<double**, MemSpace>& src) {
+  auto m = Kokkos::create_mirror_view_and_copy(HostMemSpace(), src);
+  dst = Kokkos::View<double**, HostMemSpace>(src.label(), m.extent(0), m.extent(1));
+  Kokkos::deep_copy(dst, m);
+}
+void copy_to_host(Kokkos::View<double***, HostMemSpace>& dst, const Kokkos::View<double***, MemSpace>& src) {
+  auto m = Kokkos::create_mirror_view_and_copy(HostMemSpace(), src);
+  dst = Kokkos::View<double***, HostMemSpace>(src.label(), m.extent(0), m.extent(1), m.extent(2));
+  Kokkos::deep_copy(dst, m);
+}
+}  // namespace
+
 LineTrace run_traced(const LineModel<MemSpace>& line, const Scenario& sc, int n_stations) {
   const int n = line.n_classes, ne = line.n_elements;
   ViewRecorder<MemSpace> rec;
@@ -59,11 +74,11 @@ LineTrace run_traced(const LineModel<MemSpace>& line, const Scenario& sc, int n_
   detail::traced_kernel(line, sc, rec, out);
   LineTrace t;
   t.n_classes = n;
-  t.station = Kokkos::create_mirror_view_and_copy(HostMemSpace(), rec.stations);
-  t.element = Kokkos::create_mirror_view_and_copy(HostMemSpace(), rec.elements);
-  t.impact_v = Kokkos::create_mirror_view_and_copy(HostMemSpace(), rec.impact_velocity);
-  t.impact_x = Kokkos::create_mirror_view_and_copy(HostMemSpace(), rec.impact_operator);
-  t.approach = Kokkos::create_mirror_view_and_copy(HostMemSpace(), rec.approach_ratio);
+  copy_to_host(t.station, rec.stations);
+  copy_to_host(t.element, rec.elements);
+  copy_to_host(t.impact_v, rec.impact_velocity);
+  copy_to_host(t.impact_x, rec.impact_operator);
+  copy_to_host(t.approach, rec.approach_ratio);
   auto h = Kokkos::create_mirror_view_and_copy(HostMemSpace(), out);
   t.result = h(0);
   return t;
