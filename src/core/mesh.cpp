@@ -7,6 +7,10 @@
 #include <numeric>
 #include <sstream>
 
+#include <Kokkos_Sort.hpp>
+
+#include <cstdint>
+
 #include "core/error.hpp"
 
 namespace granflow {
@@ -402,48 +406,37 @@ Mesh build_mesh(const MeshSource& src) {
   m.cell_volume_host = h_vol;
   m.cell_centroid_host = h_cc;
 
-  // 4. CSR cell->face map on the device: count -> exclusive scan -> fill -> per-cell sort.
-  // The integer slot counters are the only atomics; sorting each cell's short list by face id
-  // makes the map independent of thread order, so every later gather is deterministic.
+  // 4. CSR cell->face map on the device without atomics: one 64-bit key (cell * n_faces + face)
+  // per cell-face incidence, sorted; each cell's run of ckeys is its face list in ascending face
+  // order, and a cell's offset is where its run starts. The result does not depend on thread order,
+  // so every later gather is deterministic.
   const Index nl = m.n_local;
   auto fc = m.face_cells;
-  IndexView count(GF_LABEL("csr_count"), nl);
+  const Index ni = m.n_interior_faces;
+  const Index total = nf + ni;  // every face has an owner; interior faces also a neighbour
+  Kokkos::View<std::int64_t*, MemSpace> ckeys(Kokkos::view_alloc(GF_LABEL("csr_keys"), Kokkos::WithoutInitializing),
+                                             total);
+  const std::int64_t nf64 = nf;
   Kokkos::parallel_for(
-      GF_LABEL("csr_count"), CellPolicy(0, nf), KOKKOS_LAMBDA(const Index f) {
-        Kokkos::atomic_add(&count(fc(f, 0)), 1);  // not atomic_increment: deprecated in Kokkos 4
-        if (fc(f, 1) >= 0) Kokkos::atomic_add(&count(fc(f, 1)), 1);
+      GF_LABEL("csr_keys"), CellPolicy(0, total), KOKKOS_LAMBDA(const Index i) {
+        const Index f = i < nf ? i : i - nf;
+        const Index c = i < nf ? fc(f, 0) : fc(f, 1);
+        ckeys(i) = static_cast<std::int64_t>(c) * nf64 + f;
       });
+  Kokkos::sort(ckeys);
   IndexView offsets(GF_LABEL("cell_face_offsets"), nl + 1);
-  Kokkos::parallel_scan(
-      GF_LABEL("csr_scan"), CellPolicy(0, nl), KOKKOS_LAMBDA(const Index c, Index& upd, const bool final) {
-        upd += count(c);
-        if (final) offsets(c + 1) = upd;
-      });
-  Index total = 0;
-  Kokkos::deep_copy(total, Kokkos::subview(offsets, nl));
   IndexView faces(Kokkos::view_alloc(GF_LABEL("cell_faces"), Kokkos::WithoutInitializing), total);
   SignView signs(Kokkos::view_alloc(GF_LABEL("cell_face_sign"), Kokkos::WithoutInitializing), total);
-  Kokkos::deep_copy(count, 0);
   Kokkos::parallel_for(
-      GF_LABEL("csr_fill"), CellPolicy(0, nf), KOKKOS_LAMBDA(const Index f) {
-        const Index o = fc(f, 0);
-        faces(offsets(o) + Kokkos::atomic_fetch_add(&count(o), 1)) = f;
-        const Index n = fc(f, 1);
-        if (n >= 0) faces(offsets(n) + Kokkos::atomic_fetch_add(&count(n), 1)) = f;
-      });
-  Kokkos::parallel_for(
-      GF_LABEL("csr_sort"), CellPolicy(0, nl), KOKKOS_LAMBDA(const Index c) {
-        const Index b = offsets(c), e = offsets(c + 1);
-        for (Index i = b + 1; i < e; ++i) {
-          const Index v = faces(i);
-          Index j = i - 1;
-          while (j >= b && faces(j) > v) {
-            faces(j + 1) = faces(j);
-            --j;
-          }
-          faces(j + 1) = v;
-        }
-        for (Index i = b; i < e; ++i) signs(i) = (fc(faces(i), 0) == c) ? 1.0 : -1.0;
+      GF_LABEL("csr_fill"), CellPolicy(0, total), KOKKOS_LAMBDA(const Index i) {
+        const Index c = static_cast<Index>(ckeys(i) / nf64);
+        const Index f = static_cast<Index>(ckeys(i) % nf64);
+        faces(i) = f;
+        signs(i) = fc(f, 0) == c ? 1.0 : -1.0;
+        const Index prev = i > 0 ? static_cast<Index>(ckeys(i - 1) / nf64) : -1;
+        for (Index cc = prev + 1; cc <= c; ++cc) offsets(cc) = i;  // cells without faces get empty runs
+        if (i == total - 1)
+          for (Index cc = c + 1; cc <= nl; ++cc) offsets(cc) = total;
       });
   m.cell_face_offsets = offsets;
   m.cell_faces = faces;
