@@ -59,6 +59,15 @@ Slab run_slab(const Mesh& m, Real h, Real t_end) {
   return r;
 }
 
+// value_in where cell_region == region, value_out elsewhere. Not inline in a TEST: nvcc rejects
+// device lambdas in gtest's private TestBody.
+void fill_by_region(const Mesh& m, int region, Real value_in, Real value_out, const ScalarField& f) {
+  auto reg = m.cell_region;
+  Kokkos::parallel_for(
+      "granflow::test::fill_by_region", CellPolicy(0, m.n_owned),
+      KOKKOS_LAMBDA(Index i) { f(i) = reg(i) == region ? value_in : value_out; });
+}
+
 }  // namespace
 
 // L-infinity error at t = 0.01 (penetration 2 sqrt(t) = 0.2, the far end at x = 1 sees
@@ -113,9 +122,7 @@ TEST(Conduction, SeriesWallWithFilmIsExact) {
   const Index n = m.n_owned;
   ScalarField k("granflow::test::k", n), cap("granflow::test::cap", n), rhs("granflow::test::rhs", n),
       T("granflow::test::T", n);
-  auto reg = m.cell_region;
-  Kokkos::parallel_for(
-      "granflow::test::k", CellPolicy(0, n), KOKKOS_LAMBDA(Index i) { k(i) = reg(i) == 1 ? 0.33 : 0.13; });
+  fill_by_region(m, 1, 0.33, 0.13, k);
   ImplicitDiffusion op(m, "temperature", SolverSettings{1e-14, 10000});
   op.set_diffusivity(k);
   op.set_film(m.patch("xmin"), 10.0, 40.0);
