@@ -13,6 +13,17 @@ find_package(KokkosKernels REQUIRED)
 set(GRANFLOW_KOKKOS_VERSION "${Kokkos_VERSION}")
 message(STATUS "granflow: Kokkos ${Kokkos_VERSION} from ${Kokkos_DIR}")
 message(STATUS "granflow: Kokkos Kernels ${KokkosKernels_VERSION} from ${KokkosKernels_DIR}")
+# A Kokkos 4.x given by Kokkos_ROOT alone still finds Debian's Kokkos Kernels 3.4 (whose export
+# sets no version): refuse the mix instead of failing obscurely at compile or link time.
+if(Kokkos_VERSION VERSION_GREATER_EQUAL 4.0)
+  string(REGEX MATCH "^[0-9]+\\.[0-9]+" _kk_mm "${KokkosKernels_VERSION}")
+  string(REGEX MATCH "^[0-9]+\\.[0-9]+" _k_mm "${Kokkos_VERSION}")
+  if(NOT _kk_mm STREQUAL _k_mm)
+    message(FATAL_ERROR "granflow: Kokkos ${Kokkos_VERSION} (${Kokkos_DIR}) with Kokkos Kernels "
+                        "'${KokkosKernels_VERSION}' (${KokkosKernels_DIR}): give KokkosKernels_ROOT (or "
+                        "CMAKE_PREFIX_PATH) for the matching Kokkos Kernels install")
+  endif()
+endif()
 if(Kokkos_DEVICES)
   message(STATUS "granflow: Kokkos devices: ${Kokkos_DEVICES}")
 endif()
