@@ -53,14 +53,15 @@ MeshSource box_source(const BoxSpec& spec) {
   return s;
 }
 
-MeshSource line_source(Index n, Real x0, Real x1, Real area) {
-  if (n < 1) throw MeshError("line generator: cells must be >= 1");
+MeshSource line_source(const std::vector<Real>& x, Real area) {
+  if (x.size() < 2) throw MeshError("line generator: needs at least 2 node coordinates (1 cell)");
   if (!(area > 0)) throw MeshError("line generator: cross-section area must be > 0");
   BoxSpec b;
-  b.n = {n, 1, 1};
-  b.lo = {x0, 0, 0};
+  b.n = {static_cast<Index>(x.size()) - 1, 1, 1};
   const Real h = std::sqrt(area);
-  b.hi = {x1, h, h};
+  b.lo = {x.front(), 0, 0};
+  b.hi = {x.back(), h, h};
+  b.coords[0] = x;
   MeshSource s = box_source(b);
   s.origin = "<line generator>";
   s.dim = 1;
@@ -71,6 +72,13 @@ MeshSource line_source(Index n, Real x0, Real x1, Real area) {
     return 2;
   };
   return s;
+}
+
+MeshSource line_source(Index n, Real x0, Real x1, Real area) {
+  if (n < 1) throw MeshError("line generator: cells must be >= 1");
+  std::vector<Real> x(n + 1);
+  for (Index i = 0; i <= n; ++i) x[i] = x0 + (x1 - x0) * static_cast<Real>(i) / n;
+  return line_source(x, area);
 }
 
 }  // namespace granflow

@@ -23,5 +23,7 @@ MeshSource box_source(const BoxSpec& spec);
 
 // 1D line [x0, x1] of n cells of cross-section area `area`. Patches: xmin, xmax, sides.
 MeshSource line_source(Index n, Real x0, Real x1, Real area = 1.0);
+// The same on given node coordinates x (increasing, >= 2 entries), e.g. a graded strip.
+MeshSource line_source(const std::vector<Real>& x, Real area);
 
 }  // namespace granflow

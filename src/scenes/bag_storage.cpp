@@ -92,21 +92,8 @@ MeshSource strip_source(const CaseNode& m, Real length, Real wall, Real area, In
     }
     x.push_back(length);
   }
-  BoxSpec b;
-  b.n = {nw + nb, 1, 1};
-  const Real side = std::sqrt(area);
-  b.lo = {0, 0, 0};
-  b.hi = {length, side, side};
-  b.coords[0] = x;
-  MeshSource s = box_source(b);
+  MeshSource s = line_source(x, area);
   s.origin = "<bag strip generator>";
-  s.dim = 1;
-  s.patch_names = {"xmin", "xmax", "sides"};
-  s.classify = [](const std::array<Real, 3>&, const std::array<Real, 3>& nrm) {
-    if (nrm[0] < -0.5) return 0;
-    if (nrm[0] > 0.5) return 1;
-    return 2;
-  };
   s.region_names = {"bulk", "wall"};
   s.cell_region.assign(s.n_cells(), region_bulk);
   for (Index i = 0; i < nw; ++i) s.cell_region[i] = region_wall;  // box cells run along x first
