@@ -23,6 +23,8 @@
 // Hence 0 < f_i and phi <= phi_flow < phi_max hold by construction (no clipping anywhere).
 #pragma once
 
+#include <vector>
+
 #include "kernels/mesh_views.hpp"
 
 namespace granflow::kernels {
@@ -192,6 +194,28 @@ inline void column_height(const ExecSpace& exec, const FlowThresholds th, const 
       });
 }
 
+// Repose envelope of the column free surfaces: env(k) = min(e(k), env(parent(k)) + tan_r d(k))
+// with d(k) the horizontal distance to the parent column (the neighbour column one step nearer the
+// channel; channel columns are roots, env = e). It is the lowest surface that the downstream
+// surface lets column k stand at: material above it avalanches towards the channel. Columns are
+// processed level by level from the roots (lvl_cols sorted by tree depth, level L in
+// lvl_off(L)..lvl_off(L+1)); e is read at each column's bottom cell.
+inline void repose_envelope(const ExecSpace& exec, Real tan_repose, const std::vector<Index>& lvl_off,
+                            const ConstIndexView& lvl_cols, const ConstIndexView& col_parent,
+                            const ConstScalarField& col_dist, const ConstIndexView& all_off,
+                            const ConstIndexView& all_cells, const ConstScalarField& e, const ScalarField& env) {
+  for (std::size_t L = 0; L + 1 < lvl_off.size(); ++L) {
+    Kokkos::parallel_for(
+        GF_LABEL("kinematic_repose_envelope"), Kokkos::RangePolicy<ExecSpace>(exec, lvl_off[L], lvl_off[L + 1]),
+        KOKKOS_LAMBDA(const Index i) {
+          const Index k = lvl_cols(i);
+          const Real ek = e(all_cells(all_off(k)));
+          const Index p = col_parent(k);
+          env(k) = p < 0 ? ek : math::min(ek, env(p) + tan_repose * col_dist(k));
+        });
+  }
+}
+
 struct SurfaceParams {
   Real tan_repose = 0.6249;    // tan(32 deg)
   Real relax_tan = 0.05;       // excess slope (tan) at which the avalanche runs at full speed
@@ -213,12 +237,19 @@ struct SurfaceParams {
 //    that restores the slope between the two columns plus what the receiver passed on in the
 //    last step (shared by the layer's cells by height), so the surface does not overshoot below
 //    the repose angle whatever dt is; into the channel there is no such cap.
+//  - the repose envelope: across the face from a column to its parent column (the neighbour one
+//    step nearer the channel), a column that stands above env (the lowest surface the downstream
+//    surface allows, see repose_envelope) also spills every cell above env, up to the material
+//    above env. Without it a slope steeper than the repose angle only relaxes by neighbour
+//    exchanges, one column per step, so a crater N columns wide needs ~N^2 steps to reach the
+//    angle of repose and the discharge time grows with the resolution.
 inline void surface_rates(const ExecSpace& exec, const MeshViews& m, const FlowThresholds th, const SurfaceParams sp,
                           const ConstScalarField& phi, const ConstScalarField& e, const ConstScalarField& z_bot,
                           const ConstScalarField& z_top, const ConstIndexView& up,
                           const Kokkos::View<const int*, Layout, MemSpace>& channel_face,
                           const Kokkos::View<const int*, Layout, MemSpace>& channel_cell,
-                          const ConstScalarField& pass_on, Real dt_prev, const ScalarField& Js,
+                          const ConstScalarField& pass_on, Real dt_prev, const ConstIndexView& col_of_cell,
+                          const ConstIndexView& col_parent, const ConstScalarField& env, const ScalarField& Js,
                           const ScalarField& vmax) {
   auto fc = m.face_cells;
   Kokkos::parallel_for(
@@ -248,23 +279,36 @@ inline void surface_rates(const ExecSpace& exec, const MeshViews& m, const FlowT
         for (int side = 0; side < 2; ++side) {
           const Index D = side == 0 ? A : B, R = side == 0 ? B : A;
           if (phi(D) <= th.phi_min || phi(R) >= th.phi_full) continue;
+          const Index cD = col_of_cell(D);
+          // Height of column D above its repose envelope, towards its parent column only and
+          // only downhill.
+          const Real above = (col_parent(cD) == col_of_cell(R) && e(D) > e(R)) ? e(D) - env(cD) : 0.0;
+          const bool env_cell = above > 0 && z_top(D) > env(cD);
           // The surface layer: cells within layer_m below the settled free surface e_D (and any
-          // material above it) spill; cells deeper in the column do not.
-          if (z_top(D) < e(D) - sp.layer_m) continue;
+          // material above it) spill, and every cell above the envelope; deeper cells do not.
+          if (z_top(D) < e(D) - sp.layer_m && !env_cell) continue;
           const Real drop = e(D) - e(R) - sp.tan_repose * dh;
-          if (drop <= 0) continue;
+          if (drop <= 0 && !env_cell) continue;
           const Real hD = z_top(D) - z_bot(D), hR = z_top(R) - z_bot(R);
           const Real aD = m.cell_volume(D) / hD, aR = m.cell_volume(R) / hR;  // column cross-sections
-          const Real excess = drop / dh;
+          const Real excess = math::max(drop, above) / dh;
           const Real rate = sp.avalanche_speed * af * phi(D) * math::min(1.0, excess / sp.relax_tan);
           Js(f) = side == 0 ? rate : -rate;
           // The layer's cells share the slope-restoring volume by their height, plus what the
           // receiver passed on in the last step (so a chain of cells carries a steady surface
-          // flow at a small excess slope). Into the channel there is no cap: it carries the
-          // material away.
-          if (!channel_cell(R))
-            vmax(f) = (sp.restore * th.phi_flow * drop / (1.0 / aD + 1.0 / aR) + pass_on(R) * dt_prev) *
-                      math::min(1.0, hD / sp.layer_m);
+          // flow at a small excess slope); a cell above the envelope may give its material above
+          // it. Into the channel there is no cap: it carries the material away.
+          if (!channel_cell(R)) {
+            Real v = drop > 0 ? sp.restore * th.phi_flow * drop / (1.0 / aD + 1.0 / aR) * math::min(1.0, hD / sp.layer_m)
+                              : 0.0;
+            if (env_cell) {
+              // Material settles at the bottom of a cell: its top is z_bot + min(1, phi/phi_flow) h.
+              const Real mtop = z_bot(D) + math::min(1.0, phi(D) / th.phi_flow) * hD;
+              const Real v_env = th.phi_flow * aD * math::max(0.0, mtop - math::max(env(cD), z_bot(D)));
+              v = math::max(v, sp.restore * v_env);
+            }
+            vmax(f) = v + pass_on(R) * dt_prev * math::min(1.0, hD / sp.layer_m);
+          }
         }
       });
 }

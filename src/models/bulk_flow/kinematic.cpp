@@ -139,6 +139,75 @@ KinematicFlow::KinematicFlow(const Mesh& mesh, KinematicOptions opt, Real phi_fl
       if (!seen[c]) throw InputError("bulk_flow: the bin mesh is not layered (cell " + std::to_string(c) +
                                      " belongs to no vertical column of cells)");
   }
+  // Column tree for the repose envelope: each column's parent is its side neighbour column
+  // nearest the channel (horizontal distance from the bottom cells' centroids to the nearest
+  // channel column), provided that is nearer than itself; channel columns are the roots.
+  std::vector<Index> col_parent, lvl_off{0}, lvl_cols;
+  std::vector<Real> col_dist;
+  std::vector<Index> col_of(nc, -1);
+  {
+    const Index na = static_cast<Index>(aoff.size()) - 1;
+    auto hcc = Kokkos::create_mirror_view_and_copy(HostMemSpace(), mesh.cell_centroid);
+    auto hfn = Kokkos::create_mirror_view_and_copy(HostMemSpace(), mesh.face_normal);
+    std::vector<Real> cx(na), cy(na), dch(na, 1e300);
+    std::vector<int> is_ch(na, 0);
+    for (Index k = 0; k < na; ++k) {
+      const Index b = acells[aoff[k]];
+      cx[k] = hcc(b, 0);
+      cy[k] = hcc(b, 1);
+      for (Index i = aoff[k]; i < aoff[k + 1]; ++i) {
+        col_of[acells[i]] = k;
+        if (ccell[acells[i]]) is_ch[k] = 1;
+      }
+    }
+    std::vector<Index> chans;
+    for (Index k = 0; k < na; ++k)
+      if (is_ch[k]) chans.push_back(k);
+    for (Index k = 0; k < na; ++k) {
+      if (is_ch[k]) {
+        dch[k] = 0;
+        continue;
+      }
+      for (Index j : chans) dch[k] = std::min(dch[k], std::hypot(cx[k] - cx[j], cy[k] - cy[j]));
+    }
+    col_parent.assign(na, -1);
+    col_dist.assign(na, 0.0);
+    for (Index c = 0; c < nc; ++c) {
+      const Index k = col_of[c];
+      if (is_ch[k]) continue;
+      for (Index j = hoff(c); j < hoff(c + 1); ++j) {
+        const Index f = hcf(j);
+        if (std::fabs(hfn(f, 2)) >= opt_.surface.lateral_nz) continue;
+        const Index nb = hfc(f, 0) == c ? hfc(f, 1) : hfc(f, 0);
+        if (nb < 0) continue;
+        const Index kn = col_of[nb];
+        if (kn == k || !(dch[kn] < dch[k] - 1e-12)) continue;
+        const Index p = col_parent[k];
+        if (p < 0 || dch[kn] < dch[p] || (dch[kn] == dch[p] && kn < p)) col_parent[k] = kn;
+      }
+    }
+    std::vector<Index> depth(na, -1);
+    Index maxd = 0;
+    for (Index k = 0; k < na; ++k) {
+      std::vector<Index> path;
+      Index x = k;
+      while (x >= 0 && depth[x] < 0) {
+        path.push_back(x);
+        x = col_parent[x];
+      }
+      Index d = x >= 0 ? depth[x] : -1;
+      for (auto it = path.rbegin(); it != path.rend(); ++it) depth[*it] = ++d;
+      maxd = std::max(maxd, d);
+    }
+    for (Index L = 0; L <= maxd; ++L) {
+      for (Index k = 0; k < na; ++k)
+        if (depth[k] == L) lvl_cols.push_back(k);
+      lvl_off.push_back(static_cast<Index>(lvl_cols.size()));
+    }
+    for (Index k = 0; k < na; ++k)
+      if (col_parent[k] >= 0)
+        col_dist[k] = std::hypot(cx[k] - cx[col_parent[k]], cy[k] - cy[col_parent[k]]);
+  }
   const Index ncol = static_cast<Index>(w.size());
   last_.channel_columns = ncol;
   std::vector<Real> qcol(ncol);
@@ -159,6 +228,17 @@ KinematicFlow::KinematicFlow(const Mesh& mesh, KinematicOptions opt, Real phi_fl
   col_cells_ = dev_idx("col_cells", cells);
   col_face_ = dev_idx("col_face", faces);
   col_rate_ = zeros("col_rate", ncol);
+  col_of_cell_ = dev_idx("col_of_cell", col_of);
+  col_parent_ = dev_idx("col_parent", col_parent);
+  lvl_cols_ = dev_idx("level_columns", lvl_cols);
+  lvl_off_ = lvl_off;
+  col_dist_ = zeros("col_parent_distance", col_dist.size());
+  env_ = zeros("repose_envelope", col_dist.size());
+  {
+    auto h = Kokkos::create_mirror_view(col_dist_);
+    for (std::size_t k = 0; k < col_dist.size(); ++k) h(k) = col_dist[k];
+    Kokkos::deep_copy(col_dist_, h);
+  }
   {
     auto h = Kokkos::create_mirror_view(col_rate_);
     for (Index k = 0; k < ncol; ++k) h(k) = qcol[k];
@@ -186,8 +266,10 @@ FlowStats KinematicFlow::update(const ConstCellField& q) {
   ExecSpace exec;
   kernels::cell_phi_field(exec, mesh_.n_local, q, phi_);
   kernels::column_height(exec, th_, all_off_, all_cells_, phi_, z_bot_, z_top_, e_);
+  kernels::repose_envelope(exec, opt_.surface.tan_repose, lvl_off_, lvl_cols_, col_parent_, col_dist_, all_off_,
+                           all_cells_, e_, env_);
   kernels::surface_rates(exec, mv_, th_, opt_.surface, phi_, e_, z_bot_, z_top_, up_, chan_face_, chan_cell_, pass_,
-                          dt_prev_, Js_, vmax_);
+                          dt_prev_, col_of_cell_, col_parent_, env_, Js_, vmax_);
   rate_max_ = kernels::desired_rate_max(exec, mv_, th_, Js_, cell_rate_, opt_.surface.lateral_nz);
   // Velocity and shear rate of the material as it moved in the last step.
   kernels::cell_velocity(exec, mv_, Ub_, state_, u_);

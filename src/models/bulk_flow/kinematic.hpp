@@ -10,6 +10,7 @@
 #pragma once
 
 #include <string>
+#include <vector>
 
 #include "core/mesh.hpp"
 #include "io/case.hpp"
@@ -88,6 +89,10 @@ class KinematicFlow {
   ScalarField Js_, Jc_, vmax_, Ukin_, Uav_, Ub_, UT_;
   ScalarField phi_, gdot_, e_, z_bot_, z_top_, lambda_, mu_, jdown_, pass_, cell_rate_, col_rate_;
   IndexView up_, down_, ptr_, tmp_, col_off_, col_cells_, col_face_, all_off_, all_cells_;
+  // Repose envelope on the tree of all columns (roots: the channel columns).
+  IndexView col_of_cell_, col_parent_, lvl_cols_;
+  std::vector<Index> lvl_off_;
+  ScalarField col_dist_, env_;
   VecField u_;
   Kokkos::View<int*, Layout, MemSpace> state_, chan_cell_, chan_face_;
 };
