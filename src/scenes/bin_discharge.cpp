@@ -418,6 +418,8 @@ class BinDischargeScene : public Scene {
     const auto vfin = tr.class_volumes(q);
     double stag = 0;
     for (double x : vfin) stag += x;
+    Json retained;
+    for (int k = 0; k < nk; ++k) retained[classes_[k].name] = stag > 0 ? vfin[k] / stag : 0.0;
     stag /= phi_flow_;
     const double angle = surface_angle(q, join_path(ctx.out_dir, "final_surface_profile.csv"));
 
@@ -429,6 +431,7 @@ class BinDischargeScene : public Scene {
     s["discharge_time_definition"] = "time at which 99.5 % of the finally discharged mass has left";
     s["stagnant_volume_m3"] = stag / geo_.sector;
     s["stagnant_volume_mesh_m3"] = stag;
+    s["stagnant_mass_fraction_by_class"] = retained;
     const double tr_ = std::tan(repose_deg_ * kPi / 180.0);
     const double cone = 2 * kPi * tr_ *
                         (std::pow(geo_.R, 3) / 3 - geo_.r_o * geo_.R * geo_.R / 2 + std::pow(geo_.r_o, 3) / 6);
