@@ -29,8 +29,9 @@ using namespace granflow;
 namespace {
 
 // Exit codes: 0 success, 1 internal error, 2 bad input (case, mesh, command line),
-// 3 numerical failure during the run, 4 output could not be written.
-enum Exit { kOk = 0, kInternal = 1, kInput = 2, kNumerical = 3, kOutput = 4 };
+// 3 numerical failure during the run, 4 output could not be written, 5 interrupted by
+// SIGINT/SIGTERM after writing a final checkpoint (continue with `run --restart`).
+enum Exit { kOk = 0, kInternal = 1, kInput = 2, kNumerical = 3, kOutput = 4, kInterrupted = 5 };
 
 std::string backend_name() { return ExecSpace::name(); }
 
@@ -96,12 +97,15 @@ int main(int argc, char** argv) {
 
     std::string case_path, out_dir;
     std::vector<std::string> overrides;
-    bool overwrite = false, no_figures = false, quiet = false;
+    bool overwrite = false, no_figures = false, quiet = false, restart = false;
     auto* run = app.add_subcommand("run", "run a case");
     run->add_option("case", case_path, "case file (YAML)")->required();
     run->add_option("--out", out_dir, "output folder (default: out/<case name>)");
     run->add_option("--set", overrides, "override a case value: key.path=value (repeatable)");
-    run->add_flag("--overwrite", overwrite, "replace a previous run in the output folder");
+    auto* overwrite_flag = run->add_flag("--overwrite", overwrite, "replace a previous run in the output folder");
+    run->add_flag("--restart", restart,
+                  "continue the run in the output folder from its newest valid checkpoint (same case and --set)")
+        ->excludes(overwrite_flag);
     run->add_flag("--no-figures", no_figures, "do not run the figure script");
     run->add_flag("--quiet", quiet, "no progress line");
 
@@ -143,11 +147,13 @@ int main(int argc, char** argv) {
         const auto t0 = std::chrono::steady_clock::now();
         Loaded l = load_case(case_path, overrides);  // every input error is raised here, before any output
         if (out_dir.empty()) out_dir = (fs::path("out") / fs::path(case_path).stem()).string();
-        prepare_output_dir(out_dir, overwrite);
+        prepare_output_dir(out_dir, overwrite, restart);
         RunContext ctx;
         ctx.out_dir = out_dir;
         ctx.resolved_case = l.file->resolved_yaml();
         ctx.progress = !quiet;
+        ctx.restart = restart;
+        ctx.handle_signals = true;
         write_text_atomic(join_path(out_dir, "case.resolved.yaml"), ctx.resolved_case);
         spdlog::info("{}: scene {} on {} ({} threads), output in {}", case_path, l.scene->name(), backend_name(),
                      ExecSpace().concurrency(), out_dir);
@@ -176,6 +182,9 @@ int main(int argc, char** argv) {
     } catch (const OutputError& e) {
       std::cerr << "granflow: output error: " << e.what() << "\n";
       rc = kOutput;
+    } catch (const Interrupted& e) {
+      std::cerr << "granflow: interrupted: " << e.what() << "\n";
+      rc = kInterrupted;
     } catch (const std::exception& e) {
       std::cerr << "granflow: internal error: " << e.what() << "\n";
       rc = kInternal;

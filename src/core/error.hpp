@@ -31,4 +31,9 @@ struct OutputError : Error {
   using Error::Error;
 };
 
+// SIGINT/SIGTERM: the time loop wrote a final checkpoint and stopped (CLI exit code 5).
+struct Interrupted : Error {
+  using Error::Error;
+};
+
 }  // namespace granflow

@@ -164,6 +164,14 @@ void FieldWriter::write(double time, const std::vector<HostField>& fields) {
   write_xdmf();
 }
 
+void FieldWriter::restore_history(std::vector<double> times, std::vector<std::vector<std::string>> names) {
+  if (times.size() != names.size()) throw Error("field history: times and names differ in length");
+  if (dir_.empty()) throw Error("field history restored into a FieldWriter without a folder");
+  times_ = std::move(times);
+  names_ = std::move(names);
+  write_xdmf();
+}
+
 void FieldWriter::write_xdmf() const {
   std::ostringstream x;
   x.precision(15);

@@ -29,6 +29,11 @@ class FieldWriter {
   // Writes fields_<index>.h5 and rewrites fields.xdmf (all outputs so far). Throws OutputError.
   void write(double time, const std::vector<HostField>& fields);
   int outputs() const { return static_cast<int>(times_.size()); }
+  // Output history (restart: the numbering and fields.xdmf continue from a checkpoint's).
+  const std::vector<double>& times() const { return times_; }
+  const std::vector<std::vector<std::string>>& field_names() const { return names_; }
+  // Replaces the history and rewrites fields.xdmf (dropping outputs written after the checkpoint).
+  void restore_history(std::vector<double> times, std::vector<std::vector<std::string>> names);
 
  private:
   void write_xdmf() const;

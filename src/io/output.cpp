@@ -53,19 +53,36 @@ void write_json_atomic(const std::string& path, const Json& j) {
   write_file_atomic(path, [&](std::ostream& os) { os << j.dump(2) << "\n"; });
 }
 
-void prepare_output_dir(const std::string& dir, bool overwrite) {
+namespace {
+// Temporary files (temp_name) an interrupted run left in the folder and its checkpoints/.
+void remove_stale_temporaries(const std::string& dir) {
   std::error_code ec;
-  if (fs::exists(dir, ec)) {
+  for (const std::string& d : {dir, join_path(dir, "checkpoints")}) {
+    if (!fs::is_directory(d, ec)) continue;
+    for (const auto& e : fs::directory_iterator(d, ec))
+      if (e.path().filename().string().find(".tmp.") != std::string::npos && e.is_regular_file(ec))
+        fs::remove(e.path(), ec);
+  }
+}
+}  // namespace
+
+void prepare_output_dir(const std::string& dir, bool overwrite, bool restart) {
+  std::error_code ec;
+  if (restart && fs::exists(dir, ec)) {
+    if (!fs::is_directory(dir, ec)) throw OutputError(dir + ": exists and is not a folder");
+    remove_stale_temporaries(dir);
+    fs::remove(join_path(dir, "summary.json"), ec);  // present only once the continued run completes
+  } else if (fs::exists(dir, ec)) {
     if (!fs::is_directory(dir, ec)) throw OutputError(dir + ": exists and is not a folder");
     bool previous = false;
     for (const auto& e : fs::directory_iterator(dir, ec)) {
       const std::string n = e.path().filename().string();
       if (n == "summary.json" || n == "monitors.csv" || n == "fields.xdmf" || n.rfind("checkpoint_", 0) == 0 ||
-          n == "case.resolved.yaml" || n.rfind("fields_", 0) == 0)
+          n == "checkpoints" || n == "case.resolved.yaml" || n.rfind("fields_", 0) == 0)
         previous = true;
     }
     if (previous && !overwrite)
-      throw OutputError(dir + ": holds a previous run; choose another --out or pass --overwrite");
+      throw OutputError(dir + ": holds a previous run; choose another --out, pass --overwrite, or --restart to continue it");
     if (previous) {
       for (const auto& e : fs::directory_iterator(dir, ec)) fs::remove_all(e.path(), ec);
     }
@@ -90,6 +107,13 @@ void MonitorTable::add_row(const std::vector<double>& values) {
     throw Error("monitor row has " + std::to_string(values.size()) + " values for " +
                 std::to_string(columns_.size()) + " columns");
   rows_.push_back(values);
+  flush();
+}
+
+void MonitorTable::restore_rows(std::vector<std::vector<double>> rows) {
+  for (const auto& r : rows)
+    if (r.size() != columns_.size()) throw Error("monitor rows to restore have the wrong width");
+  rows_ = std::move(rows);
   flush();
 }
 

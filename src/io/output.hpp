@@ -24,8 +24,10 @@ void commit_temp_file(const std::string& tmp, const std::string& path);
 std::string temp_name(const std::string& path);
 
 // Prepares the run folder. A folder that already holds a previous run (summary.json, fields or
-// checkpoints) is refused unless `overwrite`; then its previous outputs are removed first.
-void prepare_output_dir(const std::string& dir, bool overwrite);
+// checkpoints) is refused unless `overwrite`; then its previous outputs are removed first. With
+// `restart` the previous run is kept (its checkpoints are what the run continues from); only
+// temporary files an interrupted run left behind (*.tmp.*) are removed.
+void prepare_output_dir(const std::string& dir, bool overwrite, bool restart = false);
 std::string join_path(const std::string& dir, const std::string& name);
 
 // monitors.csv: one row per output time, rewritten atomically each time a row is added.
@@ -36,6 +38,8 @@ class MonitorTable {
   void add_row(const std::vector<double>& values);  // throws if the width is wrong
   const std::vector<std::vector<double>>& rows() const { return rows_; }
   const std::vector<std::string>& columns() const { return columns_; }
+  // Replaces every row (restart from a checkpoint) and rewrites the file.
+  void restore_rows(std::vector<std::vector<double>> rows);
   void flush() const;
 
  private:

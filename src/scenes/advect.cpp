@@ -108,7 +108,7 @@ class AdvectScene : public Scene {
     cols.push_back("balance_rel_error");
     MonitorTable mon(join_path(ctx.out_dir, "monitors.csv"), cols);
 
-    const std::vector<double> v0 = tr.class_volumes(q);
+    std::vector<double> v0 = tr.class_volumes(q);  // balance reference: the initial volumes
     double v0_total = 0;
     for (double x : v0) v0_total += x;
     double worst_balance = 0;
@@ -138,7 +138,34 @@ class AdvectScene : public Scene {
     double t = 0, next_out = out_dt_;
     long step = 0;
     double dt = dt_cfl;
-    record(0.0, 0, 0.0);
+    // Checkpoints: everything the remaining steps and outputs depend on (dt follows from t,
+    // next_out and the fixed CFL step, so the continued dt sequence is the uninterrupted one).
+    Checkpointer ck(checkpoint_setup(ctx));
+    auto save = [&](CheckpointState& s) {
+      s.put("next_out", next_out);
+      s.put("worst_balance", worst_balance);
+      s.put("initial_class_volumes", v0);
+      s.put_view("fractions", q);
+      tr.save(s, "transport.");
+      save_monitors(s, mon);
+      save_field_history(s, fw);
+    };
+    if (auto c = ck.restore()) {
+      step = c->step;
+      t = c->time;
+      next_out = c->state.real("next_out");
+      worst_balance = c->state.real("worst_balance");
+      v0 = c->state.reals("initial_class_volumes");
+      if (static_cast<int>(v0.size()) != nk) throw InputError(c->path + ": checkpoint has another number of classes");
+      v0_total = 0;
+      for (double x : v0) v0_total += x;
+      c->state.get_view("fractions", q);
+      tr.restore(c->state, "transport.");
+      restore_monitors(c->state, mon);
+      restore_field_history(c->state, fw);
+    } else {
+      record(0.0, 0, 0.0);
+    }
     while (t < t_end_ * (1 - 1e-12)) {
       if (step >= max_steps_) throw NumericalError("advect: max_steps reached before end_s");
       dt = std::min(dt_cfl, std::min(next_out, t_end_) - t);
@@ -151,6 +178,7 @@ class AdvectScene : public Scene {
         record(t, step, dt);
         next_out += out_dt_;
       }
+      ck.end_of_step(step, t, save);
     }
     prog.finish();
 

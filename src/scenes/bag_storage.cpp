@@ -313,12 +313,42 @@ class BagStorageScene : public Scene {
     Real t = 0;
     long steps = 0;
     std::size_t next_out = 0;
-    if (!out_times_.empty() && out_times_[0] <= 0) {
+    Real centre_change = 0;
+    long vapour_solves = 0, vapour_its = 0, heat_its = 0, condensing_max = 0;
+    // Checkpoints: the model state and sums, the output cursor, the running maxima and counters,
+    // the profile text so far, monitors and field history (dt follows from t and the schedule).
+    Checkpointer ck(checkpoint_setup(ctx));
+    auto save = [&](CheckpointState& s) {
+      model.save(s, "bag.");
+      s.put("next_output", static_cast<long>(next_out));
+      s.put("centre_change", centre_change);
+      s.put("worst_water", worst_water);
+      s.put("worst_energy", worst_energy);
+      s.put("counters", std::vector<long>{vapour_solves, vapour_its, heat_its, condensing_max});
+      s.put("profiles_csv", prof.str());
+      save_monitors(s, mon);
+      if (fields_h5_) save_field_history(s, fw);
+    };
+    if (auto c = ck.restore()) {
+      steps = c->step;
+      t = c->time;
+      model.restore(c->state, "bag.");
+      next_out = static_cast<std::size_t>(c->state.integer("next_output"));
+      centre_change = c->state.real("centre_change");
+      worst_water = c->state.real("worst_water");
+      worst_energy = c->state.real("worst_energy");
+      const auto k = c->state.integers("counters");
+      if (k.size() != 4) throw InputError(c->path + ": bad counters entry");
+      vapour_solves = k[0], vapour_its = k[1], heat_its = k[2], condensing_max = k[3];
+      prof.str("");
+      prof << c->state.text("profiles_csv");
+      restore_monitors(c->state, mon);
+      if (fields_h5_) restore_field_history(c->state, fw);
+      if (profiles_csv_ && !mon.rows().empty()) write_text_atomic(join_path(ctx.out_dir, "profiles.csv"), prof.str());
+    } else if (!out_times_.empty() && out_times_[0] <= 0) {
       record(0.0);
       next_out = 1;
     }
-    Real centre_change = 0;
-    long vapour_solves = 0, vapour_its = 0, heat_its = 0, condensing_max = 0;
     const Real tiny = 1e-9 * dt_;
     while (t < t_end_ - tiny) {
       if (steps >= max_steps_) throw NumericalError("bag_storage: time.max_steps reached before time.end_s");
@@ -339,6 +369,7 @@ class BagStorageScene : public Scene {
         record(t);
         ++next_out;
       }
+      ck.end_of_step(steps, t, save);
     }
     prog.finish();
 

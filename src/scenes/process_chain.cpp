@@ -89,6 +89,7 @@ class ProcessChain : public Scene {
     double worst_balance = 0;
     long cells = 0, steps = 0;
     Json prev;  // summary of the previous stage
+    if (ctx.restart) spdlog::warn("process chain: --restart is not supported; every stage runs from its start");
     for (auto& g : stages_) {
       std::vector<std::string> extra;
       if (g.key == "conveyor" && prev.contains("scene_key") && prev["scene_key"] == "bin") extra = conveyor_inlet(prev, g, handoff);
@@ -104,6 +105,7 @@ class ProcessChain : public Scene {
       prepare_output_dir(sub, true);
       RunContext sc = ctx;
       sc.out_dir = sub;
+      sc.restart = false;  // each stage folder was just cleared: a chain runs again from its start
       sc.resolved_case = g.file->resolved_yaml();
       write_text_atomic(join_path(sub, "case.resolved.yaml"), sc.resolved_case);
       spdlog::info("process chain: stage {} ({}) -> {}", g.key, g.path, sub);

@@ -32,7 +32,9 @@ std::vector<std::string> scene_names() {
 
 std::unique_ptr<Scene> make_scene(const CaseNode& root) {
   const std::string s = root.choice("scene", scene_names());
-  return registry().at(s)(root);
+  std::unique_ptr<Scene> scene = registry().at(s)(root);
+  scene->set_checkpoint_options(read_checkpoint_options(root));
+  return scene;
 }
 
 }  // namespace granflow

@@ -8,6 +8,7 @@
 #include <string>
 
 #include "io/case.hpp"
+#include "io/checkpoint.hpp"
 #include "io/output.hpp"
 
 namespace granflow {
@@ -16,6 +17,8 @@ struct RunContext {
   std::string out_dir;        // exists and is writable when run() is called
   std::string resolved_case;  // YAML text of the case with defaults, stored in every HDF5 file
   bool progress = true;       // print the progress line on long runs
+  bool restart = false;         // continue from the newest valid checkpoint in out_dir/checkpoints
+  bool handle_signals = false;  // SIGINT/SIGTERM: final checkpoint, then Interrupted (the CLI sets it)
 };
 
 class Scene {
@@ -30,6 +33,19 @@ class Scene {
   // Figure script in cases/ (e.g. "plot_conveyor.py") that the driver runs as
   // `python3 cases/<script> <out_dir>` after a successful run; empty for none.
   virtual std::string figure_script() const { return ""; }
+
+  // The case's `checkpoint:` section (make_scene reads it for every scene, so every case accepts
+  // it); scenes with a time loop use it through checkpoint_setup (see io/checkpoint.hpp).
+  const CheckpointOptions& checkpoint_options() const { return checkpoint_; }
+  void set_checkpoint_options(const CheckpointOptions& o) { checkpoint_ = o; }
+
+ protected:
+  CheckpointSetup checkpoint_setup(const RunContext& ctx) const {
+    return {ctx.out_dir, ctx.resolved_case, name(), ctx.restart, ctx.handle_signals, checkpoint_};
+  }
+
+ private:
+  CheckpointOptions checkpoint_;
 };
 
 using SceneFactory = std::function<std::unique_ptr<Scene>(const CaseNode& root)>;

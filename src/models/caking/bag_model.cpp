@@ -244,6 +244,40 @@ void BagModel::initialise_equilibrium(Real temp_k, Real x0) {
   energy0_ = d.energy;
 }
 
+void BagModel::save(CheckpointState& s, const std::string& prefix) const {
+  s.put_view(prefix + "T", T_);
+  s.put_view(prefix + "rho_v", rv_);
+  s.put_view(prefix + "X", X_);
+  s.put_view(prefix + "W", W_);
+  s.put_view(prefix + "bridge_mass", S_);
+  s.put_view(prefix + "neck_radius", neck_);
+  s.put_view(prefix + "strength", sigma_);
+  s.put_view(prefix + "mdot", mdot_);
+  s.put_view(prefix + "mode", mode_);
+  s.put(prefix + "T0", T0_);
+  s.put(prefix + "water0", water0_);
+  s.put(prefix + "energy0", energy0_);
+  s.put(prefix + "heat_in", heat_in_);
+  s.put(prefix + "heat_gross", heat_gross_);
+}
+
+void BagModel::restore(const CheckpointState& s, const std::string& prefix) {
+  s.get_view(prefix + "T", T_);
+  s.get_view(prefix + "rho_v", rv_);
+  s.get_view(prefix + "X", X_);
+  s.get_view(prefix + "W", W_);
+  s.get_view(prefix + "bridge_mass", S_);
+  s.get_view(prefix + "neck_radius", neck_);
+  s.get_view(prefix + "strength", sigma_);
+  s.get_view(prefix + "mdot", mdot_);
+  s.get_view(prefix + "mode", mode_);
+  T0_ = s.real(prefix + "T0");
+  water0_ = s.real(prefix + "water0");
+  energy0_ = s.real(prefix + "energy0");
+  heat_in_ = s.real(prefix + "heat_in");
+  heat_gross_ = s.real(prefix + "heat_gross");
+}
+
 void BagModel::set_heat_bcs(Real t_mid) {
   for (std::size_t k = 0; k < settings_.heat_bcs.size(); ++k) {
     const HeatBC& bc = settings_.heat_bcs[k];

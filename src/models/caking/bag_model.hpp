@@ -33,6 +33,7 @@
 #include <vector>
 
 #include "core/mesh.hpp"
+#include "io/checkpoint.hpp"
 #include "models/caking/ambient.hpp"
 #include "models/caking/bridges.hpp"
 #include "models/caking/implicit_diffusion.hpp"
@@ -126,6 +127,10 @@ class BagModel {
   const BagSettings& settings() const { return settings_; }
   Index cells() const { return n_; }
   Index matrix_nnz() const { return heat_.nnz(); }
+  // Checkpoint: the state fields, the condensation modes and the balance references and sums.
+  // Everything else is recomputed within each step, so a restored model continues bitwise.
+  void save(CheckpointState& s, const std::string& prefix) const;
+  void restore(const CheckpointState& s, const std::string& prefix);
 
  private:
   void set_heat_bcs(Real t_mid);

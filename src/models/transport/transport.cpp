@@ -189,6 +189,19 @@ void Transport::step(const CellField& q, const ConstScalarField& U, Real dt, con
   ++steps_;
 }
 
+void Transport::save(CheckpointState& s, const std::string& prefix) const {
+  s.put(prefix + "boundary_outflow", outflow_, static_cast<std::size_t>(ncls_));
+  s.put(prefix + "steps", steps_);
+}
+
+void Transport::restore(const CheckpointState& s, const std::string& prefix) {
+  auto t = s.table(prefix + "boundary_outflow");
+  if (t.size() != outflow_.size() || (!t.empty() && t[0].size() != static_cast<std::size_t>(ncls_)))
+    throw Error("checkpoint: boundary outflow table does not match the mesh patches and classes");
+  outflow_ = std::move(t);
+  steps_ = s.integer(prefix + "steps");
+}
+
 void Transport::check(const ConstCellField& q, Real time, const std::string& field) const {
   const kernels::FieldCheck r = kernels::check_fractions(exec_, q, mv_.n_owned);
   auto where = [&](Index c, int k) {

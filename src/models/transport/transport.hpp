@@ -10,6 +10,7 @@
 
 #include "core/mesh.hpp"
 #include "io/case.hpp"
+#include "io/checkpoint.hpp"
 #include "kernels/face_flux.hpp"
 #include "kernels/gradient.hpp"
 
@@ -58,6 +59,10 @@ class Transport {
   std::size_t device_bytes() const;
   long steps() const { return steps_; }
   int last_limiter_sweeps() const { return last_sweeps_; }
+  // Checkpoint of what carries over between steps (the boundary outflow sums and the step count;
+  // the work arrays are recomputed every stage). The fractions themselves are the caller's View.
+  void save(CheckpointState& s, const std::string& prefix) const;
+  void restore(const CheckpointState& s, const std::string& prefix);
 
  private:
   void stage(const ConstCellField& q_base, const ConstCellField& q_in, Real a, Real b, Real weight, Real dt,

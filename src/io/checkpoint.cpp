@@ -1,0 +1,621 @@
+// Checkpoint files (HDF5 C API), the checksum, the keep-K rotation and the signal flag.
+#include "io/checkpoint.hpp"
+
+#include <fcntl.h>
+#include <hdf5.h>
+#include <spdlog/spdlog.h>
+#include <unistd.h>
+#include <yaml-cpp/yaml.h>
+
+#include <algorithm>
+#include <cctype>
+#include <chrono>
+#include <csignal>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <sstream>
+
+#include "io/case.hpp"
+#include "io/field_writer.hpp"
+#include "io/output.hpp"
+
+namespace granflow {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+constexpr const char* kFormat = "granflow-checkpoint-1";
+
+// Closes an HDF5 handle on scope exit so an error path never leaks an open file.
+struct H5Obj {
+  hid_t id;
+  herr_t (*close)(hid_t);
+  H5Obj(hid_t i, herr_t (*c)(hid_t)) : id(i), close(c) {}
+  H5Obj(const H5Obj&) = delete;
+  H5Obj& operator=(const H5Obj&) = delete;
+  ~H5Obj() {
+    if (id >= 0) close(id);
+  }
+};
+
+double wall_now() {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+
+std::string hex64(std::uint64_t v) {
+  char b[17];
+  std::snprintf(b, sizeof(b), "%016llx", static_cast<unsigned long long>(v));
+  return b;
+}
+
+// FNV-1a over a length-prefixed byte string, so concatenations cannot collide by shifting bytes.
+std::uint64_t mix(std::uint64_t h, const void* p, std::size_t n) {
+  const std::uint64_t len = n;
+  h = fnv1a64(&len, sizeof(len), h);
+  return fnv1a64(p, n, h);
+}
+
+std::uint64_t payload_checksum(const std::string& scene, const std::string& case_text, long step, double time,
+                               const CheckpointState& s) {
+  std::uint64_t h = 1469598103934665603ull;
+  h = mix(h, kFormat, std::strlen(kFormat));
+  h = mix(h, scene.data(), scene.size());
+  h = mix(h, case_text.data(), case_text.size());
+  const std::int64_t st = step;
+  h = mix(h, &st, sizeof(st));
+  h = mix(h, &time, sizeof(time));
+  for (const auto& [key, e] : s.entries()) {
+    h = mix(h, key.data(), key.size());
+    const std::int32_t type = static_cast<std::int32_t>(e.type);
+    h = mix(h, &type, sizeof(type));
+    h = mix(h, e.dims.data(), e.dims.size() * sizeof(std::uint64_t));
+    switch (e.type) {
+      case CheckpointState::Type::F64: h = mix(h, e.f64.data(), e.f64.size() * sizeof(double)); break;
+      case CheckpointState::Type::I64: h = mix(h, e.i64.data(), e.i64.size() * sizeof(std::int64_t)); break;
+      case CheckpointState::Type::Text: h = mix(h, e.text.data(), e.text.size()); break;
+    }
+  }
+  return h;
+}
+
+std::size_t count(const std::vector<std::uint64_t>& dims) {
+  std::size_t n = 1;
+  for (auto d : dims) n *= static_cast<std::size_t>(d);
+  return n;
+}
+
+// ---- writing ----------------------------------------------------------------------------------
+
+void h5check(herr_t e, const std::string& what) {
+  if (e < 0) throw OutputError(what);
+}
+
+void write_attr_string(hid_t obj, const char* name, const std::string& v, const std::string& path) {
+  H5Obj type(H5Tcopy(H5T_C_S1), H5Tclose);
+  H5Tset_size(type.id, v.empty() ? 1 : v.size());
+  H5Obj space(H5Screate(H5S_SCALAR), H5Sclose);
+  H5Obj a(H5Acreate2(obj, name, type.id, space.id, H5P_DEFAULT, H5P_DEFAULT), H5Aclose);
+  if (a.id < 0) throw OutputError(path + ": cannot create attribute " + name);
+  h5check(H5Awrite(a.id, type.id, v.empty() ? "" : v.c_str()), path + ": cannot write attribute " + name);
+}
+
+template <class T>
+void write_attr_scalar(hid_t obj, const char* name, hid_t type, T v, const std::string& path) {
+  H5Obj space(H5Screate(H5S_SCALAR), H5Sclose);
+  H5Obj a(H5Acreate2(obj, name, type, space.id, H5P_DEFAULT, H5P_DEFAULT), H5Aclose);
+  if (a.id < 0) throw OutputError(path + ": cannot create attribute " + name);
+  h5check(H5Awrite(a.id, type, &v), path + ": cannot write attribute " + name);
+}
+
+void write_data(hid_t loc, const std::string& name, hid_t type, const void* data, const std::vector<std::uint64_t>& dims,
+                int kind, const std::string& path) {
+  std::vector<hsize_t> hd(dims.begin(), dims.end());
+  H5Obj space(hd.empty() ? H5Screate(H5S_SCALAR) : H5Screate_simple(static_cast<int>(hd.size()), hd.data(), nullptr),
+              H5Sclose);
+  if (space.id < 0) throw OutputError(path + ": cannot create dataspace for " + name);
+  H5Obj ds(H5Dcreate2(loc, name.c_str(), type, space.id, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Dclose);
+  if (ds.id < 0) throw OutputError(path + ": cannot create dataset " + name);
+  if (count(dims) > 0)
+    h5check(H5Dwrite(ds.id, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data), path + ": cannot write " + name + " (disk full?)");
+  write_attr_scalar<int>(ds.id, "type", H5T_NATIVE_INT, kind, path);
+}
+
+void fsync_path(const std::string& p, bool dir) {
+  const int fd = ::open(p.c_str(), dir ? O_RDONLY | O_DIRECTORY : O_RDONLY);
+  if (fd < 0) return;
+  const int rc = ::fsync(fd);
+  ::close(fd);
+  if (rc != 0 && !dir) throw OutputError(p + ": fsync failed (disk full?)");
+}
+
+// ---- reading ----------------------------------------------------------------------------------
+
+[[noreturn]] void corrupt(const std::string& path, const std::string& what) { throw CheckpointCorrupt(path + ": " + what); }
+
+std::string read_attr_string(hid_t obj, const char* name, const std::string& path) {
+  if (H5Aexists(obj, name) <= 0) corrupt(path, std::string("attribute ") + name + " missing");
+  H5Obj a(H5Aopen(obj, name, H5P_DEFAULT), H5Aclose);
+  H5Obj ft(H5Aget_type(a.id), H5Tclose);
+  if (a.id < 0 || ft.id < 0 || H5Tget_class(ft.id) != H5T_STRING) corrupt(path, std::string("attribute ") + name);
+  const std::size_t n = H5Tget_size(ft.id);
+  H5Obj mt(H5Tcopy(H5T_C_S1), H5Tclose);
+  H5Tset_size(mt.id, n);
+  std::string s(n, '\0');
+  if (H5Aread(a.id, mt.id, s.data()) < 0) corrupt(path, std::string("cannot read attribute ") + name);
+  return std::string(s.c_str());
+}
+
+template <class T>
+T read_attr_scalar(hid_t obj, const char* name, hid_t type, const std::string& path) {
+  if (H5Aexists(obj, name) <= 0) corrupt(path, std::string("attribute ") + name + " missing");
+  H5Obj a(H5Aopen(obj, name, H5P_DEFAULT), H5Aclose);
+  T v{};
+  if (a.id < 0 || H5Aread(a.id, type, &v) < 0) corrupt(path, std::string("cannot read attribute ") + name);
+  return v;
+}
+
+std::vector<std::uint64_t> dims_of(hid_t ds, const std::string& path, const std::string& name) {
+  H5Obj sp(H5Dget_space(ds), H5Sclose);
+  const int rank = H5Sget_simple_extent_ndims(sp.id);
+  if (rank < 0 || rank > 8) corrupt(path, "bad dataspace of " + name);
+  std::vector<hsize_t> d(rank);
+  if (rank > 0) H5Sget_simple_extent_dims(sp.id, d.data(), nullptr);
+  return std::vector<std::uint64_t>(d.begin(), d.end());
+}
+
+void read_data(hid_t ds, hid_t type, void* out, std::size_t n, const std::string& path, const std::string& name) {
+  if (n > 0 && H5Dread(ds, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, out) < 0)
+    corrupt(path, "cannot read dataset " + name + " (truncated?)");
+}
+
+// ---- case comparison --------------------------------------------------------------------------
+
+void flatten(const YAML::Node& n, const std::string& p, std::map<std::string, std::string>& out) {
+  if (n.IsMap()) {
+    for (const auto& kv : n) flatten(kv.second, p.empty() ? kv.first.as<std::string>() : p + "." + kv.first.as<std::string>(), out);
+  } else if (n.IsSequence()) {
+    for (std::size_t i = 0; i < n.size(); ++i) flatten(n[i], p + "." + std::to_string(i), out);
+  } else if (n.IsScalar()) {
+    out[p] = n.Scalar();
+  } else {
+    out[p] = "~";
+  }
+}
+
+std::string describe_case_difference(const std::string& ckpt, const std::string& now) {
+  std::map<std::string, std::string> a, b;
+  try {
+    flatten(YAML::Load(ckpt), "", a);
+    flatten(YAML::Load(now), "", b);
+  } catch (const YAML::Exception&) {
+    return "the resolved cases differ";
+  }
+  std::vector<std::string> diffs;
+  for (const auto& [k, v] : a) {
+    const auto it = b.find(k);
+    if (it == b.end()) diffs.push_back(k + " = " + v + " in the checkpoint, absent now");
+    else if (it->second != v) diffs.push_back(k + " = " + v + " in the checkpoint, " + it->second + " now");
+  }
+  for (const auto& [k, v] : b)
+    if (!a.count(k)) diffs.push_back(k + " = " + v + " now, absent in the checkpoint");
+  if (diffs.empty()) return "the resolved cases differ in formatting only";
+  std::string s;
+  for (std::size_t i = 0; i < diffs.size() && i < 5; ++i) s += (i ? "; " : "") + diffs[i];
+  if (diffs.size() > 5) s += "; and " + std::to_string(diffs.size() - 5) + " more";
+  return s;
+}
+
+// ---- signals ----------------------------------------------------------------------------------
+
+volatile std::sig_atomic_t g_signal = 0;
+struct sigaction g_old_int, g_old_term;
+int g_installed = 0;
+
+extern "C" void granflow_on_signal(int sig) { g_signal = sig; }
+
+}  // namespace
+
+std::uint64_t fnv1a64(const void* data, std::size_t n, std::uint64_t h) {
+  const auto* p = static_cast<const unsigned char*>(data);
+  for (std::size_t i = 0; i < n; ++i) {
+    h ^= p[i];
+    h *= 1099511628211ull;
+  }
+  return h;
+}
+
+// ---- options ----------------------------------------------------------------------------------
+
+CheckpointOptions read_checkpoint_options(const CaseNode& root) {
+  const CaseNode c = root.section("checkpoint");
+  CheckpointOptions o;
+  o.interval_steps = c.integer("interval_steps", 0, 0, 2000000000);
+  o.interval_wall_s = c.number("interval_wall_s", 600.0, Range::non_negative());
+  o.keep = static_cast<int>(c.integer("keep", 3, 1, 1000));
+  return o;
+}
+
+std::string case_for_checkpoint(const std::string& resolved_yaml) {
+  YAML::Node n = YAML::Load(resolved_yaml);
+  if (n.IsMap() && n["checkpoint"]) n.remove("checkpoint");
+  YAML::Emitter out;
+  out << n;
+  return std::string(out.c_str()) + "\n";
+}
+
+// ---- state ------------------------------------------------------------------------------------
+
+void CheckpointState::check_key(const std::string& key) {
+  bool ok = !key.empty();
+  for (char c : key) ok = ok && (std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '.');
+  if (!ok) throw Error("checkpoint key '" + key + "': use letters, digits, '_' and '.'");
+}
+
+void CheckpointState::put(const std::string& key, double v) {
+  check_key(key);
+  Entry e;
+  e.type = Type::F64;
+  e.f64 = {v};
+  entries_[key] = std::move(e);
+}
+
+void CheckpointState::put(const std::string& key, long v) {
+  check_key(key);
+  Entry e;
+  e.type = Type::I64;
+  e.i64 = {static_cast<std::int64_t>(v)};
+  entries_[key] = std::move(e);
+}
+
+void CheckpointState::put(const std::string& key, const std::vector<double>& v) {
+  check_key(key);
+  Entry e;
+  e.type = Type::F64;
+  e.dims = {v.size()};
+  e.f64 = v;
+  entries_[key] = std::move(e);
+}
+
+void CheckpointState::put(const std::string& key, const std::vector<long>& v) {
+  check_key(key);
+  Entry e;
+  e.type = Type::I64;
+  e.dims = {v.size()};
+  e.i64.assign(v.begin(), v.end());
+  entries_[key] = std::move(e);
+}
+
+void CheckpointState::put(const std::string& key, const std::string& text) {
+  check_key(key);
+  Entry e;
+  e.type = Type::Text;
+  e.dims = {text.size()};
+  e.text = text;
+  entries_[key] = std::move(e);
+}
+
+void CheckpointState::put(const std::string& key, const std::vector<std::vector<double>>& rows, std::size_t width) {
+  check_key(key);
+  Entry e;
+  e.type = Type::F64;
+  e.dims = {rows.size(), width};
+  for (const auto& r : rows) {
+    if (r.size() != width) throw Error("checkpoint table '" + key + "': rows of unequal width");
+    e.f64.insert(e.f64.end(), r.begin(), r.end());
+  }
+  entries_[key] = std::move(e);
+}
+
+const CheckpointState::Entry& CheckpointState::at(const std::string& key, Type type) const {
+  const auto it = entries_.find(key);
+  if (it == entries_.end()) throw Error("checkpoint has no entry '" + key + "'");
+  if (it->second.type != type) throw Error("checkpoint entry '" + key + "' has another type");
+  return it->second;
+}
+
+double CheckpointState::real(const std::string& key) const {
+  const Entry& e = at(key, Type::F64);
+  if (e.f64.size() != 1) throw Error("checkpoint entry '" + key + "' is not a scalar");
+  return e.f64[0];
+}
+
+long CheckpointState::integer(const std::string& key) const {
+  const Entry& e = at(key, Type::I64);
+  if (e.i64.size() != 1) throw Error("checkpoint entry '" + key + "' is not a scalar");
+  return static_cast<long>(e.i64[0]);
+}
+
+std::vector<double> CheckpointState::reals(const std::string& key) const { return at(key, Type::F64).f64; }
+
+std::vector<long> CheckpointState::integers(const std::string& key) const {
+  const Entry& e = at(key, Type::I64);
+  return std::vector<long>(e.i64.begin(), e.i64.end());
+}
+
+std::string CheckpointState::text(const std::string& key) const { return at(key, Type::Text).text; }
+
+std::vector<std::vector<double>> CheckpointState::table(const std::string& key) const {
+  const Entry& e = at(key, Type::F64);
+  if (e.dims.size() != 2) throw Error("checkpoint entry '" + key + "' is not a table");
+  std::vector<std::vector<double>> rows(e.dims[0]);
+  const std::size_t w = e.dims[1];
+  for (std::size_t i = 0; i < rows.size(); ++i) rows[i].assign(e.f64.begin() + i * w, e.f64.begin() + (i + 1) * w);
+  return rows;
+}
+
+// ---- files ------------------------------------------------------------------------------------
+
+void write_checkpoint_file(const std::string& path, const std::string& scene, const std::string& case_text, long step,
+                           double time, const CheckpointState& s) {
+  H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+  const std::string tmp = temp_name(path);
+  try {
+    {
+      H5Obj f(H5Fcreate(tmp.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT), H5Fclose);
+      if (f.id < 0) throw OutputError(path + ": cannot create the checkpoint file (is the folder writable?)");
+      write_attr_string(f.id, "format", kFormat, path);
+      write_attr_string(f.id, "scene", scene, path);
+      write_attr_string(f.id, "case_hash", hex64(fnv1a64(case_text.data(), case_text.size())), path);
+      write_attr_scalar<long long>(f.id, "step", H5T_NATIVE_LLONG, step, path);
+      write_attr_scalar<double>(f.id, "time", H5T_NATIVE_DOUBLE, time, path);
+      write_attr_string(f.id, "checksum", hex64(payload_checksum(scene, case_text, step, time, s)), path);
+      write_data(f.id, "case", H5T_NATIVE_UCHAR, case_text.data(), {case_text.size()}, 0, path);
+      H5Obj g(H5Gcreate2(f.id, "state", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Gclose);
+      if (g.id < 0) throw OutputError(path + ": cannot create group /state");
+      for (const auto& [key, e] : s.entries()) {
+        const int kind = static_cast<int>(e.type);
+        switch (e.type) {
+          case CheckpointState::Type::F64: write_data(g.id, key, H5T_NATIVE_DOUBLE, e.f64.data(), e.dims, kind, path); break;
+          case CheckpointState::Type::I64: write_data(g.id, key, H5T_NATIVE_INT64, e.i64.data(), e.dims, kind, path); break;
+          case CheckpointState::Type::Text: write_data(g.id, key, H5T_NATIVE_UCHAR, e.text.data(), e.dims, kind, path); break;
+        }
+      }
+      h5check(H5Fflush(f.id, H5F_SCOPE_GLOBAL), path + ": flush failed (disk full?)");
+    }
+    fsync_path(tmp, false);
+  } catch (...) {
+    std::error_code ec;
+    fs::remove(tmp, ec);
+    throw;
+  }
+  commit_temp_file(tmp, path);
+  fsync_path(fs::path(path).parent_path().string(), true);
+}
+
+Checkpoint read_checkpoint_file(const std::string& path, std::string* scene_out, std::string* case_out) {
+  H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+  std::error_code ec;
+  if (!fs::is_regular_file(path, ec)) corrupt(path, "not a file");
+  if (H5Fis_hdf5(path.c_str()) <= 0) corrupt(path, "not an HDF5 file (truncated?)");
+  H5Obj f(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose);
+  if (f.id < 0) corrupt(path, "cannot be opened (truncated?)");
+  if (read_attr_string(f.id, "format", path) != kFormat) corrupt(path, "not a granflow checkpoint of this version");
+  Checkpoint c;
+  c.path = path;
+  const std::string scene = read_attr_string(f.id, "scene", path);
+  c.step = static_cast<long>(read_attr_scalar<long long>(f.id, "step", H5T_NATIVE_LLONG, path));
+  c.time = read_attr_scalar<double>(f.id, "time", H5T_NATIVE_DOUBLE, path);
+  const std::string sum = read_attr_string(f.id, "checksum", path);
+  std::string case_text;
+  {
+    H5Obj ds(H5Dopen2(f.id, "case", H5P_DEFAULT), H5Dclose);
+    if (ds.id < 0) corrupt(path, "dataset case missing");
+    const auto d = dims_of(ds.id, path, "case");
+    if (d.size() != 1) corrupt(path, "bad dataset case");
+    case_text.resize(d[0]);
+    read_data(ds.id, H5T_NATIVE_UCHAR, case_text.data(), case_text.size(), path, "case");
+  }
+  H5Obj g(H5Gopen2(f.id, "state", H5P_DEFAULT), H5Gclose);
+  if (g.id < 0) corrupt(path, "group /state missing");
+  H5G_info_t info;
+  if (H5Gget_info(g.id, &info) < 0) corrupt(path, "cannot list /state");
+  for (hsize_t i = 0; i < info.nlinks; ++i) {
+    char name[512];
+    const ssize_t len = H5Lget_name_by_idx(g.id, ".", H5_INDEX_NAME, H5_ITER_INC, i, name, sizeof(name), H5P_DEFAULT);
+    if (len < 0 || len >= static_cast<ssize_t>(sizeof(name))) corrupt(path, "bad entry name in /state");
+    H5Obj ds(H5Dopen2(g.id, name, H5P_DEFAULT), H5Dclose);
+    if (ds.id < 0) corrupt(path, std::string("cannot open /state/") + name);
+    const int kind = read_attr_scalar<int>(ds.id, "type", H5T_NATIVE_INT, path);
+    CheckpointState::Entry& e = c.state.raw(name);
+    e.dims = dims_of(ds.id, path, name);
+    const std::size_t n = count(e.dims);
+    if (n > (std::size_t(1) << 40)) corrupt(path, std::string("implausible size of /state/") + name);
+    switch (kind) {
+      case static_cast<int>(CheckpointState::Type::F64):
+        e.type = CheckpointState::Type::F64;
+        e.f64.resize(n);
+        read_data(ds.id, H5T_NATIVE_DOUBLE, e.f64.data(), n, path, name);
+        break;
+      case static_cast<int>(CheckpointState::Type::I64):
+        e.type = CheckpointState::Type::I64;
+        e.i64.resize(n);
+        read_data(ds.id, H5T_NATIVE_INT64, e.i64.data(), n, path, name);
+        break;
+      case static_cast<int>(CheckpointState::Type::Text):
+        e.type = CheckpointState::Type::Text;
+        e.text.resize(n);
+        read_data(ds.id, H5T_NATIVE_UCHAR, e.text.data(), n, path, name);
+        break;
+      default: corrupt(path, std::string("unknown entry type of /state/") + name);
+    }
+  }
+  const std::string expect = hex64(payload_checksum(scene, case_text, c.step, c.time, c.state));
+  if (sum != expect) corrupt(path, "checksum mismatch (stored " + sum + ", computed " + expect + ")");
+  if (scene_out) *scene_out = scene;
+  if (case_out) *case_out = case_text;
+  return c;
+}
+
+std::vector<std::pair<long, std::string>> list_checkpoints(const std::string& dir) {
+  std::vector<std::pair<long, std::string>> out;
+  std::error_code ec;
+  if (!fs::is_directory(dir, ec)) return out;
+  for (const auto& e : fs::directory_iterator(dir, ec)) {
+    const std::string n = e.path().filename().string();
+    if (n.rfind("checkpoint_", 0) != 0 || n.size() < 15 || n.substr(n.size() - 3) != ".h5") continue;
+    if (!e.is_regular_file(ec)) continue;
+    const std::string digits = n.substr(11, n.size() - 14);
+    if (digits.empty() || digits.find_first_not_of("0123456789") != std::string::npos) continue;
+    out.emplace_back(std::stol(digits), e.path().string());
+  }
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+// ---- signals ----------------------------------------------------------------------------------
+
+void install_interrupt_handlers() {
+  if (g_installed++ > 0) return;
+  struct sigaction sa;
+  std::memset(&sa, 0, sizeof(sa));
+  sa.sa_handler = granflow_on_signal;
+  sigemptyset(&sa.sa_mask);
+  sa.sa_flags = SA_RESETHAND;  // a second signal terminates at once
+  sigaction(SIGINT, &sa, &g_old_int);
+  sigaction(SIGTERM, &sa, &g_old_term);
+}
+
+void restore_interrupt_handlers() {
+  if (g_installed == 0 || --g_installed > 0) return;
+  sigaction(SIGINT, &g_old_int, nullptr);
+  sigaction(SIGTERM, &g_old_term, nullptr);
+}
+
+int interrupt_signal() { return static_cast<int>(g_signal); }
+void clear_interrupt_signal() { g_signal = 0; }
+
+// ---- Checkpointer -----------------------------------------------------------------------------
+
+Checkpointer::Checkpointer(const CheckpointSetup& c)
+    : dir_(join_path(c.out_dir, "checkpoints")),
+      scene_(c.scene),
+      case_text_(case_for_checkpoint(c.resolved_case)),
+      opt_(c.options),
+      restart_(c.restart),
+      signals_(c.handle_signals),
+      last_wall_(wall_now()) {
+  if (signals_) install_interrupt_handlers();
+}
+
+Checkpointer::~Checkpointer() {
+  if (signals_) restore_interrupt_handlers();
+}
+
+std::optional<Checkpoint> Checkpointer::restore() {
+  if (!restart_) return std::nullopt;
+  auto list = list_checkpoints(dir_);
+  for (auto it = list.rbegin(); it != list.rend(); ++it) {
+    std::string scene, case_text;
+    Checkpoint c;
+    try {
+      c = read_checkpoint_file(it->second, &scene, &case_text);
+    } catch (const CheckpointCorrupt& e) {
+      std::error_code ec;
+      fs::rename(it->second, it->second + ".corrupt", ec);
+      spdlog::warn("checkpoint {} is unusable ({}); {}; trying the previous one", it->second, e.what(),
+                   ec ? "left in place" : "renamed to *.corrupt");
+      continue;
+    }
+    if (scene != scene_)
+      throw InputError(c.path + ": checkpoint of scene '" + scene + "', but the case is a '" + scene_ +
+                       "' case; cannot restart from it (use another --out or --overwrite)");
+    if (case_text != case_text_)
+      throw InputError(c.path + ": checkpoint of a different case (" + describe_case_difference(case_text, case_text_) +
+                       "); restart with the same case and --set values, or use another --out or --overwrite");
+    spdlog::info("restart from {} (step {}, t = {} s)", c.path, c.step, c.time);
+    last_wall_ = wall_now();
+    return c;
+  }
+  spdlog::warn("--restart: no usable checkpoint in {}; starting from the beginning", dir_);
+  return std::nullopt;
+}
+
+std::string Checkpointer::write(long step, double time, const std::function<void(CheckpointState&)>& save) {
+  std::error_code ec;
+  fs::create_directories(dir_, ec);
+  if (ec || !fs::is_directory(dir_, ec))
+    throw OutputError(dir_ + ": cannot create the checkpoint folder" + (ec ? ": " + ec.message() : std::string()));
+  CheckpointState s;
+  save(s);
+  char name[64];
+  std::snprintf(name, sizeof(name), "checkpoint_%06ld.h5", step);
+  const std::string path = join_path(dir_, name);
+  try {
+    write_checkpoint_file(path, scene_, case_text_, step, time, s);
+  } catch (const OutputError& e) {
+    const auto list = list_checkpoints(dir_);
+    throw OutputError(std::string(e.what()) +
+                      (list.empty() ? std::string("; no earlier checkpoint exists")
+                                    : "; the previous checkpoint " + list.back().second + " is kept"));
+  }
+  ++written_;
+  last_wall_ = wall_now();
+  auto list = list_checkpoints(dir_);
+  while (list.size() > static_cast<std::size_t>(opt_.keep)) {
+    fs::remove(list.front().second, ec);
+    if (ec) spdlog::warn("cannot remove old checkpoint {}: {}", list.front().second, ec.message());
+    list.erase(list.begin());
+  }
+  spdlog::debug("checkpoint {} (step {}, t = {} s)", path, step, time);
+  return path;
+}
+
+void Checkpointer::end_of_step(long step, double time, const std::function<void(CheckpointState&)>& save) {
+  const int sig = signals_ ? interrupt_signal() : 0;
+  bool due = sig != 0;
+  if (opt_.interval_steps > 0 && step % opt_.interval_steps == 0) due = true;
+  if (opt_.interval_wall_s > 0 && wall_now() - last_wall_ >= opt_.interval_wall_s) due = true;
+  if (!due) return;
+  const std::string path = write(step, time, save);
+  if (sig != 0) {
+    clear_interrupt_signal();
+    throw Interrupted(std::string(sig == SIGINT ? "SIGINT" : sig == SIGTERM ? "SIGTERM" : "signal") +
+                      " received; final checkpoint " + path + " (step " + std::to_string(step) + ", t = " +
+                      std::to_string(time) + " s); continue with --restart");
+  }
+}
+
+// ---- monitors and field history ---------------------------------------------------------------
+
+void save_monitors(CheckpointState& s, const MonitorTable& m, const std::string& key) {
+  std::string cols;
+  for (const auto& c : m.columns()) cols += (cols.empty() ? "" : ",") + c;
+  s.put(key + ".columns", cols);
+  s.put(key, m.rows(), m.columns().size());
+}
+
+void restore_monitors(const CheckpointState& s, MonitorTable& m, const std::string& key) {
+  std::string cols;
+  for (const auto& c : m.columns()) cols += (cols.empty() ? "" : ",") + c;
+  if (s.text(key + ".columns") != cols) throw Error("checkpoint: monitor columns differ from this run's");
+  m.restore_rows(s.table(key));
+}
+
+void save_field_history(CheckpointState& s, const FieldWriter& fw, const std::string& key) {
+  std::string names;
+  for (const auto& out : fw.field_names()) {
+    std::string line;
+    for (const auto& n : out) line += (line.empty() ? "" : ",") + n;
+    names += line + "\n";
+  }
+  s.put(key + ".times", fw.times());
+  s.put(key + ".names", names);
+}
+
+void restore_field_history(const CheckpointState& s, FieldWriter& fw, const std::string& key) {
+  const std::vector<double> times = s.reals(key + ".times");
+  std::vector<std::vector<std::string>> names;
+  std::istringstream in(s.text(key + ".names"));
+  for (std::string line; std::getline(in, line);) {
+    std::vector<std::string> out;
+    std::istringstream ls(line);
+    for (std::string n; std::getline(ls, n, ',');) out.push_back(n);
+    names.push_back(out);
+  }
+  if (names.size() != times.size()) throw Error("checkpoint: field history is inconsistent");
+  fw.restore_history(times, names);
+}
+
+}  // namespace granflow
