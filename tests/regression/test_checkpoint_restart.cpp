@@ -1,0 +1,377 @@
+// Checkpoint/restart through the real `granflow` binary (child processes): a run killed with
+// SIGKILL at random moments and continued with --restart ends with fields, monitors and XDMF
+// index bitwise identical to an uninterrupted run (advect and bag_storage, Serial); a corrupted
+// newest checkpoint is detected and the previous one used, with a warning; SIGTERM writes a final
+// checkpoint and exits 5; a restart with another case is refused naming the key; a checkpoint
+// folder that cannot be written is an output error (exit 4).
+//
+// The random delays are drawn from std::random_device; the seed is printed, and
+// GRANFLOW_TEST_SEED=<n> replays a run.
+#include <gtest/gtest.h>
+#include <hdf5.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+#include <fcntl.h>
+
+#include <chrono>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <random>
+#include <sstream>
+#include <thread>
+
+#include "io/checkpoint.hpp"
+
+namespace fs = std::filesystem;
+using namespace std::chrono_literals;
+
+namespace {
+
+using Args = std::vector<std::string>;
+
+const std::string kCases = GRANFLOW_CASES;
+
+// Small runs of a couple of seconds with frequent checkpoints.
+Args advect_args(const fs::path& out) {
+  return {"run", kCases + "/advect_box.yaml", "--quiet", "--no-figures", "--out", out.string(),
+          "--set", "mesh.cells=[100,100,1]", "--set", "time.end_s=0.5", "--set", "checkpoint.interval_steps=20",
+          "--set", "checkpoint.keep=3"};
+}
+Args bag_args(const fs::path& out) {
+  return {"run", kCases + "/paper_bag.yaml", "--quiet", "--no-figures", "--out", out.string(),
+          "--set", "checkpoint.interval_steps=40", "--set", "checkpoint.keep=3"};
+}
+Args with(Args a, const std::vector<std::string>& extra) {
+  a.insert(a.end(), extra.begin(), extra.end());
+  return a;
+}
+
+pid_t spawn(const Args& args, const fs::path& log) {
+  const pid_t pid = ::fork();
+  if (pid == 0) {
+    const int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644);
+    if (fd >= 0) {
+      ::dup2(fd, 1);
+      ::dup2(fd, 2);
+    }
+    std::vector<char*> argv;
+    std::string bin = GRANFLOW_BINARY;
+    argv.push_back(bin.data());
+    std::vector<std::string> copy = args;
+    for (auto& a : copy) argv.push_back(a.data());
+    argv.push_back(nullptr);
+    ::execv(bin.c_str(), argv.data());
+    ::_exit(127);
+  }
+  return pid;
+}
+
+// Exit code, 128 + signal when killed, -1 on timeout (the child is then killed).
+int wait_exit(pid_t pid, double timeout_s = 120) {
+  const auto t0 = std::chrono::steady_clock::now();
+  for (;;) {
+    int st = 0;
+    const pid_t r = ::waitpid(pid, &st, WNOHANG);
+    if (r == pid) return WIFEXITED(st) ? WEXITSTATUS(st) : 128 + WTERMSIG(st);
+    if (std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() > timeout_s) {
+      ::kill(pid, SIGKILL);
+      ::waitpid(pid, &st, 0);
+      return -1;
+    }
+    std::this_thread::sleep_for(5ms);
+  }
+}
+
+bool exited(pid_t pid, int* code) {
+  int st = 0;
+  if (::waitpid(pid, &st, WNOHANG) != pid) return false;
+  *code = WIFEXITED(st) ? WEXITSTATUS(st) : 128 + WTERMSIG(st);
+  return true;
+}
+
+int run_to_end(const Args& args, const fs::path& log) { return wait_exit(spawn(args, log)); }
+
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+std::size_t checkpoint_count(const fs::path& out) { return granflow::list_checkpoints((out / "checkpoints").string()).size(); }
+
+// Waits until at least n checkpoints exist; false if the child exited first (its code in *code).
+bool wait_for_checkpoints(pid_t pid, const fs::path& out, std::size_t n, int* code) {
+  const auto t0 = std::chrono::steady_clock::now();
+  while (checkpoint_count(out) < n) {
+    if (exited(pid, code)) return false;
+    if (std::chrono::steady_clock::now() - t0 > 120s) return false;
+    std::this_thread::sleep_for(2ms);
+  }
+  return true;
+}
+
+unsigned seed() {
+  static const unsigned s = [] {
+    const char* e = std::getenv("GRANFLOW_TEST_SEED");
+    const unsigned v = e ? static_cast<unsigned>(std::strtoul(e, nullptr, 10)) : std::random_device{}();
+    std::printf("random delays: GRANFLOW_TEST_SEED=%u\n", v);
+    return v;
+  }();
+  return s;
+}
+
+std::vector<std::string> dataset_names(hid_t g) {
+  std::vector<std::string> out;
+  H5G_info_t info;
+  if (H5Gget_info(g, &info) < 0) return out;
+  for (hsize_t i = 0; i < info.nlinks; ++i) {
+    char name[256];
+    if (H5Lget_name_by_idx(g, ".", H5_INDEX_NAME, H5_ITER_INC, i, name, sizeof(name), H5P_DEFAULT) > 0)
+      out.push_back(name);
+  }
+  return out;
+}
+
+// Raw bytes of a double dataset; empty on failure.
+std::vector<unsigned char> raw(hid_t f, const std::string& path) {
+  const hid_t d = H5Dopen2(f, path.c_str(), H5P_DEFAULT);
+  if (d < 0) return {};
+  const hid_t s = H5Dget_space(d);
+  const hssize_t n = H5Sget_simple_extent_npoints(s);
+  std::vector<unsigned char> b(static_cast<std::size_t>(n) * sizeof(double));
+  if (H5Dread(d, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, b.data()) < 0) b.clear();
+  H5Sclose(s);
+  H5Dclose(d);
+  return b;
+}
+
+std::vector<std::string> field_files(const fs::path& dir) {
+  std::vector<std::string> v;
+  for (const auto& e : fs::directory_iterator(dir)) {
+    const std::string n = e.path().filename().string();
+    if (n.rfind("fields_", 0) == 0 && n.size() > 3 && n.substr(n.size() - 3) == ".h5") v.push_back(n);
+  }
+  std::sort(v.begin(), v.end());
+  return v;
+}
+
+// Every field dataset and time of every output file bitwise equal; text outputs byte-equal.
+void expect_same_results(const fs::path& ref, const fs::path& out) {
+  H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+  const auto files = field_files(ref);
+  ASSERT_FALSE(files.empty());
+  EXPECT_EQ(field_files(out), files);
+  long compared = 0;
+  for (const auto& name : files) {
+    const hid_t a = H5Fopen((ref / name).c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+    const hid_t b = H5Fopen((out / name).c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+    ASSERT_GE(a, 0) << name;
+    ASSERT_GE(b, 0) << name;
+    const hid_t ga = H5Gopen2(a, "/fields", H5P_DEFAULT), gb = H5Gopen2(b, "/fields", H5P_DEFAULT);
+    const auto names = dataset_names(ga);
+    EXPECT_EQ(dataset_names(gb), names) << name;
+    EXPECT_FALSE(names.empty());
+    for (const auto& ds : names) {
+      const auto x = raw(a, "/fields/" + ds), y = raw(b, "/fields/" + ds);
+      EXPECT_FALSE(x.empty());
+      EXPECT_TRUE(x == y) << name << ":/fields/" << ds << " differs bitwise";
+      ++compared;
+    }
+    EXPECT_TRUE(raw(a, "/time") == raw(b, "/time")) << name << ":/time";
+    H5Gclose(ga);
+    H5Gclose(gb);
+    H5Fclose(a);
+    H5Fclose(b);
+  }
+  EXPECT_GT(compared, 0);
+  for (const char* t : {"monitors.csv", "fields.xdmf", "profiles.csv"})
+    if (fs::exists(ref / t)) {
+      EXPECT_EQ(slurp(out / t), slurp(ref / t)) << t << " differs";
+    }
+  EXPECT_TRUE(fs::exists(out / "summary.json"));
+  for (const auto& e : fs::recursive_directory_iterator(out))
+    EXPECT_EQ(e.path().string().find(".tmp."), std::string::npos) << "leftover " << e.path();
+}
+
+fs::path scratch(const std::string& tag) {
+  const fs::path p = fs::temp_directory_path() / ("granflow_restart_" + std::to_string(::getpid())) / tag;
+  fs::remove_all(p);
+  fs::create_directories(p.parent_path());
+  return p;
+}
+
+// Uninterrupted reference run of a scene, made once; returns its folder and wall time.
+struct Reference {
+  fs::path dir;
+  double wall_s = 0;
+};
+const Reference& reference(const std::string& scene) {
+  static std::map<std::string, Reference> refs;
+  auto it = refs.find(scene);
+  if (it != refs.end()) return it->second;
+  Reference r;
+  r.dir = scratch(scene + "_reference");
+  const auto t0 = std::chrono::steady_clock::now();
+  const Args a = scene == "advect" ? advect_args(r.dir) : bag_args(r.dir);
+  const int rc = run_to_end(a, r.dir.string() + ".log");
+  r.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  EXPECT_EQ(rc, 0) << slurp(r.dir.string() + ".log");
+  return refs[scene] = r;
+}
+
+// Kill #1 once a checkpoint exists plus a random delay; kill #2 at a random moment after the
+// restart began (possibly before it restored anything, or after it wrote new outputs); then
+// --restart to the end.
+void kill_restart_and_compare(const std::string& scene) {
+  const Reference& ref = reference(scene);
+  ASSERT_TRUE(fs::exists(ref.dir / "summary.json"));
+  const fs::path out = scratch(scene + "_killed");
+  const fs::path log = out.string() + ".log";
+  auto args = [&](bool restart) {
+    Args a = scene == "advect" ? advect_args(out) : bag_args(out);
+    return restart ? with(a, {"--restart"}) : a;
+  };
+  static unsigned calls = 0;  // --gtest_repeat draws new delays each time
+  std::mt19937 rng(seed() + 7919u * calls++ + (scene == "advect" ? 0u : 1u));
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  const double T = std::max(ref.wall_s, 0.2);
+
+  pid_t pid = spawn(args(false), log);
+  int code = 0;
+  if (wait_for_checkpoints(pid, out, 1, &code)) {
+    const double d1 = 0.4 * T * u(rng);
+    std::this_thread::sleep_for(std::chrono::duration<double>(d1));
+    ::kill(pid, SIGKILL);
+    code = wait_exit(pid);
+    std::printf("%s: SIGKILL %.3f s after the first checkpoint (exit %d, %zu checkpoints)\n", scene.c_str(), d1, code,
+                checkpoint_count(out));
+  } else {
+    std::printf("%s: the run ended (exit %d) before a checkpoint appeared\n", scene.c_str(), code);
+  }
+
+  pid = spawn(args(true), log);
+  const double d2 = 0.8 * T * u(rng);
+  std::this_thread::sleep_for(std::chrono::duration<double>(d2));
+  ::kill(pid, SIGKILL);
+  code = wait_exit(pid);
+  std::printf("%s: restarted run SIGKILLed after %.3f s (exit %d)\n", scene.c_str(), d2, code);
+
+  ASSERT_EQ(run_to_end(args(true), log), 0) << slurp(log);
+  expect_same_results(ref.dir, out);
+  if (::testing::Test::HasFailure()) std::printf("%s\n", slurp(log).c_str());
+}
+
+// Removes the scratch folders after a run in which every test passed.
+class Cleanup : public ::testing::Environment {
+ public:
+  void TearDown() override {
+    if (::testing::UnitTest::GetInstance()->Passed()) {
+      std::error_code ec;
+      fs::remove_all(fs::temp_directory_path() / ("granflow_restart_" + std::to_string(::getpid())), ec);
+    }
+  }
+};
+::testing::Environment* const cleanup = ::testing::AddGlobalTestEnvironment(new Cleanup);
+
+}  // namespace
+
+TEST(CheckpointRestart, AdvectKilledWithSigkillAndRestartedIsBitwiseIdentical) { kill_restart_and_compare("advect"); }
+
+TEST(CheckpointRestart, BagStorageKilledWithSigkillAndRestartedIsBitwiseIdentical) {
+  kill_restart_and_compare("bag_storage");
+}
+
+TEST(CheckpointRestart, CorruptNewestCheckpointFallsBackToThePreviousWithAWarning) {
+  const Reference& ref = reference("advect");
+  const fs::path out = scratch("advect_corrupt");
+  const fs::path log = out.string() + ".log";
+  const pid_t pid = spawn(advect_args(out), log);
+  int code = 0;
+  ASSERT_TRUE(wait_for_checkpoints(pid, out, 2, &code)) << "run ended with " << code << " before two checkpoints";
+  ::kill(pid, SIGKILL);
+  wait_exit(pid);
+  const auto list = granflow::list_checkpoints((out / "checkpoints").string());
+  ASSERT_GE(list.size(), 2u);
+  const fs::path newest = list.back().second;
+  // Flip one byte inside the stored fractions (the checksum must catch it; HDF5 would not).
+  {
+    H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+    const hid_t f = H5Fopen(newest.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+    ASSERT_GE(f, 0);
+    const hid_t d = H5Dopen2(f, "/state/fractions", H5P_DEFAULT);
+    ASSERT_GE(d, 0);
+    const haddr_t off = H5Dget_offset(d);
+    H5Dclose(d);
+    H5Fclose(f);
+    ASSERT_NE(off, HADDR_UNDEF);
+    std::fstream io(newest, std::ios::in | std::ios::out | std::ios::binary);
+    io.seekg(static_cast<std::streamoff>(off) + 1000);
+    char c = 0;
+    io.read(&c, 1);
+    c ^= 0x01;
+    io.seekp(static_cast<std::streamoff>(off) + 1000);
+    io.write(&c, 1);
+  }
+  const fs::path rlog = out.string() + ".restart.log";
+  ASSERT_EQ(run_to_end(with(advect_args(out), {"--restart"}), rlog), 0) << slurp(rlog);
+  const std::string text = slurp(rlog);
+  EXPECT_NE(text.find("[warning] checkpoint " + newest.string() + " is unusable"), std::string::npos) << text;
+  EXPECT_NE(text.find("checksum mismatch"), std::string::npos) << text;
+  EXPECT_NE(text.find("restart from " + list[list.size() - 2].second), std::string::npos) << text;
+  EXPECT_TRUE(fs::exists(newest.string() + ".corrupt"));
+  expect_same_results(ref.dir, out);
+}
+
+TEST(CheckpointRestart, SigtermWritesAFinalCheckpointExits5AndRestartsBitwise) {
+  const Reference& ref = reference("advect");
+  const fs::path out = scratch("advect_sigterm");
+  const fs::path log = out.string() + ".log";
+  // No step-interval checkpoints: the only one is the final checkpoint the signal causes.
+  Args a = with(advect_args(out), {"--set", "checkpoint.interval_steps=0"});
+  const pid_t pid = spawn(a, log);
+  // Wait until the time loop runs (the first output file exists), then signal.
+  const auto t0 = std::chrono::steady_clock::now();
+  while (!fs::exists(out / "fields_000001.h5") && std::chrono::steady_clock::now() - t0 < 60s)
+    std::this_thread::sleep_for(2ms);
+  ::kill(pid, SIGTERM);
+  const int code = wait_exit(pid, 60);
+  const std::string text = slurp(log);
+  if (code == 0) GTEST_SKIP() << "the run finished before SIGTERM arrived (machine much faster than expected)";
+  ASSERT_EQ(code, 5) << text;
+  EXPECT_NE(text.find("granflow: interrupted: SIGTERM received; final checkpoint"), std::string::npos) << text;
+  const auto list = granflow::list_checkpoints((out / "checkpoints").string());
+  ASSERT_EQ(list.size(), 1u);
+  EXPECT_NE(text.find(list[0].second), std::string::npos);
+  const granflow::Checkpoint c = granflow::read_checkpoint_file(list[0].second, nullptr, nullptr);
+  EXPECT_GT(c.step, 0);
+  EXPECT_FALSE(fs::exists(out / "summary.json"));
+
+  // Another case in the same folder is refused, naming the difference.
+  const fs::path mlog = out.string() + ".mismatch.log";
+  EXPECT_EQ(run_to_end(with(a, {"--restart", "--set", "time.end_s=0.75"}), mlog), 2);
+  EXPECT_NE(slurp(mlog).find("time.end_s = 0.5 in the checkpoint, 0.75 now"), std::string::npos) << slurp(mlog);
+  // Without --restart the folder is refused (and --restart with --overwrite is a usage error).
+  EXPECT_EQ(run_to_end(a, mlog), 4);
+  EXPECT_NE(slurp(mlog).find("--restart to continue it"), std::string::npos);
+  EXPECT_EQ(run_to_end(with(a, {"--restart", "--overwrite"}), mlog), 2);
+
+  const fs::path rlog = out.string() + ".restart.log";
+  ASSERT_EQ(run_to_end(with(a, {"--restart"}), rlog), 0) << slurp(rlog);
+  expect_same_results(ref.dir, out);
+}
+
+TEST(CheckpointRestart, UnwritableCheckpointFolderIsAnOutputError) {
+  const fs::path out = scratch("advect_unwritable");
+  fs::create_directories(out);
+  { std::ofstream(out / "checkpoints") << "not a folder\n"; }
+  const fs::path log = out.string() + ".log";
+  EXPECT_EQ(run_to_end(with(advect_args(out), {"--restart"}), log), 4);
+  const std::string text = slurp(log);
+  EXPECT_NE(text.find("granflow: output error: " + (out / "checkpoints").string() + ": cannot create the checkpoint folder"),
+            std::string::npos)
+      << text;
+}
