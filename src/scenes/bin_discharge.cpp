@@ -202,7 +202,7 @@ class BinDischargeScene : public Scene {
                              "cg_iterations", "max_divergence"});
     MonitorTable mon(join_path(ctx.out_dir, "monitors.csv"), cols);
 
-    const std::vector<double> v0 = tr.class_volumes(q);
+    std::vector<double> v0 = tr.class_volumes(q);
     double v0_total = 0;
     for (double x : v0) v0_total += x;
     const double to_mass = rho_b_ / phi_flow_;  // kg per m^3 of solid
@@ -254,12 +254,6 @@ class BinDischargeScene : public Scene {
     while (next_field < ftimes.size() && ftimes[next_field] <= 0) ++next_field;
     double next_field_regular = field_dt_ > 0 ? field_dt_ : 1e300;
 
-    fs = flow.update(q);
-    seg.set_shear_rate(flow.shear_rate());
-    record(0.0, 0.0);
-    write_fields_impl(fw, q, flow, 0.0);
-
-    Progress prog("bin_discharge", t_end_, ctx.progress);
     double t = 0, next_out = out_dt_, dt = 0, dt_bulk = 1e300, dt_seg = 1e300;
     long step = 0;
     int max_cg = 0;
@@ -267,6 +261,70 @@ class BinDischargeScene : public Scene {
     long limiter_steps = 0;
     const double cfl = topt_.cfl;
     double no_flow_since = -1;
+    double axis_start = axis0;
+
+    // Checkpoints: the fractions, the flow model's memory of the last step, the transport's
+    // boundary sums and every loop variable that later steps or outputs read.
+    Checkpointer ck(checkpoint_setup(ctx));
+    auto save = [&](CheckpointState& s) {
+      s.put_view("fractions", q);
+      flow.save(s, "flow.");
+      tr.save(s, "transport.");
+      s.put("initial_class_volumes", v0);
+      s.put("axis_level_start", axis_start);
+      s.put("worst_balance", worst_balance);
+      s.put("hist_t", hist_t);
+      s.put("hist_out", hist_out, static_cast<std::size_t>(nk));
+      s.put("last_out", last_out);
+      s.put("last_mon_t", last_mon_t);
+      s.put("breakthrough", breakthrough);
+      s.put("next_out", next_out);
+      s.put("next_field", static_cast<long>(next_field));
+      s.put("next_field_regular", next_field_regular);
+      s.put("dt", dt);
+      s.put("max_cg", max_cg);
+      s.put("max_div", max_div);
+      s.put("limiter_steps", limiter_steps);
+      s.put("no_flow_since", no_flow_since);
+      save_monitors(s, mon);
+      save_field_history(s, fw);
+    };
+    if (auto c = ck.restore()) {
+      const CheckpointState& cs = c->state;
+      step = c->step;
+      t = c->time;
+      cs.get_view("fractions", q);
+      flow.restore(cs, "flow.");
+      tr.restore(cs, "transport.");
+      v0 = cs.reals("initial_class_volumes");
+      if (static_cast<int>(v0.size()) != nk) throw InputError(c->path + ": checkpoint has another number of classes");
+      v0_total = 0;
+      for (double x : v0) v0_total += x;
+      axis_start = cs.real("axis_level_start");
+      worst_balance = cs.real("worst_balance");
+      hist_t = cs.reals("hist_t");
+      hist_out = cs.table("hist_out");
+      last_out = cs.reals("last_out");
+      last_mon_t = cs.real("last_mon_t");
+      breakthrough = cs.real("breakthrough");
+      next_out = cs.real("next_out");
+      next_field = static_cast<std::size_t>(cs.integer("next_field"));
+      next_field_regular = cs.real("next_field_regular");
+      dt = cs.real("dt");
+      max_cg = static_cast<int>(cs.integer("max_cg"));
+      max_div = cs.real("max_div");
+      limiter_steps = cs.integer("limiter_steps");
+      no_flow_since = cs.real("no_flow_since");
+      restore_monitors(cs, mon);
+      restore_field_history(cs, fw);
+    } else {
+      fs = flow.update(q);
+      seg.set_shear_rate(flow.shear_rate());
+      record(0.0, 0.0);
+      write_fields_impl(fw, q, flow, 0.0);
+    }
+
+    Progress prog("bin_discharge", t_end_, ctx.progress);
     while (t < t_end_ * (1 - 1e-12)) {
       if (step >= max_steps_) throw NumericalError("bin_discharge: time.max_steps reached before the end");
       {
@@ -325,7 +383,7 @@ class BinDischargeScene : public Scene {
       prog.update(t, dt, step);
       if (breakthrough < 0) {
         const double a = axis_level();
-        if (a < axis0 - breakthrough_depth_ * fill_.level) breakthrough = t;
+        if (a < axis_start - breakthrough_depth_ * fill_.level) breakthrough = t;
       }
       if (t >= next_out * (1 - 1e-12) || t >= t_end_ * (1 - 1e-12)) {
         record(t, dt);
@@ -356,6 +414,7 @@ class BinDischargeScene : public Scene {
           no_flow_since = -1;
         }
       }
+      ck.end_of_step(step, t, save);
     }
     prog.finish();
     if (hist_t.back() > last_mon_t) record(t, dt);

@@ -44,6 +44,14 @@ Args bag_args(const fs::path& out) {
   return {"run", kCases + "/paper_bag.yaml", "--quiet", "--no-figures", "--out", out.string(),
           "--set", "checkpoint.interval_steps=40", "--set", "checkpoint.keep=3"};
 }
+// The paper wedge at 11 x 30 cells over the first 20 s (fields at 2 s and 10 s: a restart must
+// also continue the field numbering and the outlet history).
+Args bin_args(const fs::path& out) {
+  return {"run", kCases + "/paper_bin.yaml", "--quiet", "--no-figures", "--out", out.string(),
+          "--set", "mesh.nr=11", "--set", "mesh.nz=30", "--set", "time.end_s=20", "--set", "time.field_times_s=[2,10]",
+          "--set", "checkpoint.interval_steps=150", "--set", "checkpoint.keep=3"};
+}
+Args scene_args(const std::string& scene, const fs::path& out);
 Args with(Args a, const std::vector<std::string>& extra) {
   a.insert(a.end(), extra.begin(), extra.end());
   return a;
@@ -159,6 +167,12 @@ std::vector<std::string> field_files(const fs::path& dir) {
   return v;
 }
 
+Args scene_args(const std::string& scene, const fs::path& out) {
+  if (scene == "advect") return advect_args(out);
+  if (scene == "bin_discharge") return bin_args(out);
+  return bag_args(out);
+}
+
 // Every field dataset and time of every output file bitwise equal; text outputs byte-equal.
 void expect_same_results(const fs::path& ref, const fs::path& out) {
   H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
@@ -216,7 +230,7 @@ const Reference& reference(const std::string& scene) {
   Reference r;
   r.dir = scratch(scene + "_reference");
   const auto t0 = std::chrono::steady_clock::now();
-  const Args a = scene == "advect" ? advect_args(r.dir) : bag_args(r.dir);
+  const Args a = scene_args(scene, r.dir);
   const int rc = run_to_end(a, r.dir.string() + ".log");
   r.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   EXPECT_EQ(rc, 0) << slurp(r.dir.string() + ".log");
@@ -232,11 +246,11 @@ void kill_restart_and_compare(const std::string& scene) {
   const fs::path out = scratch(scene + "_killed");
   const fs::path log = out.string() + ".log";
   auto args = [&](bool restart) {
-    Args a = scene == "advect" ? advect_args(out) : bag_args(out);
+    Args a = scene_args(scene, out);
     return restart ? with(a, {"--restart"}) : a;
   };
   static unsigned calls = 0;  // --gtest_repeat draws new delays each time
-  std::mt19937 rng(seed() + 7919u * calls++ + (scene == "advect" ? 0u : 1u));
+  std::mt19937 rng(seed() + 7919u * calls++ + static_cast<unsigned>(scene.size()));
   std::uniform_real_distribution<double> u(0.0, 1.0);
   const double T = std::max(ref.wall_s, 0.2);
 
@@ -283,6 +297,10 @@ TEST(CheckpointRestart, AdvectKilledWithSigkillAndRestartedIsBitwiseIdentical) {
 
 TEST(CheckpointRestart, BagStorageKilledWithSigkillAndRestartedIsBitwiseIdentical) {
   kill_restart_and_compare("bag_storage");
+}
+
+TEST(CheckpointRestart, BinDischargeKilledWithSigkillAndRestartedIsBitwiseIdentical) {
+  kill_restart_and_compare("bin_discharge");
 }
 
 TEST(CheckpointRestart, CorruptNewestCheckpointFallsBackToThePreviousWithAWarning) {

@@ -262,6 +262,22 @@ std::size_t KinematicFlow::device_bytes() const {
          sizeof(Index) * (up_.span() * 4 + col_cells_.span() * 2) + sizeof(int) * (2 * state_.span() + chan_face_.span());
 }
 
+void KinematicFlow::save(CheckpointState& s, const std::string& prefix) const {
+  s.put(prefix + "dt_prev", dt_prev_);
+  s.put_view(prefix + "packed_flux", Ub_);
+  s.put_view(prefix + "surface_flux", Uav_);
+  s.put_view(prefix + "passed_on", pass_);
+  s.put_view(prefix + "state", state_);
+}
+
+void KinematicFlow::restore(const CheckpointState& s, const std::string& prefix) {
+  dt_prev_ = s.real(prefix + "dt_prev");
+  s.get_view(prefix + "packed_flux", Ub_);
+  s.get_view(prefix + "surface_flux", Uav_);
+  s.get_view(prefix + "passed_on", pass_);
+  s.get_view(prefix + "state", state_);
+}
+
 FlowStats KinematicFlow::update(const ConstCellField& q) {
   ExecSpace exec;
   kernels::cell_phi_field(exec, mesh_.n_local, q, phi_);

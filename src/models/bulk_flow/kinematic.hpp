@@ -14,6 +14,7 @@
 
 #include "core/mesh.hpp"
 #include "io/case.hpp"
+#include "io/checkpoint.hpp"
 #include "kernels/kinematic_flow.hpp"
 
 namespace granflow {
@@ -78,6 +79,10 @@ class KinematicFlow {
   const KinematicOptions& options() const { return opt_; }
   const kernels::FlowThresholds& thresholds() const { return th_; }
   std::size_t device_bytes() const;
+  // What the next update() reads from the last step (fluxes, pass-on rates, state, dt), for a
+  // bitwise restart; everything else is recomputed from the fractions.
+  void save(CheckpointState& s, const std::string& prefix) const;
+  void restore(const CheckpointState& s, const std::string& prefix);
 
  private:
   const Mesh& mesh_;
