@@ -264,6 +264,22 @@ Mesh build_mesh(const MeshSource& src) {
       tagged.push_back(make_key(src.tagged_face_nodes[t], 0, src.tagged_face_patch[t]));
     }
     std::sort(tagged.begin(), tagged.end());
+    for (std::size_t t = 1; t < tagged.size(); ++t)
+      if (tagged[t].n == tagged[t - 1].n) {
+        const auto name = [&](int p) { return p < static_cast<int>(patch_names.size()) ? patch_names[p] : std::to_string(p); };
+        std::ostringstream os;
+        Vec3 x{0, 0, 0};
+        int nv = 0;
+        for (Index v : tagged[t].n)
+          if (v >= 0) {
+            for (int d = 0; d < 3; ++d) x[d] += src.points[v][d];
+            ++nv;
+          }
+        os << src.origin << ": the boundary face at (" << x[0] / nv << ", " << x[1] / nv << ", " << x[2] / nv
+           << ") is tagged twice, in patches '" << name(tagged[t - 1].local) << "' and '" << name(tagged[t].local)
+           << "': duplicate boundary faces";
+        throw MeshError(os.str());
+      }
     int default_patch = -1;
     for (auto& f : boundary) {
       face_points(f, pts, nodes);
@@ -506,6 +522,7 @@ MeshSource renumber_rcm(const MeshSource& src) {
         if (!seen[n]) nb.push_back(n);
       std::stable_sort(nb.begin(), nb.end(), [&](Index a, Index b) { return adj[a].size() < adj[b].size(); });
       for (Index n : nb) {
+        if (seen[n]) continue;  // two cells sharing several faces (duplicates) list each other repeatedly
         seen[n] = 1;
         q.push_back(n);
       }

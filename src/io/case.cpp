@@ -121,6 +121,26 @@ void apply_override(YAML::Node& root, const std::string& file, const std::string
   }
 }
 
+// yaml-cpp keeps both entries of a repeated key and lookups see only the first, so a case
+// with `time:` twice would run with half of what it says. Refuse it, naming both lines.
+void reject_duplicate_keys(const YAML::Node& n, const std::string& file, const std::string& path) {
+  if (n.IsMap()) {
+    std::map<std::string, YAML::Mark> seen;
+    for (const auto& kv : n) {
+      const std::string k = kv.first.IsScalar() ? kv.first.Scalar() : std::string("<complex key>");
+      const std::string kp = path.empty() ? k : path + "." + k;
+      const auto it = seen.find(k);
+      if (it != seen.end())
+        throw InputError(file + ": key '" + kp + "' appears twice (lines " + std::to_string(it->second.line + 1) +
+                         " and " + std::to_string(kv.first.Mark().line + 1) + ")");
+      seen.emplace(k, kv.first.Mark());
+      reject_duplicate_keys(kv.second, file, kp);
+    }
+  } else if (n.IsSequence()) {
+    for (std::size_t i = 0; i < n.size(); ++i) reject_duplicate_keys(n[i], file, path + "." + std::to_string(i));
+  }
+}
+
 }  // namespace
 
 std::shared_ptr<CaseFile> CaseFile::from_string(const std::string& text, const std::string& name,
@@ -136,6 +156,7 @@ std::shared_ptr<CaseFile> CaseFile::from_string(const std::string& text, const s
     throw InputError(name + ": cannot parse YAML: " + e.msg);
   }
   if (!cf->doc_.IsMap()) throw InputError(name + ": the case must be a YAML mapping of keys (got " + type_name(cf->doc_) + ")");
+  reject_duplicate_keys(cf->doc_, name, "");
   for (const auto& ov : overrides) apply_override(cf->doc_, name, ov);
   cf->resolved_ = YAML::Node(YAML::NodeType::Map);
   return cf;

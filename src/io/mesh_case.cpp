@@ -19,20 +19,25 @@ std::size_t physical_memory_bytes() {
   return pages > 0 && page > 0 ? static_cast<std::size_t>(pages) * static_cast<std::size_t>(page) : 0;
 }
 
+void check_memory_estimate(const CaseNode& n, const std::string& key, double items, double bytes_per_item,
+                           const std::string& what) {
+  const double need = items * bytes_per_item;
+  const double have = static_cast<double>(physical_memory_bytes());
+  std::ostringstream os;
+  os.precision(3);
+  os << "asks for " << items << " " << what << ", estimated " << need / 1e9 << " GB";
+  if (items > 2.0e9) n.fail(key, os.str() + ": above the 2^31 " + what + " a rank can index; use more ranks");
+  if (have > 0 && need > 0.8 * have) {
+    os << ", but this machine has " << have / 1e9 << " GB; use fewer " << what << " or more ranks";
+    n.fail(key, os.str());
+  }
+}
+
 namespace {
 
 void check_memory(const CaseNode& m, const std::string& key, double cells, std::size_t bytes_per_cell) {
   // Mesh construction itself needs ~1 kB per cell on the host (keys, geometry, connectivity).
-  const double need = cells * (static_cast<double>(bytes_per_cell) + 1000.0);
-  const double have = static_cast<double>(physical_memory_bytes());
-  std::ostringstream os;
-  os.precision(3);
-  os << "asks for " << cells << " cells, estimated " << need / 1e9 << " GB";
-  if (cells > 2.0e9) m.fail(key, os.str() + ": above the 2^31 cells a rank can index; use more ranks");
-  if (have > 0 && need > 0.8 * have) {
-    os << ", but this machine has " << have / 1e9 << " GB; use fewer cells or more ranks";
-    m.fail(key, os.str());
-  }
+  check_memory_estimate(m, key, cells, static_cast<double>(bytes_per_cell) + 1000.0, "cells");
 }
 
 }  // namespace
@@ -95,7 +100,11 @@ MeshRequest read_mesh_request(const CaseNode& m, std::size_t bytes_per_cell) {
     const double size = static_cast<double>(std::filesystem::file_size(path, ec));
     // A .msh 4.1 ASCII file takes >= ~60 bytes per cell (element line + share of nodes).
     check_memory(m, "file", size / 60.0, bytes_per_cell);
-    r.source = read_gmsh(path);
+    try {
+      r.source = read_gmsh(path);
+    } catch (const MeshError& e) {  // the reader names the mesh file and line; add the case and key
+      throw MeshError(m.file() + ": key '" + m.key_path("file") + "': " + e.what());
+    }
   } else {
     BoxSpec b;
     const auto n = m.numbers("cells", Range::between(1, 1e9), 3, 3);

@@ -17,6 +17,11 @@ struct MeshRequest {
 MeshRequest read_mesh_request(const CaseNode& mesh, std::size_t bytes_per_cell);
 Mesh build_mesh_from_case(const CaseNode& mesh, std::size_t bytes_per_cell);
 
+// Refuses (InputError at `key` of `n`) a request for `items` things of `bytes_per_item` each when
+// it exceeds 2^31 items or 80 % of this machine's memory; the message gives the estimate in GB.
+void check_memory_estimate(const CaseNode& n, const std::string& key, double items, double bytes_per_item,
+                           const std::string& what);
+
 // Physical memory of this machine in bytes (0 if unknown).
 std::size_t physical_memory_bytes();
 
