@@ -1,6 +1,7 @@
 // The transport scene: blobs of size-class fractions advected by a prescribed velocity field.
 #include "scenes/advect.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 
@@ -97,7 +98,11 @@ class AdvectScene : public Scene {
     Transport tr(m, nk, topt_, bcs_, false);
     CellField q(GF_LABEL("fractions"), m.n_local, nk);
     set_initial(q, 0.0);
-    tr.check(q, 0.0, "f");
+    Transport::Bounds seen = tr.check(q, 0.0, "f");
+    auto track = [&seen](const Transport::Bounds& b) {
+      seen.min_fraction = std::min(seen.min_fraction, b.min_fraction);
+      seen.max_packing = std::max(seen.max_packing, b.max_packing);
+    };
     ScalarField U(GF_LABEL("bulk_face_flux"), m.n_faces);
     fill_face_flux(m, vel_, U);
 
@@ -145,7 +150,7 @@ class AdvectScene : public Scene {
       tr.step(q, U, dt);
       t += dt;
       ++step;
-      tr.check(q, t, "f");
+      track(tr.check(q, t, "f"));
       prog.update(t, dt, step);
       if (t >= next_out * (1 - 1e-12) || t >= t_end_ * (1 - 1e-12)) {
         record(t, step, dt);
@@ -173,6 +178,10 @@ class AdvectScene : public Scene {
     s["memory_bytes_per_cell"] = static_cast<double>(m.device_bytes() + tr.device_bytes() + q.span() * sizeof(Real) +
                                                      U.span() * sizeof(Real)) / m.n_owned;
     s["final_time_s"] = t;
+    // Extremes over every step (the guard refuses f < -1e-12 or a packing above phi_max).
+    s["min_fraction_seen"] = seen.min_fraction;
+    s["max_packing_seen"] = seen.max_packing;
+    s["phi_max"] = topt_.phi_max;
     return s;
   }
 

@@ -58,9 +58,13 @@ AmbientSchedule read_ambient(const CaseNode& a) {
 // Graded 1D strip: `nw` uniform cells across the wall [0, wall], then `nb` cells to `length`,
 // geometric from `first` at the wall (or uniform). Patches as the line generator: xmin (outer
 // bag surface), xmax (bag centre), sides.
-MeshSource strip_source(const CaseNode& m, Real length, Real wall, Real area, Index& wall_cells) {
+MeshSource strip_source(const CaseNode& m, Real length, Real wall, Real area, Index& wall_cells,
+                        std::size_t bytes_per_cell) {
   const Index nw = static_cast<Index>(m.integer("wall_cells", 5, 1, 100000));
   const Index nb = static_cast<Index>(m.integer("bulk_cells", 120, 2, 100000000));
+  // Refused before anything is allocated; the mesh build needs ~1 kB per cell on the host.
+  check_memory_estimate(m, "bulk_cells", static_cast<double>(nw) + nb, static_cast<double>(bytes_per_cell) + 1000.0,
+                        "cells");
   const std::string grading = m.choice("bulk_grading", "geometric", {"geometric", "uniform"});
   const Real lb = length - wall;
   std::vector<Real> x;
@@ -123,7 +127,7 @@ class BagStorageScene : public Scene {
     const std::string type = m.choice("type", "strip", {"strip", "line", "box"});
     if (type == "strip") {
       strip_ = true;
-      source_ = strip_source(m, length, wall_thickness_, area, wall_cells_);
+      source_ = strip_source(m, length, wall_thickness_, area, wall_cells_, bytes_per_cell());
       renumber_ = false;  // already banded; cell order is the distance order
     } else {
       // Generated line/box (the mesh reader's own keys), walls by patch name.
@@ -187,6 +191,7 @@ class BagStorageScene : public Scene {
 
     read_boundaries(root.child("boundaries"));
 
+    file_ = root.file();
     const CaseNode t = root.child("time");
     t_end_ = t.number("end_s", 86400.0, Range::positive());
     dt_ = t.number("dt_s", 60.0, Range::positive());
@@ -326,7 +331,14 @@ class BagStorageScene : public Scene {
       if (next_out < out_times_.size()) target = std::min(target, out_times_[next_out]);
       for (const auto& bc : settings_.heat_bcs) target = std::min(target, bc.ambient.next_event_after(t));
       const Real dt = target - t;
-      const StepStats ss = model.step(t, dt);
+      StepStats ss;
+      try {
+        ss = model.step(t, dt);
+      } catch (const NumericalError& e) {  // name the case and the key that controls the step
+        std::ostringstream os;
+        os << file_ << ": time.dt_s = " << dt_ << " s: " << e.what() << " (try a smaller time.dt_s or more time.picard_passes)";
+        throw NumericalError(os.str());
+      }
       vapour_solves += ss.vapour_solves;
       vapour_its += ss.vapour_iterations;
       heat_its += ss.heat_iterations;
@@ -410,6 +422,15 @@ class BagStorageScene : public Scene {
 
   void read_material(const CaseNode& mat) {
     const std::string path = mat.existing_path("file");
+    try {
+      read_material_file(path);
+    } catch (const InputError& e) {  // names the material file and its key; add the case's key
+      throw InputError(mat.file() + ": key '" + mat.key_path("file") + "': " + e.what());
+    }
+    read_particle_size(mat);
+  }
+
+  void read_material_file(const std::string& path) {
     auto file = CaseFile::load(path);
     const CaseNode r = file->root();
     material_name_ = r.string("name");
@@ -447,10 +468,12 @@ class BagStorageScene : public Scene {
         so.fail("k_ref", "K(T) x deliquescence_activity reaches 1 between -30 and 70 C; the GAB isotherm diverges");
     file->check_unknown_keys();
     material_resolved_ = file->resolved_yaml();
+    particle_diameter_ = d_file;
+  }
 
+  void read_particle_size(const CaseNode& mat) {
     // Particle size for the bridges and Rumpf: the material's, a case override, or the Sauter
     // mean d32 = 1 / sum(w_i / d_i) of a size distribution (what the process chain hands over).
-    particle_diameter_ = d_file;
     const bool has_d = mat.has("particle_diameter_m");
     const bool has_psd = mat.has("size_distribution");
     if (has_d && has_psd) mat.fail("size_distribution", "give particle_diameter_m or size_distribution, not both");
@@ -509,7 +532,7 @@ class BagStorageScene : public Scene {
   long max_steps_ = 0;
   std::vector<double> out_times_;
   bool profiles_csv_ = true, fields_h5_ = true;
-  std::string material_name_, material_resolved_;
+  std::string material_name_, material_resolved_, file_;
   Real solid_density_ = 0, solid_cp_ = 0, bed_conductivity_ = 0, particle_diameter_ = 0;
 };
 

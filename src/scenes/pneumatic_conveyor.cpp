@@ -9,6 +9,7 @@
 #include <cmath>
 #include <iomanip>
 #include <limits>
+#include <memory>
 #include <sstream>
 
 #include "core/error.hpp"
@@ -19,6 +20,7 @@
 #include "models/breakage/impact_table.hpp"
 #include "models/breakage/size_classes.hpp"
 #include "models/conveying/line_runner.hpp"
+#include "io/mesh_case.hpp"
 #include "models/size_classes.hpp"
 
 namespace granflow {
@@ -91,9 +93,23 @@ class PneumaticConveyorScene : public Scene {
 
     read_breakage(root.child("breakage"));
     read_pipeline(root.child("pipeline"));
-    spec_.max_step = root.section("numerics").number("max_step_m", 0.01, Range{0.0, 10.0, true, false});
+    const CaseNode numerics = root.section("numerics");
+    spec_.max_step = numerics.number("max_step_m", 0.01, Range{0.0, 10.0, true, false});
+    {
+      // The traced march stores every station (device view + host copy): refuse a step so small
+      // that they cannot be held, before anything is allocated (and before the int counts overflow).
+      double stations = 0;
+      for (const auto& e : spec_.elements) stations += e.kind == kStraight ? std::ceil(e.length / spec_.max_step) + 1 : 2;
+      check_memory_estimate(numerics, "max_step_m", stations, 2.0 * (4 + n_) * sizeof(double), "stations");
+    }
     read_sweep(root);
     file_ = root.file();
+    // March the base scenario now: an impact outside the breakage table is an input error, and
+    // it must be reported before the run creates its output folder (run() reuses this trace).
+    line_ = std::make_unique<LineModel<MemSpace>>(make_line_model<MemSpace>(spec_));
+    trace_ = std::make_unique<LineTrace>(run_traced(*line_, base_, count_stations(spec_)));
+    const int st = trace_->result.status;
+    if (st == kImpactBelowTable || st == kImpactAboveTable || st == kImpactNegative) status_error(trace_->result, "the case");
   }
 
   std::string name() const override { return "pneumatic_conveyor"; }
@@ -104,9 +120,9 @@ class PneumaticConveyorScene : public Scene {
   }
 
   Json run(const RunContext& ctx) override {
-    const LineModel<MemSpace> line = make_line_model<MemSpace>(spec_);
+    const LineModel<MemSpace>& line = *line_;
     const int n_st = count_stations(spec_);
-    const LineTrace tr = run_traced(line, base_, n_st);
+    const LineTrace& tr = *trace_;
     const MarchResult& r = tr.result;
     fail_on_status(r, "the case");
     const double pb_err = check_bends_with_kernel(tr);
@@ -194,8 +210,12 @@ class PneumaticConveyorScene : public Scene {
       const double tol = t.number("sum_tolerance", 1e-6, Range{0.0, 1e-2});
       op.extrapolate = t.choice("extrapolation", "none", {"none", "linear"}) == "linear";
       const bool zero_identity = t.boolean("zero_velocity_identity", true);
-      const auto tests = breakage::read_impact_tests(fit_.table, n_, tol);
-      fit_.fits = breakage::regress_breakage_matrices(tests, n_, fit_.table, &fit_.zeroed);
+      try {  // the table's own errors name its file and line; add the case and key
+        const auto tests = breakage::read_impact_tests(fit_.table, n_, tol);
+        fit_.fits = breakage::regress_breakage_matrices(tests, n_, fit_.table, &fit_.zeroed);
+      } catch (const InputError& e) {
+        throw InputError(where(t, "file") + ": " + e.what());
+      }
       fit_.monotone = breakage::monotone_in_velocity(fit_.fits);
       op.kind = breakage::OperatorKind::Tabulated;
       if (zero_identity && fit_.fits.front().velocity > 0.0) {
@@ -298,6 +318,11 @@ class PneumaticConveyorScene : public Scene {
         break;
       case kPressureLost:
         os << "absolute pressure fell to " << r.status_value << " Pa";
+        break;
+      case kChoked:
+        os << "the air flow chokes at x = " << r.status_value << " m: its velocity reaches the isothermal limit sqrt(R T) = "
+           << std::sqrt(spec_.gas.gas_constant * spec_.gas.temperature)
+           << " m/s as the pressure falls (lower the air flow, widen the pipe or raise inlet_pressure_pa)";
         break;
       default:
         os << "non-finite state at x = " << r.status_value << " m";
@@ -559,6 +584,8 @@ class PneumaticConveyorScene : public Scene {
   FitInfo fit_;
   std::string table_where_;
   std::string file_;
+  std::unique_ptr<LineModel<MemSpace>> line_;
+  std::unique_ptr<LineTrace> trace_;
 };
 
 }  // namespace

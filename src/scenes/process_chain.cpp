@@ -64,12 +64,27 @@ class ProcessChain : public Scene {
       g.scene = scene;
       g.path = s.existing_path("case");
       g.sets = s.assignments("set");
-      // Validate the stage now, so a bad sub-case fails before any output exists.
-      g.file = CaseFile::load(g.path, g.sets);
-      const std::string named = g.file->root().string("scene");
+      // Validate the stage now, so a bad sub-case fails before any output exists. Its errors name
+      // the stage's own file and key; the chain's file and stage are added in front.
+      auto in_stage = [&](const auto& what) {
+        try {
+          what();
+        } catch (const InputError& e) {
+          throw InputError(s.file() + ": stage '" + s.path() + "' (" + g.path + "): " + e.what());
+        } catch (const MeshError& e) {
+          throw MeshError(s.file() + ": stage '" + s.path() + "' (" + g.path + "): " + e.what());
+        }
+      };
+      std::string named;
+      in_stage([&] {
+        g.file = CaseFile::load(g.path, g.sets);
+        named = g.file->root().string("scene");
+      });
       if (named != scene) s.fail("case", "'" + g.path + "' is a " + named + " case; this stage needs " + scene);
-      g.obj = make_scene(g.file->root());
-      g.file->check_unknown_keys();
+      in_stage([&] {
+        g.obj = make_scene(g.file->root());
+        g.file->check_unknown_keys();
+      });
       stages_.push_back(std::move(g));
     }
     if (stages_.empty()) st.fail("bin", "the chain needs at least one of the stages bin, conveyor, bag");

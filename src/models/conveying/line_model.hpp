@@ -28,6 +28,7 @@ enum MarchStatus : int {
   kStalled = 4,        // a class lost all forward velocity (blocked pipe)
   kPressureLost = 5,   // absolute pressure fell to zero
   kNotFinite = 6,
+  kChoked = 7,         // isothermal air reached its limiting (choking) velocity sqrt(R T)
 };
 
 // Geometry columns of LineModel::geom.
@@ -52,6 +53,15 @@ struct GasModel {
   double viscosity = 1.8e-5;         // Pa s
   double roughness = 0.0;            // m (Colebrook only)
 };
+
+// An isothermal gas with friction cannot pass u^2 = R T (the factor 1 - rho u^2/p of the momentum
+// equation vanishes and dp/ds diverges); beyond it the march would follow an unphysical branch with
+// pressure rising downstream. The march stops when u^2 reaches this share of R T.
+constexpr double kChokeShare = 0.99;
+
+KOKKOS_INLINE_FUNCTION bool isothermal_choked(const GasModel& g, double u) {
+  return g.isothermal && u * u >= kChokeShare * g.gas_constant * g.temperature;
+}
 
 // Defaults are placeholders only; every case sets these (see cases/paper_conveyor.yaml, [est]).
 struct SolidsModel {
@@ -340,6 +350,11 @@ KOKKOS_INLINE_FUNCTION MarchResult march_line(const LineModel<M>& line, const Sc
           r.status_element = e;
           r.status_value = p;
         }
+        if (r.status == kMarchOk && isothermal_choked(sp.gas, gas_state(sp, p).u)) {
+          r.status = kChoked;
+          r.status_element = e;
+          r.status_value = x;
+        }
         if (r.status != kMarchOk) break;
         gs = gas_state(sp, p);
         for (int i = 0; i < n; ++i)
@@ -400,6 +415,12 @@ KOKKOS_INLINE_FUNCTION MarchResult march_line(const LineModel<M>& line, const Sc
         break;
       }
       gs = gas_state(sp, p);
+      if (isothermal_choked(sp.gas, gs.u)) {
+        r.status = kChoked;
+        r.status_element = e;
+        r.status_value = x;
+        break;
+      }
       rec.station(station++, x, e, gs.u, p, v, n);
       prev_bend = 1;
     }

@@ -145,6 +145,7 @@ const char* march_status_name(int status) {
     case kStalled: return "particles_stalled";
     case kPressureLost: return "pressure_lost";
     case kNotFinite: return "not_finite";
+    case kChoked: return "air_choked";
     default: return "unknown";
   }
 }

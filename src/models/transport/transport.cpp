@@ -189,7 +189,7 @@ void Transport::step(const CellField& q, const ConstScalarField& U, Real dt, con
   ++steps_;
 }
 
-void Transport::check(const ConstCellField& q, Real time, const std::string& field) const {
+Transport::Bounds Transport::check(const ConstCellField& q, Real time, const std::string& field) const {
   const kernels::FieldCheck r = kernels::check_fractions(exec_, q, mv_.n_owned);
   auto where = [&](Index c, int k) {
     std::ostringstream os;
@@ -210,6 +210,7 @@ void Transport::check(const ConstCellField& q, Real time, const std::string& fie
        << where(r.max_cell, -1);
     throw NumericalError(os.str());
   }
+  return Bounds{r.min_value, r.max_sum};
 }
 
 std::vector<double> Transport::class_volumes(const ConstCellField& q) const {

@@ -47,8 +47,13 @@ class Transport {
   Real stable_dt(const ConstScalarField& U) const;
   // Advances q by dt. Throws NumericalError if the guard finds NaN, f < 0 or sum f > phi_max.
   void step(const CellField& q, const ConstScalarField& U, Real dt, const ExchangeHook& hook = nullptr);
-  // Throws NumericalError naming field, cell, class, position and time.
-  void check(const ConstCellField& q, Real time, const std::string& field) const;
+  // Throws NumericalError naming field, cell, class, position and time; otherwise returns the
+  // smallest fraction and the largest packing (sum over classes) it found.
+  struct Bounds {
+    Real min_fraction = 0;
+    Real max_packing = 0;
+  };
+  Bounds check(const ConstCellField& q, Real time, const std::string& field) const;
 
   // Cumulative volume of each class that left the domain through each patch [m^3] (negative:
   // entered), indexed [patch][class], over all steps so far.
