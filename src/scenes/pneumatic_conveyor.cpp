@@ -104,12 +104,13 @@ class PneumaticConveyorScene : public Scene {
     }
     read_sweep(root);
     file_ = root.file();
-    // March the base scenario now: an impact outside the breakage table is an input error, and
-    // it must be reported before the run creates its output folder (run() reuses this trace).
+    // March the base scenario now (untraced: one result, no stations): an impact outside the
+    // breakage table is an input error, and it must be reported before the run creates its
+    // output folder. run() repeats the march with the trace.
     line_ = std::make_unique<LineModel<MemSpace>>(make_line_model<MemSpace>(spec_));
-    trace_ = std::make_unique<LineTrace>(run_traced(*line_, base_, count_stations(spec_)));
-    const int st = trace_->result.status;
-    if (st == kImpactBelowTable || st == kImpactAboveTable || st == kImpactNegative) status_error(trace_->result, "the case");
+    const MarchResult pre = run_sweep(*line_, {base_}).front();
+    if (pre.status == kImpactBelowTable || pre.status == kImpactAboveTable || pre.status == kImpactNegative)
+      status_error(pre, "the case");
   }
 
   std::string name() const override { return "pneumatic_conveyor"; }
@@ -122,7 +123,7 @@ class PneumaticConveyorScene : public Scene {
   Json run(const RunContext& ctx) override {
     const LineModel<MemSpace>& line = *line_;
     const int n_st = count_stations(spec_);
-    const LineTrace& tr = *trace_;
+    const LineTrace tr = run_traced(line, base_, n_st);
     const MarchResult& r = tr.result;
     fail_on_status(r, "the case");
     const double pb_err = check_bends_with_kernel(tr);
@@ -585,7 +586,6 @@ class PneumaticConveyorScene : public Scene {
   std::string table_where_;
   std::string file_;
   std::unique_ptr<LineModel<MemSpace>> line_;
-  std::unique_ptr<LineTrace> trace_;
 };
 
 }  // namespace

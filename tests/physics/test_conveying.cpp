@@ -309,6 +309,26 @@ TEST(Conveying, AirTooSlowForTheRiserStallsTheLine) {
   EXPECT_EQ(r.status_element, 2);
 }
 
+TEST(Conveying, IsothermalAirStopsAtChokingInsteadOfRecoveringPressure) {
+  // 60 m/s into a long line at 1.25 bar: the expanding air reaches the isothermal limit
+  // u = sqrt(R T) (~290 m/s). Up to there the pressure must fall monotonically; the march stops
+  // with kChoked instead of continuing on the branch where dp/ds changes sign.
+  auto s = base_spec({straight(6.0), bend(), straight(6.0), bend(), straight(30.0)});
+  s.gas.isothermal = 1;
+  s.gas.inlet_pressure = 125000.0;
+  const double area = 0.25 * kPi * 0.053 * 0.053;
+  const auto t = trace(s, Scenario{60.0 * area, 0.61, 0.053});
+  ASSERT_EQ(t.result.status, kChoked);
+  const double c2 = s.gas.gas_constant * s.gas.temperature;
+  for (std::size_t k = 1; k < t.station.extent(0) && t.station(k, 2) > 0; ++k) {
+    EXPECT_LE(t.station(k, 3), t.station(k - 1, 3) + 1e-9) << "pressure rises at station " << k;
+    EXPECT_LT(t.station(k, 2) * t.station(k, 2), c2) << "air faster than sqrt(R T) at station " << k;
+  }
+  // The incompressible model has no such limit.
+  s.gas.isothermal = 0;
+  EXPECT_EQ(trace(s, Scenario{60.0 * area, 0.61, 0.053}).result.status, kMarchOk);
+}
+
 TEST(Conveying, SweepReproducesTheTracedMarch) {
   const auto s = base_spec({straight(6.0), bend(), straight(3.0, 90.0), bend(), straight(2.0)});
   const auto line = make_line_model<MemSpace>(s);

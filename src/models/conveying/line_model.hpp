@@ -315,6 +315,20 @@ KOKKOS_INLINE_FUNCTION MarchResult march_line(const LineModel<M>& line, const Sc
       for (int k = 0; k < ns; ++k) {
         double vs[kMaxClasses];
         for (int i = 0; i < n; ++i) vs[i] = v[i];
+        if (sp.gas.isothermal) {
+          // Near choking dp/ds ~ 1/(p - p*), so the singular point lies within this step once
+          // p - 2 h dp/ds falls below it: stop here rather than let RK4 step across it.
+          double d0[kMaxClasses + 1];
+          straight_rhs(sp, k * h, y, d0);
+          const double p_choke =
+              sp.air_mass_flow * math::sqrt(sp.gas.gas_constant * sp.gas.temperature / kChokeShare) / sp.area;
+          if (!(sp.p_start - y[n] - 2.0 * h * d0[n] > p_choke)) {
+            r.status = kChoked;
+            r.status_element = e;
+            r.status_value = x;
+            break;
+          }
+        }
         rk4_step(sp, k * h, h, y);
         ++r.steps;
         x += h;
