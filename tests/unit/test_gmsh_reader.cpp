@@ -356,3 +356,34 @@ TEST(GmshReader, GarbageNeverEscapesAsAnythingButMeshError) {
   EXPECT_GT(rejected, 300);
   std::cout << "[fuzz] rejected " << rejected << ", accepted " << accepted << "\n";
 }
+
+// Fixtures of tests/data/meshes (make_test_meshes.py): a hex listed twice, a boundary quad tagged
+// in two patches. Renumbering must keep every cell exactly once (it used to repeat the duplicated
+// pair), and the double tag must be refused rather than resolved by sort order.
+TEST(GmshReader, DuplicatedCellSurvivesRenumberingOnceAndIsRefused) {
+  const MeshSource src = read_gmsh(kData + "/meshes/duplicate_cell.msh");
+  const MeshSource rcm = renumber_rcm(src);
+  ASSERT_EQ(rcm.n_cells(), src.n_cells());
+  std::vector<Index> a(src.cell_nodes.begin(), src.cell_nodes.end()), b(rcm.cell_nodes.begin(), rcm.cell_nodes.end());
+  std::sort(a.begin(), a.end());
+  std::sort(b.begin(), b.end());
+  EXPECT_EQ(a, b);  // the same cells, reordered
+  try {
+    build_mesh(rcm);
+    FAIL() << "duplicate cell accepted";
+  } catch (const MeshError& e) {
+    EXPECT_NE(std::string(e.what()).find("shared by 3 cells"), std::string::npos) << e.what();
+  }
+}
+
+TEST(GmshReader, BoundaryFaceTaggedInTwoPatchesIsRefused) {
+  const MeshSource src = read_gmsh(kData + "/meshes/duplicate_face.msh");
+  try {
+    build_mesh(src);
+    FAIL() << "doubly tagged face accepted";
+  } catch (const MeshError& e) {
+    const std::string w = e.what();
+    EXPECT_NE(w.find("tagged twice"), std::string::npos) << w;
+    EXPECT_NE(w.find("'xmin' and 'xmax'"), std::string::npos) << w;
+  }
+}
