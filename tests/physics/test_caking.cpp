@@ -2,6 +2,7 @@
 // cross-section), equilibrium stays at equilibrium (with and without bridge liquid), time-step
 // convergence from 1 s to 1 h without NaN/negative moisture/supersaturation, and the guards.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <cmath>
 #include <cstdio>
@@ -36,7 +37,7 @@ BagRun run_case(const std::vector<std::string>& overrides, const std::string& ta
   auto cf = CaseFile::load(paper_case, overrides);
   auto scene = make_scene(cf->root());
   cf->check_unknown_keys();
-  const std::string out = ::testing::TempDir() + "granflow_bag_" + tag;
+  const std::string out = ::testing::TempDir() + "granflow_bag_" + tag + "_" + std::to_string(::getpid());
   prepare_output_dir(out, true);
   RunContext ctx{out, cf->resolved_yaml(), false};
   BagRun r;

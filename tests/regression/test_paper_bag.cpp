@@ -2,6 +2,7 @@
 // moisture migration away from and back towards the wall with the cycle, where the cake is
 // hardest, 5 days > 1 day, and gold values of this implementation with justified tolerances.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <cmath>
 #include <fstream>
@@ -34,7 +35,7 @@ PaperRun run_paper(const std::vector<std::string>& overrides, const std::string&
   auto scene = make_scene(cf->root());
   cf->check_unknown_keys();
   PaperRun r;
-  r.out = ::testing::TempDir() + "granflow_paper_bag_" + tag;
+  r.out = ::testing::TempDir() + "granflow_paper_bag_" + tag + "_" + std::to_string(::getpid());
   prepare_output_dir(r.out, true);
   r.summary = scene->run(RunContext{r.out, cf->resolved_yaml(), false});
   std::ifstream in(join_path(r.out, "profiles.csv"));

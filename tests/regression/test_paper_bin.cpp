@@ -5,6 +5,7 @@
 // composition records. (The 3D bin against the wedge is not here yet: cases/bin3d.yaml takes
 // minutes on one core; see the issue-3 report.)
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <cmath>
 #include <fstream>
@@ -22,7 +23,7 @@ Json run_case(const std::string& file, const std::vector<std::string>& overrides
   auto cf = CaseFile::load(std::string(GRANFLOW_CASES) + "/" + file, overrides);
   auto scene = make_scene(cf->root());
   cf->check_unknown_keys();
-  const std::string out = ::testing::TempDir() + "granflow_paper_bin_" + tag;
+  const std::string out = ::testing::TempDir() + "granflow_paper_bin_" + tag + "_" + std::to_string(::getpid());
   prepare_output_dir(out, true);
   Json s = scene->run(RunContext{out, cf->resolved_yaml(), false});
   s["out_dir"] = out;

@@ -2,6 +2,7 @@
 // particles slower than the air in every straight, straights shorter than the acceleration
 // length, solids mass flow conserved to 1e-12, outputs written; and the case's input errors.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <cmath>
 #include <filesystem>
@@ -30,7 +31,7 @@ Run run_case(const std::vector<std::string>& overrides, const std::string& tag) 
   auto scene = make_scene(cf->root());  // through the registry, as the CLI does
   EXPECT_EQ(scene->name(), "pneumatic_conveyor");
   cf->check_unknown_keys();
-  const std::string dir = (fs::temp_directory_path() / ("gf_conveyor_" + tag)).string();
+  const std::string dir = (fs::temp_directory_path() / ("gf_conveyor_" + tag + "_" + std::to_string(::getpid()))).string();
   fs::remove_all(dir);
   fs::create_directories(dir);
   RunContext ctx;

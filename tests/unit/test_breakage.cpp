@@ -1,6 +1,7 @@
 // Breakage matrices: conservation, triangularity, zero-velocity and monotonicity; regression from
 // impact-test tables (recovering a known matrix); input errors; the population-balance kernel.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <cmath>
 #include <filesystem>
@@ -54,7 +55,7 @@ std::vector<FragmentDistribution> fragment_forms() {
 }
 
 std::string write_temp(const std::string& name, const std::string& text) {
-  const auto p = std::filesystem::temp_directory_path() / ("gf_breakage_" + name);
+  const auto p = std::filesystem::temp_directory_path() / ("gf_breakage_" + name + "_" + std::to_string(::getpid()));
   std::ofstream(p) << text;
   return p.string();
 }
