@@ -4,6 +4,7 @@
 // balance, bounds (the run throws on any violation; the limiter never has to act), outlet
 // composition records and the fines budget; the 3D O-grid bin against the wedge.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <cmath>
 #include <fstream>
@@ -21,7 +22,7 @@ Json run_case(const std::string& file, const std::vector<std::string>& overrides
   auto cf = CaseFile::load(std::string(GRANFLOW_CASES) + "/" + file, overrides);
   auto scene = make_scene(cf->root());
   cf->check_unknown_keys();
-  const std::string out = ::testing::TempDir() + "granflow_paper_bin_" + tag;
+  const std::string out = ::testing::TempDir() + "granflow_paper_bin_" + tag + "_" + std::to_string(::getpid());
   prepare_output_dir(out, true);
   Json s = scene->run(RunContext{out, cf->resolved_yaml(), false});
   s["out_dir"] = out;
