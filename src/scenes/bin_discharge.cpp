@@ -129,7 +129,24 @@ class BinDischargeScene : public Scene {
       }
     }
     kopt_ = read_kinematic_options(bf, d_mean_, repose_deg_);
-    if (!mesh_->find_patch(kopt_.outlet_patch)) bf.fail("outlet_patch", "the mesh has no patch '" + kopt_.outlet_patch + "'");
+    const Patch* op = mesh_->find_patch(kopt_.outlet_patch);
+    if (!op) bf.fail("outlet_patch", "the mesh has no patch '" + kopt_.outlet_patch + "'");
+    {
+      // The orifice is in the floor: its faces must point down (gravity is along -z).
+      auto fa = Kokkos::create_mirror_view_and_copy(HostMemSpace(), mesh_->face_area);
+      auto fn = Kokkos::create_mirror_view_and_copy(HostMemSpace(), mesh_->face_normal);
+      double a = 0, an = 0;
+      for (Index f = op->face_begin; f < op->face_end; ++f) {
+        a += fa(f);
+        an += fa(f) * fn(f, 2);
+      }
+      if (!(a > 0) || an / a > -0.5) {
+        std::ostringstream os;
+        os << "patch '" << kopt_.outlet_patch << "' does not face downwards (area-weighted outward normal z = "
+           << (a > 0 ? an / a : 0.0) << ", must be < -0.5): the orifice must be in the bin's floor";
+        bf.fail("outlet_patch", os.str());
+      }
+    }
 
     sopt_ = read_segregation_options(root.section("segregation"));
 
@@ -174,7 +191,11 @@ class BinDischargeScene : public Scene {
     const double mean_achieved = set_fill(q);
     spdlog::info("bin_discharge: fill profile exponent n = {:.4g}; achieved mean composition {}", fill_.exponent,
                  format_vec(fill_mean_));
-    tr.check(q, 0.0, "f");
+    Transport::Bounds seen = tr.check(q, 0.0, "f");
+    auto track = [&seen](const Transport::Bounds& b) {
+      seen.min_fraction = std::min(seen.min_fraction, b.min_fraction);
+      seen.max_packing = std::max(seen.max_packing, b.max_packing);
+    };
 
     // Axis cells for the channel breakthrough (r < r_o / 2, at least the innermost cells).
     ScalarField w_axis(GF_LABEL("axis_weight"), m.n_local);
@@ -286,6 +307,8 @@ class BinDischargeScene : public Scene {
       s.put("max_div", max_div);
       s.put("limiter_steps", limiter_steps);
       s.put("no_flow_since", no_flow_since);
+      s.put("min_fraction_seen", seen.min_fraction);
+      s.put("max_packing_seen", seen.max_packing);
       save_monitors(s, mon);
       save_field_history(s, fw);
     };
@@ -315,6 +338,8 @@ class BinDischargeScene : public Scene {
       max_div = cs.real("max_div");
       limiter_steps = cs.integer("limiter_steps");
       no_flow_since = cs.real("no_flow_since");
+      seen.min_fraction = cs.real("min_fraction_seen");
+      seen.max_packing = cs.real("max_packing_seen");
       restore_monitors(cs, mon);
       restore_field_history(cs, fw);
     } else {
@@ -377,7 +402,7 @@ class BinDischargeScene : public Scene {
                      fs.surface_cells, tr.last_limiter_sweeps());
       t += dt;
       ++step;
-      tr.check(q, t, "f");
+      track(tr.check(q, t, "f"));
       hist_t.push_back(t);
       hist_out.push_back(outlet_out());
       prog.update(t, dt, step);
@@ -525,6 +550,9 @@ class BinDischargeScene : public Scene {
     s["max_projection_cg_iterations"] = max_cg;
     s["max_flowing_divergence"] = max_div;
     s["steps_with_limiter_sweeps"] = limiter_steps;
+    s["min_fraction_seen"] = seen.min_fraction;
+    s["max_packing_seen"] = seen.max_packing;
+    s["phi_max"] = topt_.phi_max;
     s["final_time_s"] = t;
     s["memory_bytes_per_cell"] =
         static_cast<double>(m.device_bytes() + tr.device_bytes() + flow.device_bytes() + q.span() * sizeof(Real)) /

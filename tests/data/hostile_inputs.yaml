@@ -155,6 +155,7 @@ cases:
   - {id: bin_negative_diameter, category: size, base: bin, set: [mesh.diameter_m=-0.55], expect: [mesh.diameter_m]}
   - {id: bin_nr_orifice_not_below_nr, category: size, base: bin, set: [mesh.nr_orifice=6], expect: [mesh.nr_orifice]}
   - {id: bin_box_mesh, category: type, base: bin, set: ["mesh={type: box, cells: [4, 4, 4], upper: [1, 1, 1]}"], expect: [mesh.type, needs a bin mesh]}
+  - {id: bin_outlet_patch_in_the_roof, category: geometry, base: bin, set: [bulk_flow.outlet_patch=top], expect: [bulk_flow.outlet_patch, does not face downwards]}
   - {id: bin_unknown_outlet_patch, category: unknown_key, base: bin, set: [bulk_flow.outlet_patch=orifise], expect: [bulk_flow.outlet_patch, orifise]}
   - {id: bin_beverloo_orifice_too_small, category: geometry, base: bin, set: ["bulk_flow.outflow={type: beverloo, particle_diameter_m: 0.1}"], expect: [bulk_flow.outflow.k, Beverloo]}
   - {id: bin_repose_90, category: size, base: bin, set: [material.angle_of_repose_deg=90], expect: [material.angle_of_repose_deg]}
