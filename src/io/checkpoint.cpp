@@ -562,6 +562,24 @@ std::string Checkpointer::write(long step, double time, const std::function<void
   return path;
 }
 
+std::string Checkpointer::write_diagnostic(long step, double time, const std::function<void(CheckpointState&)>& save,
+                                           const std::string& failure) {
+  char name[64];
+  std::snprintf(name, sizeof(name), "diagnostic_step%06ld.h5", step);
+  const std::string path = (fs::path(dir_).parent_path() / name).string();
+  try {
+    CheckpointState s;
+    save(s);
+    s.put("failure", failure);
+    write_checkpoint_file(path, scene_, case_text_, step, time, s);
+  } catch (const std::exception& e) {
+    spdlog::warn("could not write the diagnostic dump {}: {}", path, e.what());
+    return "";
+  }
+  spdlog::error("diagnostic dump of the failing state: {}", path);
+  return path;
+}
+
 void Checkpointer::end_of_step(long step, double time, const std::function<void(CheckpointState&)>& save) {
   const int sig = signals_ ? interrupt_signal() : 0;
   bool due = sig != 0;

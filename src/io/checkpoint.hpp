@@ -169,6 +169,13 @@ class Checkpointer {
   std::optional<Checkpoint> restore();
   // Call at the end of every step, after that step's outputs were written.
   void end_of_step(long step, double time, const std::function<void(CheckpointState&)>& save);
+  // After a numerical failure (NaN, negative fraction, overfull cell, failed solve): writes the
+  // state the failing step produced, in the checkpoint format plus a `failure` text entry, to
+  // <out>/diagnostic_step<N>.h5 (readable with h5py; not a restart point, it is not in
+  // checkpoints/). Returns its path, or "" when it could not be written (a warning says why: the
+  // numerical error stays the one reported).
+  std::string write_diagnostic(long step, double time, const std::function<void(CheckpointState&)>& save,
+                               const std::string& failure);
   // Writes a checkpoint now (and prunes to the newest `keep`). Returns its path.
   std::string write(long step, double time, const std::function<void(CheckpointState&)>& save);
   const std::string& dir() const { return dir_; }

@@ -3,6 +3,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
+#include <limits>
 #include <sstream>
 
 #include "core/error.hpp"
@@ -171,19 +173,30 @@ class AdvectScene : public Scene {
     } else {
       record(0.0, 0, 0.0);
     }
-    while (t < t_end_ * (1 - 1e-12)) {
-      if (step >= max_steps_) throw NumericalError("advect: max_steps reached before end_s");
-      dt = std::min(dt_cfl, std::min(next_out, t_end_) - t);
-      tr.step(q, U, dt);
-      t += dt;
-      ++step;
-      track(tr.check(q, t, "f"));
-      prog.update(t, dt, step);
-      if (t >= next_out * (1 - 1e-12) || t >= t_end_ * (1 - 1e-12)) {
-        record(t, step, dt);
-        next_out += out_dt_;
+    // Test hook: GRANFLOW_TEST_INJECT_NAN_STEP=N puts a NaN into class 0 of the middle cell after
+    // step N, so the guard -> diagnostic dump -> exit 3 path can be tested end to end.
+    const char* inject = std::getenv("GRANFLOW_TEST_INJECT_NAN_STEP");
+    const long inject_step = inject ? std::atol(inject) : -1;
+    try {
+      while (t < t_end_ * (1 - 1e-12)) {
+        if (step >= max_steps_) throw NumericalError("advect: max_steps reached before end_s");
+        dt = std::min(dt_cfl, std::min(next_out, t_end_) - t);
+        tr.step(q, U, dt);
+        t += dt;
+        ++step;
+        if (step == inject_step)
+          Kokkos::deep_copy(Kokkos::subview(q, m.n_owned / 2, 0), std::numeric_limits<Real>::quiet_NaN());
+        track(tr.check(q, t, "f"));
+        prog.update(t, dt, step);
+        if (t >= next_out * (1 - 1e-12) || t >= t_end_ * (1 - 1e-12)) {
+          record(t, step, dt);
+          next_out += out_dt_;
+        }
+        ck.end_of_step(step, t, save);
       }
-      ck.end_of_step(step, t, save);
+    } catch (const NumericalError& e) {
+      ck.write_diagnostic(step, t, save, e.what());
+      throw;
     }
     prog.finish();
 

@@ -350,96 +350,101 @@ class BinDischargeScene : public Scene {
     }
 
     Progress prog("bin_discharge", t_end_, ctx.progress);
-    while (t < t_end_ * (1 - 1e-12)) {
-      if (step >= max_steps_) throw NumericalError("bin_discharge: time.max_steps reached before the end");
-      {
-        // Every step: the step's fluxes are budgeted on the current content (bounds by construction).
-        fs = flow.update(q);
-        max_cg = std::max(max_cg, fs.cg_iterations);
-        max_div = std::max(max_div, fs.max_divergence);
-        seg.set_shear_rate(flow.shear_rate());
-        if (debug_) debug_check(flow);
-        const double rb = flow.bulk_rate();
-        dt_bulk = rb > 0 ? cfl / rb : 1e300;
-        dt_seg = seg.stable_dt(q, kExchangeShare);
-      }
-      double stop = std::min(next_out, t_end_);
-      if (next_field < ftimes.size()) stop = std::min(stop, ftimes[next_field]);
-      stop = std::min(stop, next_field_regular);
-      dt = std::min({dt_bulk, dt_seg, dt_max_, stop - t});
-      if (!(dt > 0)) dt = std::max(stop - t, 1e-12);
-      flow.build_step_flux(dt, kBulkShare);
-      fs = flow.stats();
-      Kokkos::View<Real**, Layout, HostMemSpace> qold;
-      if (debug_) qold = Kokkos::create_mirror_view_and_copy(HostMemSpace(), q);
-      tr.step(q, flow.transport_flux(), dt, seg.hook());
-      if (debug_) {
-        auto hq = Kokkos::create_mirror_view_and_copy(HostMemSpace(), q);
-        auto UT = Kokkos::create_mirror_view_and_copy(HostMemSpace(), flow.transport_flux());
-        auto Ub = Kokkos::create_mirror_view_and_copy(HostMemSpace(), flow.kinematic_flux());
-        auto Ua = Kokkos::create_mirror_view_and_copy(HostMemSpace(), flow.surface_flux());
-        auto fcs = Kokkos::create_mirror_view_and_copy(HostMemSpace(), m.face_cells);
-        auto off = Kokkos::create_mirror_view_and_copy(HostMemSpace(), m.cell_face_offsets);
-        auto cfs = Kokkos::create_mirror_view_and_copy(HostMemSpace(), m.cell_faces);
-        auto hs = Kokkos::create_mirror_view_and_copy(HostMemSpace(), flow.state());
-        auto hp = Kokkos::create_mirror_view_and_copy(HostMemSpace(), flow.phi());
-        for (Index c = 0; c < m.n_owned; ++c)
-          if (!std::isfinite(hq(c, 0)) || hq(c, 0) + hq(c, 1) > topt_.phi_max * (1 - 1e-6)) {
-            spdlog::warn("bad cell {} new q {} {} old phi {} state {}", c, hq(c, 0), hq(c, 1), hp(c), hs(c));
-            for (Index j = off(c); j < off(c + 1); ++j) {
-              const Index f = cfs(j);
-              const Index nb = fcs(f, 0) == c ? fcs(f, 1) : fcs(f, 0);
-              spdlog::warn("  face {} nb {} UT {} Ukin {} Uav {} nbphi {} nbstate {}", f, nb, UT(f), Ub(f), Ua(f),
-                           nb >= 0 ? hp(nb) : -1, nb >= 0 ? hs(nb) : -1);
-            }
-            break;
-          }
-      }
-      if (tr.last_limiter_sweeps() > 1) ++limiter_steps;
-      if (debug_)
-        spdlog::info("step {} t {:.4f} dt {:.3g} (bulk {:.3g}, seg {:.3g}) cg {} div {:.2e} flowing {} surface {} sweeps {}",
-                     step, t, dt, dt_bulk, dt_seg, fs.cg_iterations, fs.max_divergence, fs.flowing_cells,
-                     fs.surface_cells, tr.last_limiter_sweeps());
-      t += dt;
-      ++step;
-      track(tr.check(q, t, "f"));
-      hist_t.push_back(t);
-      hist_out.push_back(outlet_out());
-      prog.update(t, dt, step);
-      if (breakthrough < 0) {
-        const double a = axis_level();
-        if (a < axis_start - breakthrough_depth_ * fill_.level) breakthrough = t;
-      }
-      if (t >= next_out * (1 - 1e-12) || t >= t_end_ * (1 - 1e-12)) {
-        record(t, dt);
-        next_out += out_dt_;
-      }
-      bool wrote = false;
-      if (next_field < ftimes.size() && t >= ftimes[next_field] * (1 - 1e-12)) {
-        write_fields_impl(fw, q, flow, t);
-        wrote = true;
-        while (next_field < ftimes.size() && ftimes[next_field] <= t * (1 + 1e-12)) ++next_field;
-      }
-      if (t >= next_field_regular * (1 - 1e-12)) {
-        if (!wrote) write_fields_impl(fw, q, flow, t);
-        next_field_regular += field_dt_;
-      }
-      // Stop once the outlet has carried (almost) nothing for stop_window seconds.
-      if (stop_window_ > 0 && hist_t.size() > 2) {
-        double win_out = 0;
-        const auto& a = hist_out.back();
-        const auto& b = hist_out[hist_out.size() - 2];
-        for (int k = 0; k < nk; ++k) win_out += a[k] - b[k];
-        const double rate = win_out / dt;
-        if (rate < 1e-3 * flow.outlet_rate() * phi_flow_) {
-          if (no_flow_since < 0) no_flow_since = t;
-          // Remaining field times are written from the final, static state below.
-          if (t - no_flow_since >= stop_window_) break;
-        } else {
-          no_flow_since = -1;
+    try {
+      while (t < t_end_ * (1 - 1e-12)) {
+        if (step >= max_steps_) throw NumericalError("bin_discharge: time.max_steps reached before the end");
+        {
+          // Every step: the step's fluxes are budgeted on the current content (bounds by construction).
+          fs = flow.update(q);
+          max_cg = std::max(max_cg, fs.cg_iterations);
+          max_div = std::max(max_div, fs.max_divergence);
+          seg.set_shear_rate(flow.shear_rate());
+          if (debug_) debug_check(flow);
+          const double rb = flow.bulk_rate();
+          dt_bulk = rb > 0 ? cfl / rb : 1e300;
+          dt_seg = seg.stable_dt(q, kExchangeShare);
         }
+        double stop = std::min(next_out, t_end_);
+        if (next_field < ftimes.size()) stop = std::min(stop, ftimes[next_field]);
+        stop = std::min(stop, next_field_regular);
+        dt = std::min({dt_bulk, dt_seg, dt_max_, stop - t});
+        if (!(dt > 0)) dt = std::max(stop - t, 1e-12);
+        flow.build_step_flux(dt, kBulkShare);
+        fs = flow.stats();
+        Kokkos::View<Real**, Layout, HostMemSpace> qold;
+        if (debug_) qold = Kokkos::create_mirror_view_and_copy(HostMemSpace(), q);
+        tr.step(q, flow.transport_flux(), dt, seg.hook());
+        if (debug_) {
+          auto hq = Kokkos::create_mirror_view_and_copy(HostMemSpace(), q);
+          auto UT = Kokkos::create_mirror_view_and_copy(HostMemSpace(), flow.transport_flux());
+          auto Ub = Kokkos::create_mirror_view_and_copy(HostMemSpace(), flow.kinematic_flux());
+          auto Ua = Kokkos::create_mirror_view_and_copy(HostMemSpace(), flow.surface_flux());
+          auto fcs = Kokkos::create_mirror_view_and_copy(HostMemSpace(), m.face_cells);
+          auto off = Kokkos::create_mirror_view_and_copy(HostMemSpace(), m.cell_face_offsets);
+          auto cfs = Kokkos::create_mirror_view_and_copy(HostMemSpace(), m.cell_faces);
+          auto hs = Kokkos::create_mirror_view_and_copy(HostMemSpace(), flow.state());
+          auto hp = Kokkos::create_mirror_view_and_copy(HostMemSpace(), flow.phi());
+          for (Index c = 0; c < m.n_owned; ++c)
+            if (!std::isfinite(hq(c, 0)) || hq(c, 0) + hq(c, 1) > topt_.phi_max * (1 - 1e-6)) {
+              spdlog::warn("bad cell {} new q {} {} old phi {} state {}", c, hq(c, 0), hq(c, 1), hp(c), hs(c));
+              for (Index j = off(c); j < off(c + 1); ++j) {
+                const Index f = cfs(j);
+                const Index nb = fcs(f, 0) == c ? fcs(f, 1) : fcs(f, 0);
+                spdlog::warn("  face {} nb {} UT {} Ukin {} Uav {} nbphi {} nbstate {}", f, nb, UT(f), Ub(f), Ua(f),
+                             nb >= 0 ? hp(nb) : -1, nb >= 0 ? hs(nb) : -1);
+              }
+              break;
+            }
+        }
+        if (tr.last_limiter_sweeps() > 1) ++limiter_steps;
+        if (debug_)
+          spdlog::info("step {} t {:.4f} dt {:.3g} (bulk {:.3g}, seg {:.3g}) cg {} div {:.2e} flowing {} surface {} sweeps {}",
+                       step, t, dt, dt_bulk, dt_seg, fs.cg_iterations, fs.max_divergence, fs.flowing_cells,
+                       fs.surface_cells, tr.last_limiter_sweeps());
+        t += dt;
+        ++step;
+        track(tr.check(q, t, "f"));
+        hist_t.push_back(t);
+        hist_out.push_back(outlet_out());
+        prog.update(t, dt, step);
+        if (breakthrough < 0) {
+          const double a = axis_level();
+          if (a < axis_start - breakthrough_depth_ * fill_.level) breakthrough = t;
+        }
+        if (t >= next_out * (1 - 1e-12) || t >= t_end_ * (1 - 1e-12)) {
+          record(t, dt);
+          next_out += out_dt_;
+        }
+        bool wrote = false;
+        if (next_field < ftimes.size() && t >= ftimes[next_field] * (1 - 1e-12)) {
+          write_fields_impl(fw, q, flow, t);
+          wrote = true;
+          while (next_field < ftimes.size() && ftimes[next_field] <= t * (1 + 1e-12)) ++next_field;
+        }
+        if (t >= next_field_regular * (1 - 1e-12)) {
+          if (!wrote) write_fields_impl(fw, q, flow, t);
+          next_field_regular += field_dt_;
+        }
+        // Stop once the outlet has carried (almost) nothing for stop_window seconds.
+        if (stop_window_ > 0 && hist_t.size() > 2) {
+          double win_out = 0;
+          const auto& a = hist_out.back();
+          const auto& b = hist_out[hist_out.size() - 2];
+          for (int k = 0; k < nk; ++k) win_out += a[k] - b[k];
+          const double rate = win_out / dt;
+          if (rate < 1e-3 * flow.outlet_rate() * phi_flow_) {
+            if (no_flow_since < 0) no_flow_since = t;
+            // Remaining field times are written from the final, static state below.
+            if (t - no_flow_since >= stop_window_) break;
+          } else {
+            no_flow_since = -1;
+          }
+        }
+        ck.end_of_step(step, t, save);
       }
-      ck.end_of_step(step, t, save);
+    } catch (const NumericalError& e) {
+      ck.write_diagnostic(step, t, save, e.what());
+      throw;
     }
     prog.finish();
     if (hist_t.back() > last_mon_t) record(t, dt);
