@@ -194,13 +194,14 @@ inline void column_height(const ExecSpace& exec, const FlowThresholds th, const 
       });
 }
 
-// Repose envelope of the column free surfaces: env(k) = min(e(k), env(parent(k)) + tan_r d(k))
+// Repose envelope of the column free surfaces: env(k) = min(e(k), env(parent(k)) + s(k) d(k))
 // with d(k) the horizontal distance to the parent column (the neighbour column one step nearer the
-// channel; channel columns are roots, env = e). It is the lowest surface that the downstream
+// channel or, inside the channel, nearer the axis; s = tan_r outside the channel, 0 inside; the
+// axis columns are the roots, env = e). It is the lowest surface that the downstream
 // surface lets column k stand at: material above it avalanches towards the channel. Columns are
 // processed level by level from the roots (lvl_cols sorted by tree depth, level L in
 // lvl_off(L)..lvl_off(L+1)); e is read at each column's bottom cell.
-inline void repose_envelope(const ExecSpace& exec, Real tan_repose, const std::vector<Index>& lvl_off,
+inline void repose_envelope(const ExecSpace& exec, const ConstScalarField& col_tan, const std::vector<Index>& lvl_off,
                             const ConstIndexView& lvl_cols, const ConstIndexView& col_parent,
                             const ConstScalarField& col_dist, const ConstIndexView& all_off,
                             const ConstIndexView& all_cells, const ConstScalarField& e, const ScalarField& env) {
@@ -211,7 +212,7 @@ inline void repose_envelope(const ExecSpace& exec, Real tan_repose, const std::v
           const Index k = lvl_cols(i);
           const Real ek = e(all_cells(all_off(k)));
           const Index p = col_parent(k);
-          env(k) = p < 0 ? ek : math::min(ek, env(p) + tan_repose * col_dist(k));
+          env(k) = p < 0 ? ek : math::min(ek, env(p) + col_tan(k) * col_dist(k));
         });
   }
 }
@@ -298,7 +299,7 @@ inline void surface_rates(const ExecSpace& exec, const MeshViews& m, const FlowT
           // receiver passed on in the last step (so a chain of cells carries a steady surface
           // flow at a small excess slope); a cell above the envelope may give its material above
           // it. Into the channel there is no cap: it carries the material away.
-          if (!channel_cell(R)) {
+          if (!channel_cell(R) || channel_cell(D)) {
             Real v = drop > 0 ? sp.restore * th.phi_flow * drop / (1.0 / aD + 1.0 / aR) * math::min(1.0, hD / sp.layer_m)
                               : 0.0;
             if (env_cell) {

@@ -132,10 +132,10 @@ TEST(PaperBin, FinesBudgetMatchesTheFill) {
   EXPECT_NEAR(fines / fill, frac(s, "fill_mean_mass_fraction_by_class", "fine"), 1e-3);
 }
 
-// The same bin as a full 3D O-grid (12.5 k cells, ~1 min on one core) against the wedge. Issue 3
-// asks for 3 % on discharge time and outlet composition; the composition agrees within that, the
-// discharge time does not yet (62.3 s against 57.9 s: the 3D channel is under-fed late in the
-// discharge, see the issue-3 report), so its bound here is the measured gap plus margin (10 %).
+// The same bin as a full 3D O-grid (12.5 k cells, ~1 min on one core) against the wedge: issue 3
+// asks for 3 % on discharge time and outlet composition (measured: 58.6 s against 57.9 s, late
+// fines 0.616 against 0.607, overall 0.601 against 0.601). The coarser O-grid resolves the cone
+// less well than the wedge (0.0208 m^3, 30.3 deg), hence 5 % and 2 deg there.
 TEST(PaperBin, Bin3dAgreesWithTheWedge) {
   const Json& w = paper_wedge();
   const Json d = run_case("bin3d.yaml", {"time.field_times_s=[]", "mesh.n_core=6", "mesh.n_ring=12", "mesh.nz=36"}, "3d");
@@ -146,5 +146,5 @@ TEST(PaperBin, Bin3dAgreesWithTheWedge) {
               0.05 * w["stagnant_volume_m3"].get<double>());
   EXPECT_NEAR(d["stagnant_angle_deg"].get<double>(), 32.0, 2.0);
   EXPECT_NEAR(d["discharge_time_s"].get<double>(), w["discharge_time_s"].get<double>(),
-              0.10 * w["discharge_time_s"].get<double>());
+              0.03 * w["discharge_time_s"].get<double>());
 }

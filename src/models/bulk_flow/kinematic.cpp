@@ -143,7 +143,7 @@ KinematicFlow::KinematicFlow(const Mesh& mesh, KinematicOptions opt, Real phi_fl
   // nearest the channel (horizontal distance from the bottom cells' centroids to the nearest
   // channel column), provided that is nearer than itself; channel columns are the roots.
   std::vector<Index> col_parent, lvl_off{0}, lvl_cols;
-  std::vector<Real> col_dist;
+  std::vector<Real> col_dist, col_tan;
   std::vector<Index> col_of(nc, -1);
   {
     const Index na = static_cast<Index>(aoff.size()) - 1;
@@ -170,22 +170,29 @@ KinematicFlow::KinematicFlow(const Mesh& mesh, KinematicOptions opt, Real phi_fl
       }
       for (Index j : chans) dch[k] = std::min(dch[k], std::hypot(cx[k] - cx[j], cy[k] - cy[j]));
     }
+    // Inside the channel the tree continues towards the axis (key -1/(1 + r) < 0 < d outside),
+    // with a zero slope: flowing material has no angle of repose, so a channel column fed from
+    // the crater passes what stands above its inner neighbour on to it.
+    std::vector<Real> key(na);
+    for (Index k = 0; k < na; ++k) key[k] = is_ch[k] ? -1.0 / (1.0 + std::hypot(cx[k], cy[k])) : dch[k];
     col_parent.assign(na, -1);
     col_dist.assign(na, 0.0);
     for (Index c = 0; c < nc; ++c) {
       const Index k = col_of[c];
-      if (is_ch[k]) continue;
       for (Index j = hoff(c); j < hoff(c + 1); ++j) {
         const Index f = hcf(j);
         if (std::fabs(hfn(f, 2)) >= opt_.surface.lateral_nz) continue;
         const Index nb = hfc(f, 0) == c ? hfc(f, 1) : hfc(f, 0);
         if (nb < 0) continue;
         const Index kn = col_of[nb];
-        if (kn == k || !(dch[kn] < dch[k] - 1e-12)) continue;
+        if (kn == k || !(key[kn] < key[k] - 1e-12) || (is_ch[k] && !is_ch[kn])) continue;
         const Index p = col_parent[k];
-        if (p < 0 || dch[kn] < dch[p] || (dch[kn] == dch[p] && kn < p)) col_parent[k] = kn;
+        if (p < 0 || key[kn] < key[p] || (key[kn] == key[p] && kn < p)) col_parent[k] = kn;
       }
     }
+    col_tan.assign(na, opt_.surface.tan_repose);
+    for (Index k = 0; k < na; ++k)
+      if (is_ch[k]) col_tan[k] = 0.0;
     std::vector<Index> depth(na, -1);
     Index maxd = 0;
     for (Index k = 0; k < na; ++k) {
@@ -233,11 +240,17 @@ KinematicFlow::KinematicFlow(const Mesh& mesh, KinematicOptions opt, Real phi_fl
   lvl_cols_ = dev_idx("level_columns", lvl_cols);
   lvl_off_ = lvl_off;
   col_dist_ = zeros("col_parent_distance", col_dist.size());
+  col_tan_ = zeros("col_parent_slope", col_tan.size());
   env_ = zeros("repose_envelope", col_dist.size());
   {
     auto h = Kokkos::create_mirror_view(col_dist_);
-    for (std::size_t k = 0; k < col_dist.size(); ++k) h(k) = col_dist[k];
+    auto ht = Kokkos::create_mirror_view(col_tan_);
+    for (std::size_t k = 0; k < col_dist.size(); ++k) {
+      h(k) = col_dist[k];
+      ht(k) = col_tan[k];
+    }
     Kokkos::deep_copy(col_dist_, h);
+    Kokkos::deep_copy(col_tan_, ht);
   }
   {
     auto h = Kokkos::create_mirror_view(col_rate_);
@@ -282,7 +295,7 @@ FlowStats KinematicFlow::update(const ConstCellField& q) {
   ExecSpace exec;
   kernels::cell_phi_field(exec, mesh_.n_local, q, phi_);
   kernels::column_height(exec, th_, all_off_, all_cells_, phi_, z_bot_, z_top_, e_);
-  kernels::repose_envelope(exec, opt_.surface.tan_repose, lvl_off_, lvl_cols_, col_parent_, col_dist_, all_off_,
+  kernels::repose_envelope(exec, col_tan_, lvl_off_, lvl_cols_, col_parent_, col_dist_, all_off_,
                            all_cells_, e_, env_);
   kernels::surface_rates(exec, mv_, th_, opt_.surface, phi_, e_, z_bot_, z_top_, up_, chan_face_, chan_cell_, pass_,
                           dt_prev_, col_of_cell_, col_parent_, env_, Js_, vmax_);

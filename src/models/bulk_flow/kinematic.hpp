@@ -97,7 +97,7 @@ class KinematicFlow {
   // Repose envelope on the tree of all columns (roots: the channel columns).
   IndexView col_of_cell_, col_parent_, lvl_cols_;
   std::vector<Index> lvl_off_;
-  ScalarField col_dist_, env_;
+  ScalarField col_dist_, col_tan_, env_;
   VecField u_;
   Kokkos::View<int*, Layout, MemSpace> state_, chan_cell_, chan_face_;
 };
