@@ -11,7 +11,15 @@ endif()
 
 option(GRANFLOW_ENABLE_TESTS "Build the test suite" ON)
 option(GRANFLOW_ENABLE_PERF "Build the perf/ benchmarks" ON)
-option(GRANFLOW_ENABLE_MPI "Build with MPI domain decomposition" OFF)
+# MPI domain decomposition: on by default when an MPI (C bindings) is found; the binary then still
+# runs on one rank without any launcher. METIS is used for the partition when found.
+find_package(MPI QUIET COMPONENTS C)
+if(MPI_C_FOUND)
+  set(_granflow_mpi_default ON)
+else()
+  set(_granflow_mpi_default OFF)
+endif()
+option(GRANFLOW_ENABLE_MPI "Build with MPI domain decomposition" ${_granflow_mpi_default})
 option(GRANFLOW_ENABLE_FUZZ "Build the libFuzzer targets with ASan+UBSan (clang only)" OFF)
 if(GRANFLOW_ENABLE_FUZZ)
   if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
@@ -66,6 +74,25 @@ endfunction()
 
 granflow_library(granflow_core src/core)
 target_link_libraries(granflow_core PUBLIC granflow_kernels granflow::kokkos)
+if(GRANFLOW_ENABLE_MPI)
+  find_package(MPI REQUIRED COMPONENTS C)
+  # Only src/core/comm.cpp and halo.cpp include mpi.h; everything else talks to granflow::Comm.
+  target_link_libraries(granflow_core PRIVATE MPI::MPI_C)  # static: consumers link it, no mpi.h for them
+  # C bindings only (Open MPI/MPICH would otherwise pull in their deprecated C++ bindings).
+  target_compile_definitions(granflow_core PRIVATE GRANFLOW_HAVE_MPI=1 OMPI_SKIP_MPICXX=1 MPICH_SKIP_MPICXX=1)
+  find_path(GRANFLOW_METIS_INCLUDE_DIR metis.h)
+  find_library(GRANFLOW_METIS_LIBRARY metis)
+  if(GRANFLOW_METIS_INCLUDE_DIR AND GRANFLOW_METIS_LIBRARY)
+    target_include_directories(granflow_core PRIVATE ${GRANFLOW_METIS_INCLUDE_DIR})
+    target_link_libraries(granflow_core PRIVATE ${GRANFLOW_METIS_LIBRARY})
+    target_compile_definitions(granflow_core PRIVATE GRANFLOW_HAVE_METIS=1)
+    message(STATUS "granflow: MPI ${MPI_C_VERSION} with METIS (${GRANFLOW_METIS_LIBRARY})")
+  else()
+    message(STATUS "granflow: MPI ${MPI_C_VERSION} without METIS: block partition only")
+  endif()
+else()
+  message(STATUS "granflow: MPI off (one rank)")
+endif()
 
 granflow_library(granflow_io src/io)
 target_link_libraries(granflow_io PUBLIC granflow_core ${GRANFLOW_YAML} nlohmann_json::nlohmann_json

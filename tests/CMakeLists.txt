@@ -8,7 +8,15 @@ target_link_libraries(granflow_test_main PUBLIC GTest::gtest granflow::kokkos)
 set(GRANFLOW_TEST_DATA ${CMAKE_CURRENT_SOURCE_DIR}/data)
 set(GRANFLOW_CASES ${CMAKE_SOURCE_DIR}/cases)
 
-foreach(label unit physics regression)
+set(_granflow_test_labels unit physics regression)
+if(GRANFLOW_ENABLE_MPI)
+  # tests/mpi: single-process tests that start the binary or a worker under mpiexec.
+  list(APPEND _granflow_test_labels mpi)
+  add_executable(granflow_halo_worker ${CMAKE_CURRENT_SOURCE_DIR}/mpi/halo_worker.cpp)
+  target_link_libraries(granflow_halo_worker PRIVATE granflow_core granflow_warnings)
+endif()
+
+foreach(label IN LISTS _granflow_test_labels)
   file(GLOB _tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${label}/test_*.cpp)
   if(GRANFLOW_EXCLUDE_REGEX)
     list(FILTER _tests EXCLUDE REGEX "${GRANFLOW_EXCLUDE_REGEX}")
@@ -22,6 +30,11 @@ foreach(label unit physics regression)
                                                GRANFLOW_CASES="${GRANFLOW_CASES}"
                                                GRANFLOW_BINARY="$<TARGET_FILE:granflow>")
     add_dependencies(${name} granflow)
+    if(label STREQUAL "mpi")
+      target_compile_definitions(${name} PRIVATE GRANFLOW_MPIEXEC="${MPIEXEC_EXECUTABLE}"
+                                                 GRANFLOW_HALO_WORKER="$<TARGET_FILE:granflow_halo_worker>")
+      add_dependencies(${name} granflow_halo_worker)
+    endif()
     gtest_discover_tests(${name} DISCOVERY_MODE PRE_TEST PROPERTIES LABELS ${label} TIMEOUT 900)
   endforeach()
 endforeach()

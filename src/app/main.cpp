@@ -7,9 +7,11 @@
 #include <chrono>
 #include <cstdlib>
 #include <filesystem>
+#include <functional>
 #include <iostream>
 #include <sstream>
 
+#include "core/comm.hpp"
 #include "core/error.hpp"
 #include "core/types.hpp"
 #include "io/case.hpp"
@@ -43,7 +45,8 @@ Json info_json() {
   j["backend"] = backend_name();
   j["concurrency"] = ExecSpace().concurrency();
   j["memory_space"] = MemSpace::name();
-  j["mpi_ranks"] = 1;
+  j["mpi_ranks"] = Comm::world().size();
+  j["mpi"] = mpi_compiled();
   unsigned maj = 0, min = 0, rel = 0;
   H5get_libversion(&maj, &min, &rel);
   j["hdf5"] = std::to_string(maj) + "." + std::to_string(min) + "." + std::to_string(rel);
@@ -82,10 +85,47 @@ int run_figures(const std::string& script, const std::string& out_dir) {
   return rc;
 }
 
+// An output error that every rank throws (raised on rank 0, broadcast).
+struct SharedOutputError : OutputError {
+  using OutputError::OutputError;
+};
+
+// Whether the failure being handled was raised on every rank alike (set by report()).
+bool collective_failure = false;
+
+// Failures every rank raises alike (case, mesh, guard, shared output errors) are printed once, by
+// rank 0; any other failure is printed by the rank that hit it, naming the rank.
+void report(const Comm& comm, bool collective, const char* kind, const char* what) {
+  collective_failure = collective;
+  if (!comm.parallel())
+    std::cerr << "granflow: " << kind << ": " << what << "\n";
+  else if (!collective)
+    std::cerr << "granflow: " << kind << " on rank " << comm.rank() << ": " << what << "\n";
+  else if (comm.root())
+    std::cerr << "granflow: " << kind << ": " << what << "\n";
+}
+
+// Runs `what` on rank 0 only and makes its OutputError every rank's (collective).
+void on_root(const Comm& comm, const std::function<void()>& what) {
+  std::string err;
+  if (comm.root()) {
+    try {
+      what();
+    } catch (const OutputError& e) {
+      err = e.what();
+      if (err.empty()) err = "output failed";
+    }
+  }
+  comm.bcast(err);
+  if (!err.empty()) throw SharedOutputError(err);
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
+  MpiSession mpi(argc, argv);      // MPI first (only when an MPI launcher started us), then Kokkos
   Kokkos::initialize(argc, argv);  // removes --kokkos-* arguments
+  const Comm& comm = Comm::world();
   int rc = kOk;
   {
     CLI::App app{"granflow: continuum simulation of segregation, degradation and caking of granular materials"};
@@ -120,11 +160,14 @@ int main(int argc, char** argv) {
     try {
       app.parse(argc, argv);
     } catch (const CLI::ParseError& e) {
-      rc = app.exit(e);
+      std::ostringstream none;
+      rc = comm.root() ? app.exit(e) : app.exit(e, none, none);
       Kokkos::finalize();
       return rc == 0 ? kOk : kInput;
     }
     spdlog::set_level(spdlog::level::from_str(log_level));
+    // Only rank 0 logs at info and below; every rank still reports warnings and errors.
+    if (!comm.root() && spdlog::get_level() < spdlog::level::warn) spdlog::set_level(spdlog::level::warn);
     spdlog::set_pattern("[%l] %v");
 
     try {
@@ -136,58 +179,82 @@ int main(int argc, char** argv) {
           j["scene"] = l.scene->name();
           j["estimated_device_bytes_mesh"] = l.scene->estimated_bytes();
         }
-        std::cout << j.dump(2) << "\n";
+        if (comm.root()) std::cout << j.dump(2) << "\n";
         std::ostringstream cfg;
         Kokkos::print_configuration(cfg, false);
         spdlog::debug("{}", cfg.str());
       } else if (*check) {
         Loaded l = load_case(case_path, overrides);
-        std::cout << case_path << ": valid " << l.scene->name() << " case\n";
+        if (comm.root()) std::cout << case_path << ": valid " << l.scene->name() << " case\n";
       } else if (*run) {
         const auto t0 = std::chrono::steady_clock::now();
         Loaded l = load_case(case_path, overrides);  // every input error is raised here, before any output
+        if (comm.parallel() && !l.scene->supports_ranks())
+          throw InputError(case_path + ": scene '" + l.scene->name() + "' runs on one MPI rank only (" +
+                           std::to_string(comm.size()) +
+                           " ranks started); only 'advect' is domain-decomposed so far: run it without mpirun "
+                           "or with -np 1");
+        if (comm.parallel() && restart)
+          throw InputError("--restart runs on one MPI rank only so far (" + std::to_string(comm.size()) +
+                           " ranks started): checkpoints of multi-rank runs are not written yet");
         if (out_dir.empty()) out_dir = (fs::path("out") / fs::path(case_path).stem()).string();
-        prepare_output_dir(out_dir, overwrite, restart);
         RunContext ctx;
         ctx.out_dir = out_dir;
         ctx.resolved_case = l.file->resolved_yaml();
-        ctx.progress = !quiet;
+        ctx.progress = !quiet && comm.root();
         ctx.restart = restart;
-        ctx.handle_signals = true;
-        write_text_atomic(join_path(out_dir, "case.resolved.yaml"), ctx.resolved_case);
-        spdlog::info("{}: scene {} on {} ({} threads), output in {}", case_path, l.scene->name(), backend_name(),
-                     ExecSpace().concurrency(), out_dir);
+        ctx.handle_signals = !comm.parallel();
+        on_root(comm, [&] {
+          prepare_output_dir(out_dir, overwrite, restart);
+          write_text_atomic(join_path(out_dir, "case.resolved.yaml"), ctx.resolved_case);
+        });
+        if (comm.parallel())
+          spdlog::info("{}: scene {} on {} MPI ranks x {} ({} threads each), output in {}", case_path,
+                       l.scene->name(), comm.size(), backend_name(), ExecSpace().concurrency(), out_dir);
+        else
+          spdlog::info("{}: scene {} on {} ({} threads), output in {}", case_path, l.scene->name(), backend_name(),
+                       ExecSpace().concurrency(), out_dir);
         Json scene_summary = l.scene->run(ctx);
         Json s;
         s["scene"] = l.scene->name();
         s["case"] = case_path;
         s["backend"] = backend_name();
-        s["ranks"] = 1;
+        s["ranks"] = comm.size();
         s["wall_time_s"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
         for (auto it = scene_summary.begin(); it != scene_summary.end(); ++it) s[it.key()] = it.value();
-        write_json_atomic(join_path(out_dir, "summary.json"), s);
+        on_root(comm, [&] { write_json_atomic(join_path(out_dir, "summary.json"), s); });
         const std::string script = l.scene->figure_script();
-        if (!no_figures && !script.empty()) run_figures(script, out_dir);
+        if (!no_figures && !script.empty() && comm.root()) run_figures(script, out_dir);
         spdlog::info("done in {:.1f} s; summary: {}", s["wall_time_s"].get<double>(), join_path(out_dir, "summary.json"));
       }
     } catch (const InputError& e) {
-      std::cerr << "granflow: input error: " << e.what() << "\n";
+      report(comm, true, "input error", e.what());
       rc = kInput;
     } catch (const MeshError& e) {
-      std::cerr << "granflow: mesh error: " << e.what() << "\n";
+      report(comm, true, "mesh error", e.what());
       rc = kInput;
     } catch (const NumericalError& e) {
-      std::cerr << "granflow: numerical failure: " << e.what() << "\n";
+      report(comm, true, "numerical failure", e.what());
       rc = kNumerical;
+    } catch (const SharedOutputError& e) {
+      report(comm, true, "output error", e.what());
+      rc = kOutput;
     } catch (const OutputError& e) {
-      std::cerr << "granflow: output error: " << e.what() << "\n";
+      report(comm, false, "output error", e.what());
       rc = kOutput;
     } catch (const Interrupted& e) {
-      std::cerr << "granflow: interrupted: " << e.what() << "\n";
+      report(comm, false, "interrupted", e.what());
       rc = kInterrupted;
     } catch (const std::exception& e) {
-      std::cerr << "granflow: internal error: " << e.what() << "\n";
+      report(comm, false, "internal error", e.what());
       rc = kInternal;
+    }
+    // A failure only this rank saw (a file rank 0 could not write, an internal error) would leave
+    // the other ranks waiting in their next collective: end them all with this exit code.
+    if (rc != kOk && comm.parallel() && !collective_failure) {
+      std::cerr.flush();
+      Kokkos::finalize();
+      comm.abort(rc);
     }
   }
   Kokkos::finalize();

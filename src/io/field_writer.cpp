@@ -7,7 +7,9 @@
 #include <fstream>
 #include <sstream>
 
+#include "core/comm.hpp"
 #include "core/error.hpp"
+#include "core/partition.hpp"
 #include "io/output.hpp"
 
 namespace granflow {
@@ -95,6 +97,25 @@ std::vector<HostField> to_host(const std::string& name, const CellField& f, Inde
     hf.values.resize(n_owned);
     for (Index c = 0; c < n_owned; ++c) hf.values[c] = h(c, k);
     out.push_back(std::move(hf));
+  }
+  return out;
+}
+
+std::vector<HostField> gather_to_root(const std::vector<HostField>& local, const Decomposition& dec, const Comm& comm) {
+  if (!comm.parallel()) return local;
+  const Index no = dec.n_owned();
+  std::vector<int> gid(dec.cell_gid.begin(), dec.cell_gid.begin() + no);
+  const std::vector<int> all_gid = comm.gatherv(gid);
+  std::vector<HostField> out;
+  for (const HostField& f : local) {
+    if (static_cast<Index>(f.values.size()) != no)
+      throw Error("gather_to_root: field " + f.name + " has " + std::to_string(f.values.size()) + " values for " +
+                  std::to_string(no) + " owned cells");
+    const std::vector<double> all = comm.gatherv(f.values);
+    if (!comm.root()) continue;
+    HostField g{f.name, std::vector<double>(static_cast<std::size_t>(dec.n_global_cells), 0.0)};
+    for (std::size_t i = 0; i < all.size(); ++i) g.values[static_cast<std::size_t>(all_gid[i])] = all[i];
+    out.push_back(std::move(g));
   }
   return out;
 }

@@ -11,6 +11,9 @@
 
 namespace granflow {
 
+class Comm;
+struct Decomposition;
+
 struct HostField {
   std::string name;
   std::vector<double> values;  // one per owned cell
@@ -21,6 +24,11 @@ struct HostField {
 HostField to_host(const std::string& name, const ScalarField& f, Index n_owned);
 std::vector<HostField> to_host(const std::string& name, const CellField& f, Index n_owned,
                                const std::vector<std::string>& class_names = {});
+
+// Owned-cell fields of every rank gathered to rank 0 in global cell order: rank 0 gets fields over
+// all cells of the global mesh, as a 1-rank run has them, the other ranks an empty list. With one
+// rank the fields come back unchanged. Collective.
+std::vector<HostField> gather_to_root(const std::vector<HostField>& local, const Decomposition& dec, const Comm& comm);
 
 class FieldWriter {
  public:

@@ -5,7 +5,10 @@
 #include <cmath>
 #include <sstream>
 
+#include "core/comm.hpp"
 #include "core/error.hpp"
+#include "core/halo.hpp"
+#include "core/partition.hpp"
 #include "io/field_writer.hpp"
 #include "io/mesh_case.hpp"
 #include "io/progress.hpp"
@@ -56,6 +59,17 @@ class AdvectScene : public Scene {
     topt_ = read_transport_options(root.section("transport"));
     const std::size_t bytes_per_cell = sizeof(Real) * (8 + 6 * nk + (topt_.limiter != kernels::Limiter::Upwind ? 3 * nk : 0));
     mesh_ = std::make_unique<Mesh>(build_mesh_from_case(root.child("mesh"), bytes_per_cell));
+    // Under MPI: every rank builds the global mesh (deterministic), rank 0 partitions it, each rank
+    // keeps its local mesh; rank 0 also keeps the global one for the output files.
+    const Comm& comm = Comm::world();
+    if (comm.parallel()) {
+      auto local = std::make_unique<Mesh>(distribute_mesh(*mesh_, comm, dec_));
+      if (comm.root()) global_mesh_ = std::move(mesh_);
+      mesh_ = std::move(local);
+      halo_ = Halo(*mesh_, dec_);
+    } else {
+      dec_ = serial_decomposition(*mesh_);
+    }
     bcs_ = read_boundaries(root.section("boundaries"), *mesh_, nk, topt_.phi_max);
 
     const CaseNode v = root.child("velocity");
@@ -90,12 +104,15 @@ class AdvectScene : public Scene {
   }
 
   std::string name() const override { return "advect"; }
+  bool supports_ranks() const override { return true; }
   std::size_t estimated_bytes() const override { return mesh_->device_bytes(); }
 
   Json run(const RunContext& ctx) override {
     const int nk = static_cast<int>(classes_.size());
     const Mesh& m = *mesh_;
+    const Comm& comm = Comm::world();
     Transport tr(m, nk, topt_, bcs_, false);
+    if (comm.parallel()) tr.set_parallel(&comm, &halo_, &dec_);
     CellField q(GF_LABEL("fractions"), m.n_local, nk);
     set_initial(q, 0.0);
     Transport::Bounds seen = tr.check(q, 0.0, "f");
@@ -106,12 +123,15 @@ class AdvectScene : public Scene {
     ScalarField U(GF_LABEL("bulk_face_flux"), m.n_faces);
     fill_face_flux(m, vel_, U);
 
-    FieldWriter fw(ctx.out_dir, m, ctx.resolved_case);
+    // Output: the owned cells of every rank gathered to rank 0 in global order, written there on
+    // the global mesh, so the files are those of a 1-rank run whatever the rank count.
+    FieldWriter fw;
+    if (comm.root()) fw = FieldWriter(ctx.out_dir, global_mesh_ ? *global_mesh_ : m, ctx.resolved_case);
     std::vector<std::string> cols{"time_s", "step", "dt_s"};
     for (const auto& c : classes_) cols.push_back("volume_" + c.name + "_m3");
     for (const auto& c : classes_) cols.push_back("outflow_" + c.name + "_m3");
     cols.push_back("balance_rel_error");
-    MonitorTable mon(join_path(ctx.out_dir, "monitors.csv"), cols);
+    MonitorTable mon(comm.root() ? join_path(ctx.out_dir, "monitors.csv") : std::string(), cols);
 
     std::vector<double> v0 = tr.class_volumes(q);  // balance reference: the initial volumes
     double v0_total = 0;
@@ -135,7 +155,8 @@ class AdvectScene : public Scene {
       for (const auto& f : fields)
         for (Index c = 0; c < m.n_owned; ++c) phi.values[c] += f.values[c];
       fields.push_back(phi);
-      fw.write(t, fields);
+      fields = gather_to_root(fields, dec_, comm);
+      if (comm.root()) fw.write(t, fields);
     };
 
     const double dt_cfl = tr.stable_dt(U);
@@ -145,7 +166,16 @@ class AdvectScene : public Scene {
     double dt = dt_cfl;
     // Checkpoints: everything the remaining steps and outputs depend on (dt follows from t,
     // next_out and the fixed CFL step, so the continued dt sequence is the uninterrupted one).
-    Checkpointer ck(checkpoint_setup(ctx));
+    // Checkpoints hold one rank's state: on more than one rank they are off in this version
+    // (the CLI refuses --restart there).
+    CheckpointSetup cks = checkpoint_setup(ctx);
+    if (comm.parallel()) {
+      cks.restart = false;
+      cks.handle_signals = false;
+      cks.options.interval_steps = 0;
+      cks.options.interval_wall_s = 0;
+    }
+    Checkpointer ck(cks);
     auto save = [&](CheckpointState& s) {
       s.put("next_out", next_out);
       s.put("worst_balance", worst_balance);
@@ -198,18 +228,36 @@ class AdvectScene : public Scene {
         l1 += std::fabs(hq(c, k) - he(c, k)) * m.cell_volume_host(c);
         l1_ref += std::fabs(he(c, k)) * m.cell_volume_host(c);
       }
+    if (comm.parallel()) {
+      const auto sums = comm.sum_ordered(std::vector<double>{l1, l1_ref});
+      l1 = sums[0];
+      l1_ref = sums[1];
+    }
+    const double bytes_per_cell = comm.max(static_cast<double>(m.device_bytes() + tr.device_bytes() +
+                                                               q.span() * sizeof(Real) + U.span() * sizeof(Real)) /
+                                           m.n_owned);
     Json s;
-    s["cells"] = m.n_owned;
+    s["cells"] = dec_.n_global_cells;
     s["steps"] = step;
     s["mass_balance_rel_error"] = worst_balance;
     s["l1_error_vs_exact"] = l1_ref > 0 ? l1 / l1_ref : 0.0;
-    s["memory_bytes_per_cell"] = static_cast<double>(m.device_bytes() + tr.device_bytes() + q.span() * sizeof(Real) +
-                                                     U.span() * sizeof(Real)) / m.n_owned;
+    s["memory_bytes_per_cell"] = bytes_per_cell;  // the largest over the ranks
     s["final_time_s"] = t;
     // Extremes over every step (the guard refuses f < -1e-12 or a packing above phi_max).
     s["min_fraction_seen"] = seen.min_fraction;
     s["max_packing_seen"] = seen.max_packing;
     s["phi_max"] = topt_.phi_max;
+    s["limited_stages"] = tr.limited_stages();  // stages in which the bound-preserving limiter acted
+    // Final monitors at full precision (monitors.csv has 12 digits): the class volumes and the
+    // boundary outflows summed over patches.
+    {
+      const auto v = tr.class_volumes(q);
+      std::vector<double> out(nk, 0.0);
+      for (const auto& p : tr.boundary_outflow())
+        for (int k = 0; k < nk; ++k) out[k] += p[k];
+      s["final_class_volumes_m3"] = v;
+      s["final_boundary_outflow_m3"] = out;
+    }
     return s;
   }
 
@@ -256,7 +304,10 @@ class AdvectScene : public Scene {
 
   std::vector<SizeClass> classes_;
   TransportOptions topt_;
-  std::unique_ptr<Mesh> mesh_;
+  std::unique_ptr<Mesh> mesh_;         // this rank's mesh (the global one on one rank)
+  std::unique_ptr<Mesh> global_mesh_;  // rank 0 of a multi-rank run: for the output files
+  Decomposition dec_;
+  Halo halo_;
   std::vector<PatchBC> bcs_;
   Velocity vel_;
   std::vector<double> background_;

@@ -33,6 +33,9 @@ class Scene {
   // Figure script in cases/ (e.g. "plot_conveyor.py") that the driver runs as
   // `python3 cases/<script> <out_dir>` after a successful run; empty for none.
   virtual std::string figure_script() const { return ""; }
+  // Whether the scene runs domain-decomposed on more than one MPI rank (the CLI refuses the
+  // others under a launcher with more than one rank until they are ported).
+  virtual bool supports_ranks() const { return false; }
 
   // The case's `checkpoint:` section (make_scene reads it for every scene, so every case accepts
   // it); scenes with a time loop use it through checkpoint_setup (see io/checkpoint.hpp).

@@ -3,7 +3,10 @@
 
 #include <sstream>
 
+#include "core/comm.hpp"
 #include "core/error.hpp"
+#include "core/halo.hpp"
+#include "core/partition.hpp"
 #include "kernels/cell_update.hpp"
 #include "kernels/flux_limiter.hpp"
 #include "kernels/guards.hpp"
@@ -99,6 +102,16 @@ Transport::Transport(const Mesh& mesh, int n_classes, TransportOptions opt, std:
   }
 }
 
+void Transport::set_parallel(const Comm* comm, const Halo* halo, const Decomposition* dec) {
+  if (!comm || !halo || !dec) throw Error("Transport::set_parallel: communicator, halo and decomposition are needed");
+  if (G_.extent(0) > 0) throw Error("Transport: the exchange flux (segregation drift) does not run across ranks yet");
+  if (static_cast<Index>(dec->cell_gid.size()) != mesh_.n_local)
+    throw Error("Transport::set_parallel: the decomposition is not the one of this mesh");
+  comm_ = comm;
+  halo_ = halo;
+  dec_ = dec;
+}
+
 std::size_t Transport::device_bytes() const {
   return sizeof(Real) * (F_.span() + G_.span() + grad_.span() + q1_.span() + q2_.span() + beta_.span() +
                          alpha_a_.span() + alpha_b_.span());
@@ -119,12 +132,18 @@ Real Transport::stable_dt(const ConstScalarField& U) const {
         if (x > r) r = x;
       },
       Kokkos::Max<Real>(rate));
+  if (parallel()) rate = comm_->max(rate);  // a max is exact: the same dt on every rank count
   return rate > 0 ? opt_.cfl / rate : 1e300;
 }
 
 void Transport::stage(const ConstCellField& q_base, const ConstCellField& q_in, Real a, Real b, Real weight, Real dt,
                       const ConstScalarField& U, const ExchangeHook& hook, const CellField& q_out) {
-  if (opt_.limiter != kernels::Limiter::Upwind) kernels::cell_gradient(exec_, opt_.gradient, mv_, q_in, grad_);
+  // q_in's ghosts are current (step() exchanges each stage's input); gradients are computed for
+  // owned cells and exchanged, since the face values of owned/ghost faces read the ghost's.
+  if (opt_.limiter != kernels::Limiter::Upwind) {
+    kernels::cell_gradient(exec_, opt_.gradient, mv_, q_in, grad_);
+    if (parallel()) halo_->exchange(grad_);
+  }
   kernels::interior_flux(exec_, mv_, U, q_in, grad_, opt_.limiter, F_);
   for (std::size_t p = 0; p < bcs_.size(); ++p) {
     const Patch& pa = mesh_.patches[p];
@@ -142,47 +161,99 @@ void Transport::stage(const ConstCellField& q_base, const ConstCellField& q_in, 
     Kokkos::deep_copy(exec_, G_, 0.0);
     if (hook) hook(q_in, G_);
   }
-  const bool unit_beta = kernels::positivity_factors(exec_, mv_, q_in, U, F_, G_, dt, beta_) >= 1.0;
+  Real min_beta = kernels::positivity_factors(exec_, mv_, q_in, U, F_, G_, dt, beta_);
+  // Across ranks: the limiter's decisions (unit beta, sweep count, limited) are global, exactly
+  // as on one rank (min and max are exact), and the factors a kernel reads at a ghost donor or
+  // receiver are exchanged before they are read.
+  if (parallel()) min_beta = comm_->min(min_beta);
+  const bool unit_beta = min_beta >= 1.0;
+  bool beta_fresh = !parallel();
+  if (!unit_beta && !beta_fresh) {
+    halo_->exchange(beta_);
+    beta_fresh = true;
+  }
   int sweeps = 0;
   ScalarField a_old = alpha_a_, a_new = alpha_b_;
   bool limited = !unit_beta;
+  bool alpha_fresh = !parallel();
   for (; sweeps < opt_.max_limiter_sweeps; ++sweeps) {
-    const Real change = kernels::packing_sweep(exec_, mv_, q_in, U, F_, beta_, a_old, a_new, opt_.phi_max, dt,
-                                               unit_beta, sweeps == 0);
+    Real change = kernels::packing_sweep(exec_, mv_, q_in, U, F_, beta_, a_old, a_new, opt_.phi_max, dt, unit_beta,
+                                         sweeps == 0);
     std::swap(a_old, a_new);
+    alpha_fresh = !parallel();
+    if (parallel()) change = comm_->max(change);
     if (change > 0) limited = true;
     // alpha changes below 1e-13 move at most that fraction of a step's inflow: far below the
     // guard's 1e-12 tolerance on sum f - phi_max, so round-off imbalances in full material do not
     // cascade through sweep after sweep.
     if (change <= 1e-13) break;
+    if (parallel()) {  // the next sweep reads alpha at ghost receivers
+      halo_->exchange(a_old);
+      alpha_fresh = true;
+    }
   }
   last_sweeps_ = sweeps + 1;
   // Nothing limited anywhere (the usual case): the fluxes stand as computed.
-  if (limited) kernels::apply_flux_factors(exec_, mv_, U, beta_, a_old, F_);
+  if (limited) {
+    ++limited_stages_;
+    if (!beta_fresh) halo_->exchange(beta_);
+    if (!alpha_fresh) halo_->exchange(a_old);
+    kernels::apply_flux_factors(exec_, mv_, U, beta_, a_old, F_);
+  }
   // Boundary accounting with the stage's weight in the RK combination.
-  for (std::size_t p = 0; p < bcs_.size(); ++p) {
-    const Patch& pa = mesh_.patches[p];
-    if (pa.size() == 0 || bcs_[p].kind == BCKind::Wall || bcs_[p].kind == BCKind::Symmetry) continue;
-    for (int k = 0; k < ncls_; ++k)
-      outflow_[p][k] += weight * dt * transport_detail::face_range_sum(exec_, F_, k, pa.face_begin, pa.face_end);
+  if (!parallel()) {
+    for (std::size_t p = 0; p < bcs_.size(); ++p) {
+      const Patch& pa = mesh_.patches[p];
+      if (pa.size() == 0 || bcs_[p].kind == BCKind::Wall || bcs_[p].kind == BCKind::Symmetry) continue;
+      for (int k = 0; k < ncls_; ++k)
+        outflow_[p][k] += weight * dt * transport_detail::face_range_sum(exec_, F_, k, pa.face_begin, pa.face_end);
+    }
+  } else {
+    // Per-rank sums of the faces each rank owns (every boundary face has exactly one owner),
+    // added in rank order: one collective per stage whatever the local patch sizes.
+    std::vector<double> part;
+    for (std::size_t p = 0; p < bcs_.size(); ++p) {
+      const Patch& pa = mesh_.patches[p];
+      if (bcs_[p].kind == BCKind::Wall || bcs_[p].kind == BCKind::Symmetry) continue;
+      for (int k = 0; k < ncls_; ++k)
+        part.push_back(pa.size() == 0 ? 0.0 : transport_detail::face_range_sum(exec_, F_, k, pa.face_begin, pa.face_end));
+    }
+    if (!part.empty()) {
+      const std::vector<double> sum = comm_->sum_ordered(part);
+      std::size_t i = 0;
+      for (std::size_t p = 0; p < bcs_.size(); ++p) {
+        if (bcs_[p].kind == BCKind::Wall || bcs_[p].kind == BCKind::Symmetry) continue;
+        for (int k = 0; k < ncls_; ++k) outflow_[p][k] += weight * dt * sum[i++];
+      }
+    }
   }
   kernels::gather_update(exec_, mv_, q_base, q_in, F_, G_, dt, a, b, q_out);
 }
 
 void Transport::step(const CellField& q, const ConstScalarField& U, Real dt, const ExchangeHook& hook) {
   if (!(dt > 0)) throw NumericalError("transport: time step must be > 0, got " + std::to_string(dt));
+  // Each stage's input has current ghosts (the gather writes owned cells only).
+  auto fresh = [&](const CellField& v) {
+    if (parallel()) halo_->exchange(v);
+  };
   switch (opt_.rk_order) {
     case 1:
+      fresh(q);
       stage(q, q, 0.0, 1.0, 1.0, dt, U, hook, q1_);
       Kokkos::deep_copy(exec_, q, q1_);
       break;
     case 2:
+      fresh(q);
       stage(q, q, 0.0, 1.0, 0.5, dt, U, hook, q1_);
+      fresh(q1_);
       stage(q, q1_, 0.5, 0.5, 0.5, dt, U, hook, q);  // q is only read at cell c before being written there
       break;
     default:
+      fresh(q);
       stage(q, q, 0.0, 1.0, 1.0 / 6.0, dt, U, hook, q1_);
+      fresh(q1_);
       stage(q, q1_, 0.75, 0.25, 1.0 / 6.0, dt, U, hook, q2_);
+      fresh(q2_);
       stage(q, q2_, 1.0 / 3.0, 2.0 / 3.0, 2.0 / 3.0, dt, U, hook, q);
       break;
   }
@@ -192,6 +263,7 @@ void Transport::step(const CellField& q, const ConstScalarField& U, Real dt, con
 void Transport::save(CheckpointState& s, const std::string& prefix) const {
   s.put(prefix + "boundary_outflow", outflow_, static_cast<std::size_t>(ncls_));
   s.put(prefix + "steps", steps_);
+  s.put(prefix + "limited_stages", limited_stages_);
 }
 
 void Transport::restore(const CheckpointState& s, const std::string& prefix) {
@@ -200,30 +272,67 @@ void Transport::restore(const CheckpointState& s, const std::string& prefix) {
     throw Error("checkpoint: boundary outflow table does not match the mesh patches and classes");
   outflow_ = std::move(t);
   steps_ = s.integer(prefix + "steps");
+  limited_stages_ = s.has(prefix + "limited_stages") ? s.integer(prefix + "limited_stages") : 0;
 }
 
 Transport::Bounds Transport::check(const ConstCellField& q, Real time, const std::string& field) const {
   const kernels::FieldCheck r = kernels::check_fractions(exec_, q, mv_.n_owned);
-  auto where = [&](Index c, int k) {
+  // What the message needs of each finding: value, global cell, class, centroid. Across ranks
+  // every rank combines all ranks' findings the same way (the 1-rank preference: lowest cell id on
+  // ties), so all ranks stop together with the message of the rank that found the worst cell.
+  struct Found {
+    Real value;
+    long cell;
+    int cls;
+    Real x[3];
+  };
+  auto found = [&](Real v, Index c, int k) {
+    Found f{v, -1, k, {0, 0, 0}};
+    if (c >= 0) {
+      f.cell = parallel() ? dec_->cell_gid[c] : c;
+      for (int d = 0; d < 3; ++d) f.x[d] = mesh_.cell_centroid_host(c, d);
+    }
+    return f;
+  };
+  Found bad = found(0, r.bad_cell, r.bad_class), lo = found(r.min_value, r.min_cell, r.min_class),
+        hi = found(r.max_sum, r.max_cell, -1);
+  if (parallel()) {
+    std::vector<double> mine;
+    for (const Found* f : {&bad, &lo, &hi}) {
+      mine.insert(mine.end(), {f->value, static_cast<double>(f->cell), static_cast<double>(f->cls)});
+      mine.insert(mine.end(), f->x, f->x + 3);
+    }
+    const std::vector<double> all = comm_->allgather(mine);
+    auto get = [&](int rank, int which) {
+      const double* p = &all[static_cast<std::size_t>(rank) * mine.size() + static_cast<std::size_t>(which) * 6];
+      return Found{p[0], static_cast<long>(p[1]), static_cast<int>(p[2]), {p[3], p[4], p[5]}};
+    };
+    for (int rk = 0; rk < comm_->size(); ++rk) {
+      const Found b = get(rk, 0), l = get(rk, 1), h = get(rk, 2);
+      if (b.cell >= 0 && (bad.cell < 0 || b.cell < bad.cell)) bad = b;
+      if (l.cell >= 0 && (lo.cell < 0 || l.value < lo.value || (l.value == lo.value && l.cell < lo.cell))) lo = l;
+      if (h.cell >= 0 && (hi.cell < 0 || h.value > hi.value || (h.value == hi.value && h.cell < hi.cell))) hi = h;
+    }
+  }
+  auto where = [&](const Found& f, int k) {
     std::ostringstream os;
-    os << field << "[class " << k << "] in cell " << c << " at (" << mesh_.cell_centroid_host(c, 0) << ", "
-       << mesh_.cell_centroid_host(c, 1) << ", " << mesh_.cell_centroid_host(c, 2) << ") m, t = " << time << " s";
+    os << field << "[class " << k << "] in cell " << f.cell << " at (" << f.x[0] << ", " << f.x[1] << ", " << f.x[2]
+       << ") m, t = " << time << " s";
     return os.str();
   };
   const Real tol = 1e-12;
-  if (r.bad_cell >= 0) throw NumericalError("non-finite value (NaN/Inf) of " + where(r.bad_cell, r.bad_class));
-  if (r.min_value < -tol) {
+  if (bad.cell >= 0) throw NumericalError("non-finite value (NaN/Inf) of " + where(bad, bad.cls));
+  if (lo.value < -tol) {
     std::ostringstream os;
-    os << "negative fraction " << r.min_value << " of " << where(r.min_cell, r.min_class);
+    os << "negative fraction " << lo.value << " of " << where(lo, lo.cls);
     throw NumericalError(os.str());
   }
-  if (r.max_sum > opt_.phi_max + tol) {
+  if (hi.value > opt_.phi_max + tol) {
     std::ostringstream os;
-    os << "overfull cell: sum of fractions " << r.max_sum << " > phi_max = " << opt_.phi_max << " for "
-       << where(r.max_cell, -1);
+    os << "overfull cell: sum of fractions " << hi.value << " > phi_max = " << opt_.phi_max << " for " << where(hi, -1);
     throw NumericalError(os.str());
   }
-  return Bounds{r.min_value, r.max_sum};
+  return Bounds{lo.value, hi.value};
 }
 
 std::vector<double> Transport::class_volumes(const ConstCellField& q) const {
@@ -236,6 +345,9 @@ std::vector<double> Transport::class_volumes(const ConstCellField& q) const {
         KOKKOS_LAMBDA(const Index c, Real& acc) { acc += q(c, k) * vol(c); }, s);
     v[k] = s;
   }
+  // Across ranks: the per-rank sums added in rank order (reproducible for a rank count; equal to
+  // the 1-rank sum up to summation order, ~1e-16 relative per added term).
+  if (parallel()) v = comm_->sum_ordered(v);
   return v;
 }
 

@@ -16,6 +16,10 @@
 
 namespace granflow {
 
+class Comm;
+class Halo;
+struct Decomposition;
+
 struct TransportOptions {
   kernels::Limiter limiter = kernels::Limiter::VanLeer;  // Upwind means first order
   kernels::GradientScheme gradient = kernels::GradientScheme::LeastSquares;
@@ -44,6 +48,14 @@ class Transport {
 
   Transport(const Mesh& mesh, int n_classes, TransportOptions opt, std::vector<PatchBC> bcs, bool with_exchange);
 
+  // Runs on a rank's local mesh: ghosts of the state, gradients and limiter factors are refreshed
+  // through `halo` before they are read, dt and the limiter's global decisions are reduced over
+  // the ranks, the guard reports the cell (global id) any rank found, and class volumes and
+  // boundary outflows are summed over the ranks in rank order. Every owned cell's update is then
+  // bitwise the one of the 1-rank run (see core/partition.hpp for the numbering that makes this
+  // hold). Not available with an exchange hook (G) yet. The objects must outlive the Transport.
+  void set_parallel(const Comm* comm, const Halo* halo, const Decomposition* dec);
+
   // Largest dt with the configured CFL on the bulk flux U.
   Real stable_dt(const ConstScalarField& U) const;
   // Advances q by dt. Throws NumericalError if the guard finds NaN, f < 0 or sum f > phi_max.
@@ -64,6 +76,8 @@ class Transport {
   std::size_t device_bytes() const;
   long steps() const { return steps_; }
   int last_limiter_sweeps() const { return last_sweeps_; }
+  // Stages (over all steps) in which the bound-preserving limiter scaled some flux.
+  long limited_stages() const { return limited_stages_; }
   // Checkpoint of what carries over between steps (the boundary outflow sums and the step count;
   // the work arrays are recomputed every stage). The fractions themselves are the caller's View.
   void save(CheckpointState& s, const std::string& prefix) const;
@@ -73,7 +87,12 @@ class Transport {
   void stage(const ConstCellField& q_base, const ConstCellField& q_in, Real a, Real b, Real weight, Real dt,
              const ConstScalarField& U, const ExchangeHook& hook, const CellField& q_out);
 
+  bool parallel() const { return halo_ != nullptr; }
+
   const Mesh& mesh_;
+  const Comm* comm_ = nullptr;
+  const Halo* halo_ = nullptr;
+  const Decomposition* dec_ = nullptr;
   MeshViews mv_;
   int ncls_;
   TransportOptions opt_;
@@ -86,6 +105,7 @@ class Transport {
   std::vector<std::vector<double>> outflow_;
   long steps_ = 0;
   int last_sweeps_ = 0;
+  long limited_stages_ = 0;
   ExecSpace exec_;
 };
 

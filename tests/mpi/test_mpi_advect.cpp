@@ -1,0 +1,203 @@
+// The advect scene domain-decomposed: the same case on 1 rank (no launcher) and under
+// mpiexec -n 1, 2, 3, 4 must give bitwise identical cell fields in every output file (and the
+// same mesh file and XDMF index), for first-order upwind and for MUSCL (van Leer, least-squares
+// gradients, SSP-RK2), plus a MUSCL/superbee variant near the packing limit where the
+// bound-preserving limiter acts. Monitors (class volumes, boundary outflows, L1 error) agree to
+// 1e-13 relative: they are sums over cells whose order depends on the rank count.
+// Other scenes refuse to run on more than one rank (input error, exit 2, naming the scene).
+#include <gtest/gtest.h>
+#include <hdf5.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <vector>
+
+#include "mpi_launch.hpp"
+
+namespace fs = std::filesystem;
+
+namespace {
+
+fs::path scratch(const std::string& name) {
+  const fs::path p = fs::temp_directory_path() / ("granflow_mpi_" + std::to_string(::getpid())) / name;
+  fs::remove_all(p);
+  fs::create_directories(p.parent_path());
+  return p;
+}
+
+// Raw bytes of every dataset in an HDF5 file, by path (recursing into groups).
+std::map<std::string, std::vector<char>> datasets(const fs::path& file) {
+  std::map<std::string, std::vector<char>> out;
+  const hid_t f = H5Fopen(file.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  if (f < 0) return out;
+  struct Ctx {
+    std::map<std::string, std::vector<char>>* out;
+  } ctx{&out};
+  H5Ovisit(
+      f, H5_INDEX_NAME, H5_ITER_INC,
+      [](hid_t root, const char* name, const H5O_info_t* info, void* op) -> herr_t {
+        if (info->type != H5O_TYPE_DATASET) return 0;
+        const hid_t d = H5Dopen2(root, name, H5P_DEFAULT);
+        const hid_t t = H5Dget_type(d);
+        const hid_t nt = H5Tget_native_type(t, H5T_DIR_ASCEND);
+        const hid_t s = H5Dget_space(d);
+        std::vector<char> bytes(static_cast<std::size_t>(H5Sget_simple_extent_npoints(s)) * H5Tget_size(nt));
+        H5Dread(d, nt, H5S_ALL, H5S_ALL, H5P_DEFAULT, bytes.data());
+        (*static_cast<Ctx*>(op)->out)[name] = std::move(bytes);
+        H5Sclose(s);
+        H5Tclose(nt);
+        H5Tclose(t);
+        H5Dclose(d);
+        return 0;
+      },
+      &ctx
+#if H5_VERSION_GE(1, 12, 0)
+      ,
+      H5O_INFO_BASIC
+#endif
+  );
+  H5Fclose(f);
+  return out;
+}
+
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+nlohmann::json summary(const fs::path& dir) { return nlohmann::json::parse(slurp(dir / "summary.json")); }
+
+std::vector<std::vector<double>> monitor_rows(const fs::path& dir) {
+  std::ifstream in(dir / "monitors.csv");
+  std::string line;
+  std::getline(in, line);  // header
+  std::vector<std::vector<double>> rows;
+  while (std::getline(in, line)) {
+    std::vector<double> r;
+    std::stringstream ss(line);
+    for (std::string c; std::getline(ss, c, ',');) r.push_back(std::stod(c));
+    rows.push_back(r);
+  }
+  return rows;
+}
+
+bool close_rel(double a, double b, double tol) { return std::fabs(a - b) <= tol * std::max(std::fabs(a), std::fabs(b)); }
+
+struct Variant {
+  std::string name;
+  std::string sets;
+};
+
+// A 40x40 version of cases/advect_box.yaml over 0.12 s (40 steps, 4 outputs).
+const std::string kBase = " --set mesh.cells=[40,40,1] --set time.end_s=0.12 --set time.output_interval_s=0.04";
+
+mpitest::Result run_advect(int ranks, const fs::path& out, const std::string& sets) {
+  return mpitest::launch(ranks, std::string(GRANFLOW_BINARY) + " run " + GRANFLOW_CASES +
+                                    "/advect_box.yaml --quiet --no-figures --out " + out.string() + kBase + sets);
+}
+
+void expect_identical_runs(const Variant& v) {
+  H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+  const fs::path ref = scratch(v.name + "_serial");
+  const auto r0 = run_advect(0, ref, v.sets);
+  ASSERT_EQ(r0.rc, 0) << r0.output;
+  const auto ref_sum = summary(ref);
+  const auto ref_mon = monitor_rows(ref);
+  ASSERT_GE(ref_sum["steps"].get<long>(), 20);
+  std::vector<fs::path> ref_files;
+  for (const auto& e : fs::directory_iterator(ref))
+    if (e.path().extension() == ".h5") ref_files.push_back(e.path().filename());
+  ASSERT_GE(ref_files.size(), 4u);  // mesh.h5 + 3 outputs
+
+  for (int ranks : {1, 2, 3, 4}) {
+    SCOPED_TRACE(v.name + " on " + std::to_string(ranks) + " ranks");
+    const fs::path out = scratch(v.name + "_np" + std::to_string(ranks));
+    const auto r = run_advect(ranks, out, v.sets);
+    ASSERT_EQ(r.rc, 0) << r.output;
+    const auto s = summary(out);
+    EXPECT_EQ(s["ranks"].get<int>(), ranks);
+    EXPECT_EQ(s["steps"], ref_sum["steps"]);
+    EXPECT_EQ(s["cells"], ref_sum["cells"]);
+    EXPECT_EQ(s["limited_stages"], ref_sum["limited_stages"]);
+    // Extremes over all steps are of cell values: bitwise equal.
+    EXPECT_EQ(s["min_fraction_seen"].get<double>(), ref_sum["min_fraction_seen"].get<double>());
+    EXPECT_EQ(s["max_packing_seen"].get<double>(), ref_sum["max_packing_seen"].get<double>());
+    EXPECT_EQ(slurp(out / "fields.xdmf"), slurp(ref / "fields.xdmf"));
+
+    // Cell fields (and the mesh) bitwise.
+    int compared = 0;
+    for (const auto& f : ref_files) {
+      const auto a = datasets(ref / f), b = datasets(out / f);
+      ASSERT_FALSE(a.empty()) << f;
+      ASSERT_EQ(a.size(), b.size()) << f;
+      for (const auto& [name, bytes] : a) {
+        ASSERT_TRUE(b.count(name)) << f << ":" << name;
+        EXPECT_TRUE(bytes == b.at(name)) << f << ":" << name << " differs from the 1-rank run";
+        ++compared;
+      }
+    }
+    EXPECT_GE(compared, 3 * 4 + 4);
+
+    // Monitors: sums over cells, 1e-13 relative (the CSV has 12 digits; summary.json all 17).
+    for (const char* key : {"final_class_volumes_m3", "final_boundary_outflow_m3"})
+      for (std::size_t k = 0; k < ref_sum[key].size(); ++k)
+        EXPECT_TRUE(close_rel(s[key][k].get<double>(), ref_sum[key][k].get<double>(), 1e-13))
+            << key << "[" << k << "]: " << s[key][k] << " vs " << ref_sum[key][k];
+    EXPECT_TRUE(close_rel(s["l1_error_vs_exact"].get<double>(), ref_sum["l1_error_vs_exact"].get<double>(), 1e-13));
+    EXPECT_LE(std::fabs(s["mass_balance_rel_error"].get<double>() - ref_sum["mass_balance_rel_error"].get<double>()),
+              1e-13);
+    const auto mon = monitor_rows(out);
+    ASSERT_EQ(mon.size(), ref_mon.size());
+    for (std::size_t i = 0; i < mon.size(); ++i) {
+      ASSERT_EQ(mon[i].size(), ref_mon[i].size());
+      for (std::size_t j = 0; j + 1 < mon[i].size(); ++j)  // last column: balance error, round-off itself
+        EXPECT_TRUE(close_rel(mon[i][j], ref_mon[i][j], 1e-11)) << "monitors row " << i << " column " << j;
+      EXPECT_LE(std::fabs(mon[i].back() - ref_mon[i].back()), 1e-13);
+    }
+  }
+}
+
+}  // namespace
+
+TEST(MpiAdvect, UpwindBitwiseIdenticalOn1To4Ranks) {
+  expect_identical_runs({"upwind", " --set transport.scheme=upwind"});
+}
+
+TEST(MpiAdvect, MusclBitwiseIdenticalOn1To4Ranks) {
+  expect_identical_runs({"muscl", " --set transport.scheme=muscl --set transport.limiter=van_leer"});
+}
+
+// Superbee, CFL 1 and a packing limit just above the blob's packing: the bound-preserving
+// limiter acts (limited_stages > 0), so its factors cross rank boundaries through the halo.
+TEST(MpiAdvect, MusclWithActiveLimiterBitwiseIdenticalOn1To4Ranks) {
+  const Variant v{"limited", " --set transport.limiter=superbee --set transport.cfl=1.0 --set transport.phi_max=0.6"};
+  expect_identical_runs(v);
+  const fs::path out = scratch("limited_check");
+  ASSERT_EQ(run_advect(0, out, v.sets).rc, 0);
+  EXPECT_GT(summary(out)["limited_stages"].get<long>(), 0) << "the limiter never acted: the variant tests nothing more";
+}
+
+TEST(MpiScenes, OtherScenesRefuseMoreThanOneRank) {
+  const fs::path out = scratch("refuse");
+  const auto r = mpitest::launch(2, std::string(GRANFLOW_BINARY) + " run " + GRANFLOW_CASES +
+                                        "/paper_bin.yaml --quiet --no-figures --out " + out.string());
+  EXPECT_EQ(r.rc, 2) << r.output;
+  EXPECT_NE(r.output.find("scene 'bin_discharge' runs on one MPI rank only"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(out / "summary.json"));
+}
+
+TEST(MpiScenes, RestartRefusedOnMoreThanOneRank) {
+  const fs::path out = scratch("restart");
+  const auto r = mpitest::launch(2, std::string(GRANFLOW_BINARY) + " run " + GRANFLOW_CASES +
+                                        "/advect_box.yaml --quiet --no-figures --restart --out " + out.string());
+  EXPECT_EQ(r.rc, 2) << r.output;
+  EXPECT_NE(r.output.find("--restart runs on one MPI rank only"), std::string::npos) << r.output;
+}
