@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <sstream>
 
 #include "core/comm.hpp"
@@ -67,6 +68,8 @@ class AdvectScene : public Scene {
       if (comm.root()) global_mesh_ = std::move(mesh_);
       mesh_ = std::move(local);
       halo_ = Halo(*mesh_, dec_);
+      // Device buffers straight to MPI (CUDA-aware MPI only); host-staged by default.
+      if (const char* g = std::getenv("GRANFLOW_GPU_AWARE_MPI")) halo_.set_gpu_aware(std::string(g) == "1");
     } else {
       dec_ = serial_decomposition(*mesh_);
     }

@@ -201,3 +201,28 @@ TEST(MpiScenes, RestartRefusedOnMoreThanOneRank) {
   EXPECT_EQ(r.rc, 2) << r.output;
   EXPECT_NE(r.output.find("--restart runs on one MPI rank only"), std::string::npos) << r.output;
 }
+
+// The guard across ranks: an overfull blob (packing above phi_max at t = 0) stops every rank with
+// exit 3 and the 1-rank message (global cell id and its centroid), printed once.
+TEST(MpiScenes, GuardStopsEveryRankWithTheOneRankMessage) {
+  auto failure_line = [](const std::string& out) {
+    const auto b = out.find("granflow: numerical failure:");
+    return b == std::string::npos ? std::string() : out.substr(b, out.find('\n', b) - b);
+  };
+  const std::string sets = " --set mesh.cells=[40,40,1] --set transport.phi_max=0.5";
+  const auto r1 = mpitest::launch(0, std::string(GRANFLOW_BINARY) + " run " + GRANFLOW_CASES +
+                                         "/advect_box.yaml --quiet --no-figures --out " +
+                                         scratch("guard_serial").string() + sets);
+  ASSERT_EQ(r1.rc, 3) << r1.output;
+  const std::string expected = failure_line(r1.output);
+  ASSERT_NE(expected.find("overfull cell"), std::string::npos) << r1.output;
+  const auto r3 = mpitest::launch(3, std::string(GRANFLOW_BINARY) + " run " + GRANFLOW_CASES +
+                                         "/advect_box.yaml --quiet --no-figures --out " +
+                                         scratch("guard_np3").string() + sets);
+  EXPECT_EQ(r3.rc, 3) << r3.output;
+  EXPECT_EQ(failure_line(r3.output), expected) << r3.output;
+  int n = 0;
+  for (auto p = r3.output.find("numerical failure"); p != std::string::npos; p = r3.output.find("numerical failure", p + 1))
+    ++n;
+  EXPECT_EQ(n, 1) << "printed by rank 0 only:\n" << r3.output;
+}
