@@ -8,6 +8,8 @@
 #include <limits>
 #include <sstream>
 
+#include <spdlog/spdlog.h>
+
 #include "core/error.hpp"
 #include "core/generators.hpp"
 #include "io/field_writer.hpp"
@@ -197,6 +199,8 @@ class BagStorageScene : public Scene {
     dt_ = t.number("dt_s", 60.0, Range::positive());
     settings_.picard_passes = static_cast<int>(t.integer("picard_passes", 2, 1, 10));
     settings_.active_set_iterations = static_cast<int>(t.integer("active_set_iterations", 20, 2, 1000));
+    // A step that fails is retried in halves down to dt_s / 2^max_step_halvings (0: refuse at once).
+    settings_.max_step_halvings = static_cast<int>(t.integer("max_step_halvings", 8, 0, 30));
     max_steps_ = t.integer("max_steps", 100000000, 1, 2000000000);
 
     const CaseNode sol = root.section("solver");
@@ -319,7 +323,7 @@ class BagStorageScene : public Scene {
     long steps = 0;
     std::size_t next_out = 0;
     Real centre_change = 0;
-    long vapour_solves = 0, vapour_its = 0, heat_its = 0, condensing_max = 0;
+    long vapour_solves = 0, vapour_its = 0, heat_its = 0, condensing_max = 0, halvings = 0, sub_steps = 0;
     // Checkpoints: the model state and sums, the output cursor, the running maxima and counters,
     // the profile text so far, monitors and field history (dt follows from t and the schedule).
     Checkpointer ck(checkpoint_setup(ctx));
@@ -329,7 +333,7 @@ class BagStorageScene : public Scene {
       s.put("centre_change", centre_change);
       s.put("worst_water", worst_water);
       s.put("worst_energy", worst_energy);
-      s.put("counters", std::vector<long>{vapour_solves, vapour_its, heat_its, condensing_max});
+      s.put("counters", std::vector<long>{vapour_solves, vapour_its, heat_its, condensing_max, halvings, sub_steps});
       s.put("profiles_csv", prof.str());
       save_monitors(s, mon);
       if (fields_h5_) save_field_history(s, fw);
@@ -343,8 +347,8 @@ class BagStorageScene : public Scene {
       worst_water = c->state.real("worst_water");
       worst_energy = c->state.real("worst_energy");
       const auto k = c->state.integers("counters");
-      if (k.size() != 4) throw InputError(c->path + ": bad counters entry");
-      vapour_solves = k[0], vapour_its = k[1], heat_its = k[2], condensing_max = k[3];
+      if (k.size() != 6) throw InputError(c->path + ": bad counters entry");
+      vapour_solves = k[0], vapour_its = k[1], heat_its = k[2], condensing_max = k[3], halvings = k[4], sub_steps = k[5];
       prof.str("");
       prof << c->state.text("profiles_csv");
       restore_monitors(c->state, mon);
@@ -373,6 +377,8 @@ class BagStorageScene : public Scene {
       vapour_its += ss.vapour_iterations;
       heat_its += ss.heat_iterations;
       condensing_max = std::max<long>(condensing_max, ss.condensing_cells);
+      halvings += ss.halvings;
+      sub_steps += ss.sub_steps;
       t = target;
       ++steps;
       centre_change = std::max(centre_change, std::fabs(model.value_at(model.temperature(), centre) - T0_));
@@ -384,6 +390,10 @@ class BagStorageScene : public Scene {
       ck.end_of_step(steps, t, save);
     }
     prog.finish();
+    if (halvings > 0)
+      spdlog::warn("{}: {} sub-step halvings were needed at time.dt_s = {} s ({} sub-steps for {} steps; see "
+                   "step_halvings in summary.json)",
+                   file_, halvings, dt_, sub_steps, steps);
 
     const BagDiagnostics d = model.diagnostics();
     balances(d);
@@ -411,9 +421,13 @@ class BagStorageScene : public Scene {
     s["max_cells_with_bridge_liquid"] = condensing_max;
     s["matrix_nnz"] = model.matrix_nnz();
     s["picard_passes"] = settings_.picard_passes;
+    // Steps that failed at the full dt and were retried in halves (BagModel::step): how often the
+    // sub-step was halved, and the sub-steps taken in all (= steps when no step needed halving).
+    s["step_halvings"] = halvings;
+    s["sub_steps"] = sub_steps;
     s["vapour_solves"] = vapour_solves;
     s["mean_cg_iterations_vapour"] = vapour_solves ? static_cast<double>(vapour_its) / vapour_solves : 0.0;
-    s["mean_cg_iterations_heat"] = steps ? static_cast<double>(heat_its) / (steps * settings_.picard_passes) : 0.0;
+    s["mean_cg_iterations_heat"] = sub_steps ? static_cast<double>(heat_its) / (sub_steps * settings_.picard_passes) : 0.0;
     return s;
   }
 

@@ -201,10 +201,19 @@ cases:
     set: [mesh.bulk_cells=120, mesh.first_bulk_cell_m=1e-9, time.dt_s=10, time.end_s=21600, "outputs.times_s=[0, 21600]"]
     outcome: bounded_conservative
     checks: {min_moisture_percent: {min: 0}, energy_balance_rel_error: {max: 1e-6}, max_caking_strength_pa: {min: 0}}
+  # At 60 s the 1 nm cells supersaturate within a step; those steps are retried in halves (counted).
+  # Bounded and conservative, but not accurate: the nm cells reach ~42 % moisture (0.09 % at 10 s).
   - id: bag_volume_ratio_1e6_dt_60s
     category: volume_ratio
     base: bag
     set: [mesh.bulk_cells=120, mesh.first_bulk_cell_m=1e-9, time.dt_s=60, time.end_s=21600, "outputs.times_s=[0, 21600]"]
+    outcome: bounded_conservative
+    expect: ["sub-step halvings were needed at time.dt_s = 60 s"]
+    checks: {min_moisture_percent: {min: 0}, energy_balance_rel_error: {max: 1e-6}, max_caking_strength_pa: {min: 0}, step_halvings: {min: 1}, final_time_s: {min: 21600}}
+  - id: bag_volume_ratio_1e6_dt_60s_no_halving
+    category: volume_ratio
+    base: bag
+    set: [mesh.bulk_cells=120, mesh.first_bulk_cell_m=1e-9, time.dt_s=60, time.max_step_halvings=0, time.end_s=21600, "outputs.times_s=[0, 21600]"]
     outcome: refused
     exit: 3
     expect: ["time.dt_s = 60 s", "> 1 without condensation", "time step may be too large", "try a smaller time.dt_s"]
@@ -245,33 +254,37 @@ cases:
     set: [time.dt_s=1]
     outcome: bounded_conservative
     checks: {min_moisture_percent: {min: 0}, energy_balance_rel_error: {max: 1e-6}, max_caking_strength_pa: {min: 0}, steps: {min: 86400}}
+  # Hour steps: the positivity limiter of the sorption linearisation keeps X and rho_v >= 0 at any
+  # k_m dt (before it, the tangent took X below zero on day 1 at 1 h and around day 25 at 30 min).
+  # These runs need no step halving (a step that fails a bound would be retried in halves, counted
+  # in step_halvings and warned about).
   - id: bag_dt_1h
     category: caking_dt
     base: bag
     set: [time.dt_s=3600]
-    outcome: refused
-    exit: 3
-    expect: ["time.dt_s = 3600 s", negative adsorbed moisture, "time step may be too large", "try a smaller time.dt_s"]
+    outcome: bounded_conservative
+    mass_tol: 1e-12
+    checks: {min_moisture_percent: {min: 0}, energy_balance_rel_error: {max: 1e-6}, max_caking_strength_pa: {min: 0}, steps: {min: 24, max: 24}, step_halvings: {max: 0}, final_time_s: {min: 86400}}
   - id: bag_30_days_dt_1h
     category: caking_30_days
     base: bag
     set: [time.dt_s=3600, time.end_s=2592000, "outputs.times_s=[0, 2592000]"]
-    outcome: refused
-    exit: 3
-    expect: ["time.dt_s = 3600 s", negative adsorbed moisture, "t = 50400 s"]
+    outcome: bounded_conservative
+    mass_tol: 1e-12
+    checks: {min_moisture_percent: {min: 0}, energy_balance_rel_error: {max: 1e-6}, max_caking_strength_pa: {min: 0}, final_time_s: {min: 2592000}}
   - id: bag_30_days_dt_30min
     category: caking_30_days
     base: bag
     set: [time.dt_s=1800, time.end_s=2592000, "outputs.times_s=[0, 2592000]"]
-    outcome: refused
-    exit: 3
-    expect: ["time.dt_s = 1800 s", negative adsorbed moisture, "more time.picard_passes"]
+    outcome: bounded_conservative
+    mass_tol: 1e-12
+    checks: {min_moisture_percent: {min: 0}, energy_balance_rel_error: {max: 1e-6}, max_caking_strength_pa: {min: 0}, final_time_s: {min: 2592000}}
   - id: bag_30_days_dt_30min_4_picard_passes
     category: caking_30_days
     base: bag
     set: [time.dt_s=1800, time.picard_passes=4, time.end_s=2592000, "outputs.times_s=[0, 2592000]"]
     outcome: bounded_conservative
-    checks: {min_moisture_percent: {min: 0}, energy_balance_rel_error: {max: 1e-6}, max_caking_strength_pa: {min: 0}, final_time_s: {min: 2592000}}
+    checks: {min_moisture_percent: {min: 0}, energy_balance_rel_error: {max: 1e-6}, max_caking_strength_pa: {min: 0}, step_halvings: {max: 0}, final_time_s: {min: 2592000}}
   - id: bag_30_days_dt_60s
     category: caking_30_days
     base: bag

@@ -223,3 +223,82 @@ TEST(Caking, GuardsNameFieldCellPositionAndTime) {
                         "solver_fail"),
                NumericalError);
 }
+
+namespace {
+
+// One closed, adiabatic cell of the default bed (sugar.yaml isotherm), at 18 C.
+struct OneCell {
+  Mesh mesh = build_mesh(line_source(1, 0.0, 0.01, 1.0));
+  caking::BagSettings settings() const {
+    caking::BagSettings s;
+    caking::RegionProps bulk;
+    bulk.voidage = 0.44;
+    bulk.solid_density = 1588;
+    bulk.conductivity = 0.13;
+    bulk.heat_capacity = 0.56 * 1588 * 1240;
+    s.regions = {bulk};
+    caking::GabIsotherm& g = s.moisture.isotherm;
+    g.monolayer = 2e-4;
+    g.c_ref = 5;
+    g.c_enthalpy = 5000;
+    g.k_ref = 0.95;
+    g.k_enthalpy = 500;
+    s.moisture.sorption_rate = 1e-3;
+    s.max_step_halvings = 0;  // the update itself, no retries
+    return s;
+  }
+};
+
+double at0(const ScalarField& f) {
+  double v = 0;
+  Kokkos::deep_copy(v, Kokkos::subview(f, 0));
+  return v;
+}
+
+}  // namespace
+
+// The sorption exchange in isolation at k_m dt = 1000 (dt = 1e6 s): one cell whose solids are far
+// from the isotherm, dry solids under humid air (the vapour can give them only ~1 % of what they
+// would take: along the tangent of the convex branch the step would end with X < 0, or the vapour
+// below 0; the test fails so without the positivity limiter) and wet solids under dry air (bridge
+// liquid forms at a_c). Each step must keep X, rho_v >= 0, conserve the cell's water to 1e-12 and
+// approach the isotherm from one side without overshooting it; after a few steps X = X_eq(a_w, T).
+TEST(Caking, SorptionUpdateAtAHugeStepRelaxesToTheIsothermWithoutOvershoot) {
+  using namespace granflow::caking;
+  const OneCell c;
+  for (const double x_start : {1e-7, 5e-3}) {
+    BagSettings s = c.settings();
+    // Passes to convergence: each re-linearises at the latest iterate (Newton on the sorption
+    // law). With 3 passes the dry case still ends its first step 1 % of the initial gap beyond
+    // the isotherm (the tangent of the convex branch overshoots; X stays positive); the converged
+    // backward-Euler step, X = (X^n + k_m dt X_eq)/(1 + k_m dt), cannot.
+    s.picard_passes = 6;
+    BagModel model(c.mesh, s);
+    model.initialise_equilibrium(291.15, 6.8e-4);  // a_w ~ 0.77
+    ScalarField X = model.adsorbed();
+    Kokkos::deep_copy(X, x_start);
+    if (x_start > 1e-3) Kokkos::deep_copy(model.vapour_density(), 1e-5);  // a_w ~ 6e-4
+    const double w0 = model.diagnostics().water_total;
+    const GabIsotherm& iso = s.moisture.isotherm;
+    auto gap = [&] {  // X - X_eq at the current vapour and temperature
+      const double T = at0(model.temperature());
+      return at0(model.adsorbed()) - iso.x_eq(at0(model.vapour_density()) / saturation_vapour_density(T), T);
+    };
+    const double g0 = gap();
+    ASSERT_NE(g0, 0.0);
+    double g = g0;
+    for (int k = 0; k < 6; ++k) {
+      ASSERT_NO_THROW(model.step(k * 1e6, 1e6)) << "x_start " << x_start << ", step " << k;
+      const BagDiagnostics d = model.diagnostics();
+      EXPECT_GE(at0(model.adsorbed()), 0.0);
+      EXPECT_GE(at0(model.vapour_density()), 0.0);
+      EXPECT_NEAR(d.water_total, w0, 1e-12 * w0) << "step " << k;
+      const double gk = gap();
+      EXPECT_GE(gk * g0, -1e-9 * g0 * g0) << "overshoot past the isotherm at step " << k << ": " << gk << " vs " << g0;
+      EXPECT_LE(std::fabs(gk), std::fabs(g) * (1 + 1e-9)) << "moved away from the isotherm at step " << k;
+      g = gk;
+    }
+    EXPECT_LT(std::fabs(g), 1e-6 * std::fabs(g0)) << "x_start " << x_start << ": X - X_eq = " << g;
+    EXPECT_LE(at0(model.vapour_density()) / saturation_vapour_density(at0(model.temperature())), 0.85 + 1e-9);
+  }
+}

@@ -1,6 +1,7 @@
 // Time step of the coupled bag model (see bag_model.hpp for the equations and the scheme).
 #include "models/caking/bag_model.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 
@@ -11,6 +12,9 @@ namespace granflow::caking {
 namespace {
 
 enum : int { ModeOff = 0, ModeCondensing = 1, ModeDriedOut = 2 };
+// Per-cell state of the lower positivity bound within a step: the tangent is below it (a
+// candidate), and the bound is applied (the tangent solve took X below zero in this cell).
+enum : int { LimitCandidate = 1, LimitApplied = 2 };
 
 ScalarField field(const std::string& name, Index n) { return ScalarField("granflow::bag::" + name, n); }
 
@@ -21,7 +25,7 @@ void exchange_coefficients(Index n, const MoistureProps& mp, Real dt, const Cons
                            const ConstScalarField& eps, const ConstScalarField& rhob, const ConstScalarField& T_m,
                            const ConstScalarField& rv_star, const ConstScalarField& rv_old,
                            const ConstScalarField& X_old, const ConstScalarField& W_old, const ConstIndexView& mode,
-                           const ScalarField& ga, const ScalarField& sa, const ScalarField& gc, const ScalarField& sc,
+                           const IndexView& limit, const ScalarField& ga, const ScalarField& sa, const ScalarField& gc, const ScalarField& sc,
                            const ScalarField& cap, const ScalarField& rhs) {
   const GabIsotherm iso = mp.isotherm;
   const Real km = mp.sorption_rate, hc = mp.condensation_rate, ac = mp.deliquescence_activity;
@@ -36,12 +40,47 @@ void exchange_coefficients(Index n, const MoistureProps& mp, Real dt, const Cons
         }
         const Real tm = T_m(i);
         const Real rs = saturation_vapour_density(tm);
-        const Real rstar = rv_star(i);
-        const Real a = rstar / rs;
+        // Linearisation point. The isotherm holds for K a < 1 only; an iterate beyond saturation
+        // (possible within a large step's Picard pass, before the active set has caught up with the
+        // new temperature) is linearised at a = min(1, 0.99/K) instead, on the valid branch.
+        const Real a_max = math::min(1.0, 0.99 / iso.k_of(tm));
+        const Real a = math::min(rv_star(i) / rs, a_max);
+        const Real rstar = a < a_max ? rv_star(i) : a_max * rs;
         const Real xe = iso.x_eq(a, tm);
-        const Real s = iso.dx_da(a, tm) / rs;  // dX_eq/d rho_v
-        const Real e0 = xe - s * rstar;
         const Real f = rb * km / (1.0 + km * dt);
+        Real s = iso.dx_da(a, tm) / rs;  // dX_eq/d rho_v: the tangent (Newton) linearisation
+        Real e0 = xe - s * rstar;
+        // Positivity limiter on the linearised isotherm X_lin = e0 + s rho_v. With it,
+        //   X^{n+1} = (X^n + k_m dt X_lin(rho_v^{n+1})) / (1 + k_m dt).
+        // (1) rho_v^{n+1} >= 0: the vapour matrix is an M-matrix, so a non-negative right-hand side
+        //     suffices, i.e. the uptake at rho_v = 0 must not exceed what the vapour holds:
+        //     f (e0 - X^n) <= eps rho_v^n / dt (the condensation terms only add to the rhs). Always
+        //     applied (the bound lies far from the tangent unless the vapour would be emptied).
+        // (2) X^{n+1} >= X^n / (2 (1 + k_m dt)) > 0 for every rho_v >= 0 needs e0 >= -X^n/(2 k_m dt).
+        //     On the convex (multilayer) branch the tangent's intercept is negative, and at a large
+        //     k_m dt a cell that loses vapour would take X below zero along the tangent. This bound
+        //     would also flatten lines that do no harm (a less accurate, non-Newton linearisation),
+        //     so it is applied only in cells where the tangent solve did take X below zero (the
+        //     active-set loop flags them and re-solves; see update_condensation_modes).
+        // Where a bound applies, e0 is clamped to it and the slope is taken so the line still passes
+        // through the linearisation point (rho_v*, X_eq(rho_v*)), a chord with s > 0. The converged
+        // Picard fixed point (rho_v = rho_v*) is therefore the nonlinear isotherm's, as without the
+        // limiter; at the default steps neither bound acts and nothing changes.
+        if (rstar > 0) {
+          const Real lo = -0.5 * X_old(i) / (km * dt);
+          const Real hi = X_old(i) + e * rv_old(i) / (dt * f);
+          Real e0c = e0 > hi ? hi : e0;
+          if (e0c < lo) {
+            if (limit(i) & LimitApplied)
+              e0c = lo;
+            else
+              limit(i) |= LimitCandidate;
+          }
+          if (e0c != e0) {
+            e0 = e0c;
+            s = (xe - e0) / rstar;
+          }
+        }
         ga(i) = f * s;
         sa(i) = f * (e0 - X_old(i));
         const int m = mode(i);
@@ -61,16 +100,22 @@ void exchange_coefficients(Index n, const MoistureProps& mp, Real dt, const Cons
 }
 
 // Active-set update for the bridge liquid; returns how many cells changed mode.
+// Also flags for the lower positivity bound the candidate cells whose X the solve took below zero.
 Index update_condensation_modes(Index n, const MoistureProps& mp, Real dt, const ConstScalarField& eps,
                                 const ConstScalarField& rhob, const ConstScalarField& T_m, const ConstScalarField& rv,
-                                const ConstScalarField& W_old, const ConstScalarField& gc, const ConstScalarField& sc,
-                                const IndexView& mode) {
+                                const ConstScalarField& X_old, const ConstScalarField& W_old,
+                                const ConstScalarField& ga, const ConstScalarField& sa, const ConstScalarField& gc,
+                                const ConstScalarField& sc, const IndexView& mode, const IndexView& limit) {
   const Real ac = mp.deliquescence_activity;
   Index changes = 0;
   Kokkos::parallel_reduce(
       GF_LABEL("bag::condensation_modes"), CellPolicy(0, n),
       KOKKOS_LAMBDA(Index i, Index & acc) {
         if (!(eps(i) > 0 && rhob(i) > 0)) return;
+        if (limit(i) == LimitCandidate && X_old(i) + dt * (ga(i) * rv(i) + sa(i)) / rhob(i) < 0) {
+          limit(i) = LimitApplied;
+          ++acc;
+        }
         const int m = mode(i);
         if (m == ModeOff) {
           if (rv(i) > ac * saturation_vapour_density(T_m(i)) * (1.0 + 1e-12)) {
@@ -200,6 +245,16 @@ BagModel::BagModel(const Mesh& mesh, BagSettings settings) : mesh_(&mesh), setti
   rhs_ = field("rhs", n_);
   inflow_ = field("inflow", n_);
   mode_ = IndexView("granflow::bag::condensation_mode", n_);
+  limit_ = IndexView("granflow::bag::positivity_limit", n_);
+  T_bk_ = field("T_backup", n_);
+  rv_bk_ = field("rho_v_backup", n_);
+  X_bk_ = field("X_backup", n_);
+  W_bk_ = field("W_backup", n_);
+  S_bk_ = field("bridge_mass_backup", n_);
+  neck_bk_ = field("neck_radius_backup", n_);
+  sigma_bk_ = field("strength_backup", n_);
+  mdot_bk_ = field("mdot_backup", n_);
+  mode_bk_ = IndexView("granflow::bag::condensation_mode_backup", n_);
 
   heat_.set_diffusivity(kcell_);  // constant conductivities: face terms once
 }
@@ -296,7 +351,74 @@ void BagModel::set_heat_bcs(Real t_mid) {
   }
 }
 
+void BagModel::backup_state() {
+  Kokkos::deep_copy(T_bk_, T_);
+  Kokkos::deep_copy(rv_bk_, rv_);
+  Kokkos::deep_copy(X_bk_, X_);
+  Kokkos::deep_copy(W_bk_, W_);
+  Kokkos::deep_copy(S_bk_, S_);
+  Kokkos::deep_copy(neck_bk_, neck_);
+  Kokkos::deep_copy(sigma_bk_, sigma_);
+  Kokkos::deep_copy(mdot_bk_, mdot_);
+  Kokkos::deep_copy(mode_bk_, mode_);
+  heat_in_bk_ = heat_in_;
+  heat_gross_bk_ = heat_gross_;
+}
+
+void BagModel::restore_backup() {
+  Kokkos::deep_copy(T_, T_bk_);
+  Kokkos::deep_copy(rv_, rv_bk_);
+  Kokkos::deep_copy(X_, X_bk_);
+  Kokkos::deep_copy(W_, W_bk_);
+  Kokkos::deep_copy(S_, S_bk_);
+  Kokkos::deep_copy(neck_, neck_bk_);
+  Kokkos::deep_copy(sigma_, sigma_bk_);
+  Kokkos::deep_copy(mdot_, mdot_bk_);
+  Kokkos::deep_copy(mode_, mode_bk_);
+  heat_in_ = heat_in_bk_;
+  heat_gross_ = heat_gross_bk_;
+}
+
+// Step with retry: a failed (sub-)step is undone and the rest of the interval is walked in
+// sub-steps of half the size (each halving counted), never coarsening again within this step, so
+// the result depends only on the state and dt (a restart reproduces it bitwise). The message of a
+// failure that persists at dt / 2^max_step_halvings says how far the halving went.
 StepStats BagModel::step(Real t, Real dt) {
+  const int max_h = settings_.max_step_halvings;
+  if (max_h <= 0) return advance(t, dt);
+  StepStats total;
+  total.sub_steps = 0;
+  const Real t_end = t + dt;
+  Real tau = t, h = dt;
+  int level = 0;
+  while (tau < t_end) {
+    const bool last = level == 0 || tau + h >= t_end - 1e-9 * h;
+    const Real hh = last ? t_end - tau : h;
+    backup_state();
+    try {
+      const StepStats s = advance(tau, hh);
+      total.vapour_solves += s.vapour_solves;
+      total.vapour_iterations += s.vapour_iterations;
+      total.heat_iterations += s.heat_iterations;
+      total.condensing_cells = std::max(total.condensing_cells, s.condensing_cells);
+      ++total.sub_steps;
+      tau = last ? t_end : tau + hh;
+    } catch (const NumericalError& e) {
+      restore_backup();
+      if (level >= max_h) {
+        std::ostringstream os;
+        os << e.what() << " (still failing after " << level << " step halvings, at a sub-step of " << hh << " s)";
+        throw NumericalError(os.str());
+      }
+      ++level;
+      ++total.halvings;
+      h = 0.5 * hh;
+    }
+  }
+  return total;
+}
+
+StepStats BagModel::advance(Real t, Real dt) {
   StepStats st;
   const Index n = n_;
   const MoistureProps& mp = settings_.moisture;
@@ -311,9 +433,12 @@ StepStats BagModel::step(Real t, Real dt) {
     auto W_old = W_old_;
     auto eps = eps_;
     auto mode = mode_;
+    auto limit = limit_;
     Kokkos::parallel_for(
-        GF_LABEL("bag::reset_modes"), CellPolicy(0, n),
-        KOKKOS_LAMBDA(Index i) { mode(i) = (eps(i) > 0 && W_old(i) > 0) ? ModeCondensing : ModeOff; });
+        GF_LABEL("bag::reset_modes"), CellPolicy(0, n), KOKKOS_LAMBDA(Index i) {
+          mode(i) = (eps(i) > 0 && W_old(i) > 0) ? ModeCondensing : ModeOff;
+          limit(i) = 0;
+        });
   }
   Real q_rate = 0;
   try {
@@ -337,12 +462,13 @@ StepStats BagModel::step(Real t, Real dt) {
       Kokkos::deep_copy(rv_sol_, rv_star_);
       int as = 0;
       for (;; ++as) {
-        exchange_coefficients(n, mp, dt, vol_, eps_, rhob_, T_m_, rv_star_, rv_old_, X_old_, W_old_, mode_, ga_, sa_,
+        exchange_coefficients(n, mp, dt, vol_, eps_, rhob_, T_m_, rv_star_, rv_old_, X_old_, W_old_, mode_, limit_, ga_, sa_,
                               gc_, sc_, cap_, rhs_);
         const SolveStats s = vap_.solve(cap_, rhs_, rv_sol_);
         ++st.vapour_solves;
         st.vapour_iterations += s.iterations;
-        const Index changes = update_condensation_modes(n, mp, dt, eps_, rhob_, T_m_, rv_sol_, W_old_, gc_, sc_, mode_);
+        const Index changes = update_condensation_modes(n, mp, dt, eps_, rhob_, T_m_, rv_sol_, X_old_, W_old_, ga_, sa_,
+                                                        gc_, sc_, mode_, limit_);
         if (changes == 0) break;
         if (as + 1 >= settings_.active_set_iterations) {
           std::ostringstream os;
@@ -417,11 +543,10 @@ StepStats BagModel::step(Real t, Real dt) {
 }
 
 namespace {
-// First cell with a non-finite, negative or supersaturated (without condensation) state, or n.
+// First cell with a non-finite, negative or supersaturated (without bridge liquid) state, or n.
 // A free function: nvcc rejects device lambdas in private member functions (check_state).
 Index first_bad_cell(Index n, const ConstScalarField& T, const ConstScalarField& rv, const ConstScalarField& X,
-                     const ConstScalarField& W, const ConstScalarField& S, const ConstScalarField& eps,
-                     const ConstIndexView& mode) {
+                     const ConstScalarField& W, const ConstScalarField& S, const ConstScalarField& eps) {
   Index bad = n;
   Kokkos::parallel_reduce(
       GF_LABEL("bag::check_state"), CellPolicy(0, n),
@@ -430,7 +555,8 @@ Index first_bad_cell(Index n, const ConstScalarField& T, const ConstScalarField&
         if (eps(i) > 0) {
           ok = ok && math::isfinite(rv(i)) && math::isfinite(X(i)) && math::isfinite(W(i)) && math::isfinite(S(i));
           ok = ok && rv(i) >= 0 && X(i) >= 0 && W(i) >= 0;
-          if (ok && mode(i) == ModeOff && rv(i) > saturation_vapour_density(T(i)) * (1.0 + 1e-6)) ok = false;
+          // Supersaturated without bridge liquid (mode off, or dried out within the step).
+          if (ok && !(W(i) > 0) && rv(i) > saturation_vapour_density(T(i)) * (1.0 + 1e-6)) ok = false;
         }
         if (!ok && i < first) first = i;
       },
@@ -441,7 +567,7 @@ Index first_bad_cell(Index n, const ConstScalarField& T, const ConstScalarField&
 
 void BagModel::check_state(Real t) const {
   const Index n = n_;
-  const Index bad = first_bad_cell(n, T_, rv_, X_, W_, S_, eps_, mode_);
+  const Index bad = first_bad_cell(n, T_, rv_, X_, W_, S_, eps_);
   if (bad >= n) return;  // the Min reducer starts at the largest Index
   auto sub = [&](const ScalarField& f) { return value_at(f, bad); };
   const Real tv = sub(T_), rvv = sub(rv_), xv = sub(X_), wv = sub(W_), sv = sub(S_);

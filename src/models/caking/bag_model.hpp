@@ -16,7 +16,11 @@
 // linearised about the latest iterate, X^{n+1} is eliminated exactly from the implicit sorption
 // law, and the result enters the vapour matrix as a positive diagonal term. The vapour system
 // stays SPD and an M-matrix (no sign-changing or negative vapour), and the exchange is exact for
-// the linearised isotherm at any k_m dt. Condensation is a complementarity (W >= 0) handled by a
+// the linearised isotherm at any k_m dt. The linearisation is limited so that the vapour
+// right-hand side stays >= 0, and, in cells where the tangent solve took X below zero (flagged and
+// re-solved in the active-set loop), so that X^{n+1} > 0 for every rho_v >= 0 (a flatter line
+// through the same point): adsorbed moisture and vapour stay non-negative at any dt, and the Picard
+// fixed point is still the nonlinear isotherm's. Condensation is a complementarity (W >= 0) handled by a
 // small active-set loop: cells switch off -> condensing -> dried-out (evaporating exactly the
 // liquid they hold), each switch followed by a re-solve. Temperature then takes the latent heat of
 // the exchanged mass as a known source. `picard_passes` (default 2) repeats moisture -> heat with
@@ -26,7 +30,8 @@
 // is the vapour's own balance (face fluxes minus storage), the adsorbed moisture taking what the
 // bridge liquid does not. Total water and energy therefore change only by round-off and by the
 // boundary heat flow, whatever the solver residual; CG stops at a residual 1e-12 of the step's
-// initial one, so a state at rest stays at rest.
+// initial one, so a state at rest stays at rest. A step whose end state still violates a bound
+// (or whose solves fail) is undone and redone in halves (BagSettings::max_step_halvings), counted.
 #pragma once
 
 #include <string>
@@ -79,6 +84,10 @@ struct BagSettings {
   std::vector<HeatBC> heat_bcs;      // patches not listed are adiabatic; moisture is closed everywhere
   int picard_passes = 2;
   int active_set_iterations = 20;
+  // A step that fails (a bound violated, the active set not settling, CG not converging) is undone
+  // and retried as sub-steps of half the size, down to dt / 2^max_step_halvings; every halving is
+  // counted (StepStats::halvings, the scene's summary). 0: fail at once.
+  int max_step_halvings = 8;
   SolverSettings solver;
 };
 
@@ -94,6 +103,8 @@ struct BagDiagnostics {
 struct StepStats {
   int vapour_solves = 0, vapour_iterations = 0, heat_iterations = 0;
   int condensing_cells = 0;
+  int halvings = 0;   // sub-step halvings this step needed (0: it went through at the full dt)
+  int sub_steps = 1;  // sub-steps it took
 };
 
 class BagModel {
@@ -104,7 +115,8 @@ class BagModel {
   // isotherm's activity (above the deliquescence point the excess becomes bridge liquid).
   void initialise_equilibrium(Real temp_k, Real x0);
   // Advances from t to t + dt. Throws NumericalError (field, cell, position, time) on NaN,
-  // negative moisture or supersaturation without condensation.
+  // negative moisture or supersaturation without condensation that persists when the step is
+  // retried in halves down to dt / 2^max_step_halvings (see BagSettings).
   StepStats step(Real t, Real dt);
 
   BagDiagnostics diagnostics() const;
@@ -133,6 +145,9 @@ class BagModel {
   void restore(const CheckpointState& s, const std::string& prefix);
 
  private:
+  StepStats advance(Real t, Real dt);  // one backward-Euler step, no retry
+  void backup_state();
+  void restore_backup();
   void set_heat_bcs(Real t_mid);
   void check_state(Real t) const;
 
@@ -148,6 +163,11 @@ class BagModel {
   ScalarField T_old_, rv_old_, X_old_, W_old_, T_m_, rv_star_, rv_sol_, T_sol_;
   ScalarField ga_, sa_, gc_, sc_, cap_, rhs_, inflow_;
   IndexView mode_;
+  IndexView limit_;  // per cell and step: the lower positivity bound of the sorption line applies
+  // The state at the start of a (sub-)step, restored when it must be retried in halves.
+  ScalarField T_bk_, rv_bk_, X_bk_, W_bk_, S_bk_, neck_bk_, sigma_bk_, mdot_bk_;
+  IndexView mode_bk_;
+  Real heat_in_bk_ = 0, heat_gross_bk_ = 0;
   Real T0_ = 293.15;
   Real water0_ = 0, energy0_ = 0, heat_in_ = 0, heat_gross_ = 0;
 };
