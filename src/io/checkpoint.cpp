@@ -9,6 +9,7 @@
 
 #include <algorithm>
 #include <cctype>
+#include <cerrno>
 #include <chrono>
 #include <csignal>
 #include <cstdio>
@@ -88,6 +89,12 @@ std::size_t count(const std::vector<std::uint64_t>& dims) {
 
 // ---- writing ----------------------------------------------------------------------------------
 
+// The system's reason for a failed fsync when it is one a full disk or a file size limit gives.
+std::string io_reason(int err) {
+  if (err == ENOSPC || err == EDQUOT || err == EFBIG || err == EIO) return std::string(": ") + std::strerror(err);
+  return "";
+}
+
 void h5check(herr_t e, const std::string& what) {
   if (e < 0) throw OutputError(what);
 }
@@ -118,7 +125,7 @@ void write_data(hid_t loc, const std::string& name, hid_t type, const void* data
   H5Obj ds(H5Dcreate2(loc, name.c_str(), type, space.id, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Dclose);
   if (ds.id < 0) throw OutputError(path + ": cannot create dataset " + name);
   if (count(dims) > 0)
-    h5check(H5Dwrite(ds.id, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data), path + ": cannot write " + name + " (disk full?)");
+    h5check(H5Dwrite(ds.id, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data), path + ": cannot write " + name + " (out of memory?)");
   write_attr_scalar<int>(ds.id, "type", H5T_NATIVE_INT, kind, path);
 }
 
@@ -126,8 +133,10 @@ void fsync_path(const std::string& p, bool dir) {
   const int fd = ::open(p.c_str(), dir ? O_RDONLY | O_DIRECTORY : O_RDONLY);
   if (fd < 0) return;
   const int rc = ::fsync(fd);
-  ::close(fd);
-  if (rc != 0 && !dir) throw OutputError(p + ": fsync failed (disk full?)");
+  const int err = errno;
+  const int rc_close = ::close(fd);
+  if ((rc != 0 || rc_close != 0) && !dir)
+    throw OutputError(p + ": fsync failed (disk full?)" + io_reason(rc != 0 ? err : errno));
 }
 
 // ---- reading ----------------------------------------------------------------------------------
@@ -350,37 +359,30 @@ std::vector<std::vector<double>> CheckpointState::table(const std::string& key) 
 void write_checkpoint_file(const std::string& path, const std::string& scene, const std::string& case_text, long step,
                            double time, const CheckpointState& s) {
   H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
-  const std::string tmp = temp_name(path);
-  try {
-    {
-      H5Obj f(H5Fcreate(tmp.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT), H5Fclose);
-      if (f.id < 0) throw OutputError(path + ": cannot create the checkpoint file (is the folder writable?)");
-      write_attr_string(f.id, "format", kFormat, path);
-      write_attr_string(f.id, "scene", scene, path);
-      write_attr_string(f.id, "case_hash", hex64(fnv1a64(case_text.data(), case_text.size())), path);
-      write_attr_scalar<long long>(f.id, "step", H5T_NATIVE_LLONG, step, path);
-      write_attr_scalar<double>(f.id, "time", H5T_NATIVE_DOUBLE, time, path);
-      write_attr_string(f.id, "checksum", hex64(payload_checksum(scene, case_text, step, time, s)), path);
-      write_data(f.id, "case", H5T_NATIVE_UCHAR, case_text.data(), {case_text.size()}, 0, path);
-      H5Obj g(H5Gcreate2(f.id, "state", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Gclose);
-      if (g.id < 0) throw OutputError(path + ": cannot create group /state");
-      for (const auto& [key, e] : s.entries()) {
-        const int kind = static_cast<int>(e.type);
-        switch (e.type) {
-          case CheckpointState::Type::F64: write_data(g.id, key, H5T_NATIVE_DOUBLE, e.f64.data(), e.dims, kind, path); break;
-          case CheckpointState::Type::I64: write_data(g.id, key, H5T_NATIVE_INT64, e.i64.data(), e.dims, kind, path); break;
-          case CheckpointState::Type::Text: write_data(g.id, key, H5T_NATIVE_UCHAR, e.text.data(), e.dims, kind, path); break;
+  // Built in memory and written with checked write/fsync/close (write_h5_file_atomic): a full disk
+  // fails a plain write() that names this path, the temporary is removed, nothing is renamed.
+  write_h5_file_atomic(
+      path,
+      [&](hid_t f) {
+        write_attr_string(f, "format", kFormat, path);
+        write_attr_string(f, "scene", scene, path);
+        write_attr_string(f, "case_hash", hex64(fnv1a64(case_text.data(), case_text.size())), path);
+        write_attr_scalar<long long>(f, "step", H5T_NATIVE_LLONG, step, path);
+        write_attr_scalar<double>(f, "time", H5T_NATIVE_DOUBLE, time, path);
+        write_attr_string(f, "checksum", hex64(payload_checksum(scene, case_text, step, time, s)), path);
+        write_data(f, "case", H5T_NATIVE_UCHAR, case_text.data(), {case_text.size()}, 0, path);
+        H5Obj g(H5Gcreate2(f, "state", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Gclose);
+        if (g.id < 0) throw OutputError(path + ": cannot create group /state");
+        for (const auto& [key, e] : s.entries()) {
+          const int kind = static_cast<int>(e.type);
+          switch (e.type) {
+            case CheckpointState::Type::F64: write_data(g.id, key, H5T_NATIVE_DOUBLE, e.f64.data(), e.dims, kind, path); break;
+            case CheckpointState::Type::I64: write_data(g.id, key, H5T_NATIVE_INT64, e.i64.data(), e.dims, kind, path); break;
+            case CheckpointState::Type::Text: write_data(g.id, key, H5T_NATIVE_UCHAR, e.text.data(), e.dims, kind, path); break;
+          }
         }
-      }
-      h5check(H5Fflush(f.id, H5F_SCOPE_GLOBAL), path + ": flush failed (disk full?)");
-    }
-    fsync_path(tmp, false);
-  } catch (...) {
-    std::error_code ec;
-    fs::remove(tmp, ec);
-    throw;
-  }
-  commit_temp_file(tmp, path);
+      },
+      true);
   fsync_path(fs::path(path).parent_path().string(), true);
 }
 

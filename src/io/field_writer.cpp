@@ -1,11 +1,18 @@
 // HDF5 (C API) field files and the XDMF time-series index.
 #include "io/field_writer.hpp"
 
+#include <fcntl.h>
 #include <hdf5.h>
+#include <unistd.h>
 
+#include <cerrno>
 #include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <functional>
 #include <fstream>
 #include <sstream>
+#include <type_traits>
 
 #include "core/error.hpp"
 #include "io/output.hpp"
@@ -21,11 +28,18 @@ struct H5Handle {
   ~H5Handle() {
     if (id >= 0) close(id);
   }
+  // Closes now and reports the result (a file's close writes its last metadata, and may fail).
+  herr_t close_now() {
+    const herr_t e = id >= 0 ? close(id) : 0;
+    id = -1;
+    return e;
+  }
 };
 
 void check(herr_t e, const std::string& what) {
   if (e < 0) throw OutputError(what);
 }
+
 
 void write_dataset(hid_t file, const std::string& name, hid_t type, const void* data, const std::vector<hsize_t>& dims,
                    const std::string& path) {
@@ -35,7 +49,7 @@ void write_dataset(hid_t file, const std::string& name, hid_t type, const void* 
   H5Pset_create_intermediate_group(lcpl.id, 1);
   H5Handle ds{H5Dcreate2(file, name.c_str(), type, space.id, lcpl.id, H5P_DEFAULT, H5P_DEFAULT), H5Dclose};
   if (ds.id < 0) throw OutputError(path + ": cannot create dataset " + name);
-  check(H5Dwrite(ds.id, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data), path + ": cannot write " + name + " (disk full?)");
+  check(H5Dwrite(ds.id, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data), path + ": cannot write " + name + " (out of memory?)");
 }
 
 void write_string_attr(hid_t obj, const std::string& name, const std::string& value, const std::string& path) {
@@ -78,6 +92,50 @@ void push_nodes(std::vector<long long>& out, CellShape s, const Index* n) {
 void with_h5_errors_silenced() { H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr); }
 
 }  // namespace
+
+static_assert(std::is_same_v<hid_t, std::int64_t>, "write_h5_file_atomic passes hid_t as int64_t");
+
+void write_h5_file_atomic(const std::string& path, const std::function<void(std::int64_t)>& fill, bool sync) {
+  with_h5_errors_silenced();
+  std::vector<unsigned char> image;
+  {
+    H5Handle fapl{H5Pcreate(H5P_FILE_ACCESS), H5Pclose};
+    if (fapl.id < 0 || H5Pset_fapl_core(fapl.id, 1 << 20, 0) < 0)
+      throw OutputError(path + ": cannot set up the in-memory HDF5 file");
+    H5Handle f{H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, fapl.id), H5Fclose};
+    if (f.id < 0) throw OutputError(path + ": cannot create the HDF5 file in memory");
+    fill(f.id);
+    check(H5Fflush(f.id, H5F_SCOPE_GLOBAL), path + ": cannot finish the HDF5 file in memory");
+    const ssize_t n = H5Fget_file_image(f.id, nullptr, 0);
+    if (n <= 0) throw OutputError(path + ": cannot get the HDF5 file image");
+    image.resize(static_cast<std::size_t>(n));
+    if (H5Fget_file_image(f.id, image.data(), image.size()) != n) throw OutputError(path + ": cannot get the HDF5 file image");
+    check(f.close_now(), path + ": cannot close the in-memory HDF5 file");
+  }
+  const std::string tmp = temp_name(path);
+  auto fail = [&](const std::string& what, int err, int fd) {
+    if (fd >= 0) ::close(fd);
+    std::error_code ec;
+    std::filesystem::remove(tmp, ec);
+    throw OutputError(path + ": " + what + ": " + std::strerror(err));
+  };
+  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (fd < 0) {
+    const int err = errno;
+    throw OutputError(path + ": cannot create the file (is the folder writable?): " + std::strerror(err));
+  }
+  std::size_t done = 0;
+  while (done < image.size()) {
+    const ssize_t w = ::write(fd, image.data() + done, image.size() - done);
+    if (w < 0 && errno == EINTR) continue;
+    if (w <= 0) fail("write failed after " + std::to_string(done) + " of " + std::to_string(image.size()) + " bytes",
+                     w < 0 ? errno : ENOSPC, fd);
+    done += static_cast<std::size_t>(w);
+  }
+  if (sync && ::fsync(fd) != 0) fail("fsync failed", errno, fd);
+  if (::close(fd) != 0) fail("close failed", errno, -1);
+  commit_temp_file(tmp, path);
+}
 
 HostField to_host(const std::string& name, const ScalarField& f, Index n_owned) {
   auto h = Kokkos::create_mirror_view_and_copy(HostMemSpace(), f);
@@ -123,42 +181,32 @@ FieldWriter::FieldWriter(std::string dir, const Mesh& mesh, std::string resolved
     for (Index c = 0; c < n_cells_; ++c) region[c] = r(c);
   }
   const std::string path = join_path(dir_, "mesh.h5");
-  const std::string tmp = temp_name(path);
-  {
-    H5Handle f{H5Fcreate(tmp.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT), H5Fclose};
-    if (f.id < 0) throw OutputError(path + ": cannot create the HDF5 file (is the folder writable?)");
-    write_dataset(f.id, "/points", H5T_NATIVE_DOUBLE, pts.data(), {static_cast<hsize_t>(n_points_), 3}, path);
-    write_dataset(f.id, "/topology", H5T_NATIVE_LLONG, topo.data(), {static_cast<hsize_t>(topo.size())}, path);
-    write_dataset(f.id, "/cell_volume", H5T_NATIVE_DOUBLE, vol.data(), {static_cast<hsize_t>(n_cells_)}, path);
-    write_dataset(f.id, "/cell_region", H5T_NATIVE_INT, region.data(), {static_cast<hsize_t>(n_cells_)}, path);
-    write_string_attr(f.id, "case", resolved_case_, path);
-    check(H5Fflush(f.id, H5F_SCOPE_GLOBAL), path + ": flush failed (disk full?)");
-  }
-  commit_temp_file(tmp, path);
+  write_h5_file_atomic(path, [&](hid_t f) {
+    write_dataset(f, "/points", H5T_NATIVE_DOUBLE, pts.data(), {static_cast<hsize_t>(n_points_), 3}, path);
+    write_dataset(f, "/topology", H5T_NATIVE_LLONG, topo.data(), {static_cast<hsize_t>(topo.size())}, path);
+    write_dataset(f, "/cell_volume", H5T_NATIVE_DOUBLE, vol.data(), {static_cast<hsize_t>(n_cells_)}, path);
+    write_dataset(f, "/cell_region", H5T_NATIVE_INT, region.data(), {static_cast<hsize_t>(n_cells_)}, path);
+    write_string_attr(f, "case", resolved_case_, path);
+  }, false);
 }
 
 void FieldWriter::write(double time, const std::vector<HostField>& fields) {
   char name[64];
   std::snprintf(name, sizeof(name), "fields_%06d.h5", outputs());
   const std::string path = join_path(dir_, name);
-  const std::string tmp = temp_name(path);
   std::vector<std::string> names;
-  {
-    H5Handle f{H5Fcreate(tmp.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT), H5Fclose};
-    if (f.id < 0) throw OutputError(path + ": cannot create the HDF5 file (is the folder writable?)");
+  write_h5_file_atomic(path, [&](hid_t f) {
     for (const auto& fld : fields) {
       if (static_cast<Index>(fld.values.size()) != n_cells_)
         throw OutputError(path + ": field " + fld.name + " has " + std::to_string(fld.values.size()) +
                           " values for " + std::to_string(n_cells_) + " cells");
-      write_dataset(f.id, "/fields/" + fld.name, H5T_NATIVE_DOUBLE, fld.values.data(),
-                    {static_cast<hsize_t>(n_cells_)}, path);
+      write_dataset(f, "/fields/" + fld.name, H5T_NATIVE_DOUBLE, fld.values.data(), {static_cast<hsize_t>(n_cells_)},
+                    path);
       names.push_back(fld.name);
     }
-    write_dataset(f.id, "/time", H5T_NATIVE_DOUBLE, &time, {1}, path);
-    write_string_attr(f.id, "case", resolved_case_, path);
-    check(H5Fflush(f.id, H5F_SCOPE_GLOBAL), path + ": flush failed (disk full?)");
-  }
-  commit_temp_file(tmp, path);
+    write_dataset(f, "/time", H5T_NATIVE_DOUBLE, &time, {1}, path);
+    write_string_attr(f, "case", resolved_case_, path);
+  }, false);
   times_.push_back(time);
   names_.push_back(names);
   write_xdmf();

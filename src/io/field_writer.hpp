@@ -3,6 +3,8 @@
 // field, the simulated time and the resolved case. All files are written atomically.
 #pragma once
 
+#include <cstdint>
+#include <functional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -21,6 +23,14 @@ struct HostField {
 HostField to_host(const std::string& name, const ScalarField& f, Index n_owned);
 std::vector<HostField> to_host(const std::string& name, const CellField& f, Index n_owned,
                                const std::vector<std::string>& class_names = {});
+
+// Writes an HDF5 file atomically: `fill` builds it in memory (HDF5 core driver, no backing store,
+// given the file id as an int64_t hid_t), then the image is written to "<path>.tmp.<pid>" with
+// every write (and, with `sync`, the fsync) and close checked, and renamed onto `path`. HDF5 never
+// writes to the disk itself, so a full disk is a plain failed write() naming `path` and errno, and
+// no half-open HDF5 file is left behind (whose close at exit the library could not complete).
+// On any failure the temporary is removed and OutputError thrown.
+void write_h5_file_atomic(const std::string& path, const std::function<void(std::int64_t)>& fill, bool sync);
 
 class FieldWriter {
  public:

@@ -30,16 +30,28 @@ void commit_temp_file(const std::string& tmp, const std::string& path) {
 
 void write_file_atomic(const std::string& path, const std::function<void(std::ostream&)>& fill) {
   const std::string tmp = temp_name(path);
+  auto discard = [&] {
+    std::error_code ec;
+    fs::remove(tmp, ec);
+  };
   {
     std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
     if (!out) throw OutputError(path + ": cannot create the file (is the folder writable?)");
-    fill(out);
-    out.flush();
-    if (!out) {
+    try {
+      fill(out);
+    } catch (...) {
       out.close();
-      std::error_code ec;
-      fs::remove(tmp, ec);
-      throw OutputError(path + ": write failed (disk full?)");
+      discard();
+      throw;
+    }
+    // A write that fails for want of space (ENOSPC, EDQUOT, EFBIG) sets badbit at the write, the
+    // flush or the close: all three are checked before the file may be renamed into place.
+    out.flush();
+    const bool flushed = static_cast<bool>(out);
+    out.close();
+    if (!flushed || out.fail()) {
+      discard();
+      throw OutputError(path + ": write failed (disk full or file size limit?)");
     }
   }
   commit_temp_file(tmp, path);

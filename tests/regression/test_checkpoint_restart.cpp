@@ -3,13 +3,16 @@
 // index bitwise identical to an uninterrupted run (advect and bag_storage, Serial); a corrupted
 // newest checkpoint is detected and the previous one used, with a warning; SIGTERM writes a final
 // checkpoint and exits 5; a restart with another case is refused naming the key; a checkpoint
-// folder that cannot be written is an output error (exit 4).
+// folder that cannot be written is an output error (exit 4); a real "full disk" (RLIMIT_FSIZE in
+// the child, so write() fails with EFBIG) in the middle of a run is an output error naming the
+// file, leaves no half-written file, and the last good checkpoint restarts bitwise.
 //
 // The random delays are drawn from std::random_device; the seed is printed, and
 // GRANFLOW_TEST_SEED=<n> replays a run.
 #include <gtest/gtest.h>
 #include <hdf5.h>
 #include <signal.h>
+#include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
 #include <fcntl.h>
@@ -57,13 +60,20 @@ Args with(Args a, const std::vector<std::string>& extra) {
   return a;
 }
 
-pid_t spawn(const Args& args, const fs::path& log) {
+// `file_size_limit` > 0: the child runs under RLIMIT_FSIZE of that many bytes with SIGXFSZ
+// ignored, so a write past it fails with EFBIG, as a write to a full disk fails with ENOSPC.
+pid_t spawn(const Args& args, const fs::path& log, rlim_t file_size_limit = 0) {
   const pid_t pid = ::fork();
   if (pid == 0) {
     const int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644);
     if (fd >= 0) {
       ::dup2(fd, 1);
       ::dup2(fd, 2);
+    }
+    if (file_size_limit > 0) {
+      ::signal(SIGXFSZ, SIG_IGN);  // kept across execv
+      const struct rlimit lim{file_size_limit, file_size_limit};
+      if (::setrlimit(RLIMIT_FSIZE, &lim) != 0) ::_exit(126);
     }
     std::vector<char*> argv;
     std::string bin = GRANFLOW_BINARY;
@@ -392,4 +402,61 @@ TEST(CheckpointRestart, UnwritableCheckpointFolderIsAnOutputError) {
   EXPECT_NE(text.find("granflow: output error: " + (out / "checkpoints").string() + ": cannot create the checkpoint folder"),
             std::string::npos)
       << text;
+}
+
+// A full disk in the middle of a run. The bag case checkpoints every 40 steps; its checkpoints grow
+// with the profile text they carry (one block per output time), so a file size limit between the
+// first checkpoints' size and the size after the next output time lets the early checkpoints,
+// mesh.h5, the field files and profiles.csv be written and makes a later checkpoint fail part-way.
+// The limits are taken from an uninterrupted run of the same case (also the bitwise reference).
+TEST(CheckpointRestart, FullDiskMidRunIsAnOutputErrorAndTheLastGoodCheckpointRestartsBitwise) {
+  const Args extra{"--set", "checkpoint.keep=1000"};
+  const fs::path ref = scratch("bag_full_disk_reference");
+  ASSERT_EQ(run_to_end(with(bag_args(ref), extra), ref.string() + ".log"), 0) << slurp(ref.string() + ".log");
+  const auto all = granflow::list_checkpoints((ref / "checkpoints").string());
+  ASSERT_GE(all.size(), 6u);
+  const auto first_size = fs::file_size(all.front().second);
+  std::size_t k_fail = 0;
+  for (std::size_t k = 1; k < all.size() && k_fail == 0; ++k)
+    if (fs::file_size(all[k].second) > first_size + 8192) k_fail = k;
+  ASSERT_GT(k_fail, 0u) << "the checkpoints do not grow; the test cannot place the limit";
+  const rlim_t limit = (first_size + fs::file_size(all[k_fail].second)) / 2;
+  for (const char* f : {"mesh.h5", "fields_000000.h5", "fields_000001.h5", "fields.xdmf"})
+    ASSERT_LT(fs::file_size(ref / f), limit) << f << " would fail before the checkpoint";
+  std::printf("file size limit %llu bytes: checkpoints of steps %ld..%ld fit (%llu bytes), step %ld does not (%llu)\n",
+              static_cast<unsigned long long>(limit), all.front().first, all[k_fail - 1].first,
+              static_cast<unsigned long long>(first_size), all[k_fail].first,
+              static_cast<unsigned long long>(fs::file_size(all[k_fail].second)));
+
+  const fs::path out = scratch("bag_full_disk");
+  const fs::path log = out.string() + ".log";
+  const Args a = with(bag_args(out), extra);
+  const int code = wait_exit(spawn(a, log, limit));
+  const std::string text = slurp(log);
+  ASSERT_EQ(code, 4) << text;
+  // The message names the file that could not be written and the checkpoint that is kept.
+  const fs::path failed = out / "checkpoints" / fs::path(all[k_fail].second).filename();
+  const fs::path kept = out / "checkpoints" / fs::path(all[k_fail - 1].second).filename();
+  EXPECT_NE(text.find("granflow: output error: " + failed.string() + ": "), std::string::npos) << text;
+  EXPECT_NE(text.find("File too large"), std::string::npos) << "the system's reason: " << text;
+  EXPECT_NE(text.find("the previous checkpoint " + kept.string() + " is kept"), std::string::npos) << text;
+  // Nothing half-written under a final name, no temporary left, no summary.
+  EXPECT_FALSE(fs::exists(failed));
+  EXPECT_FALSE(fs::exists(out / "summary.json"));
+  for (const auto& e : fs::recursive_directory_iterator(out))
+    EXPECT_EQ(e.path().string().find(".tmp."), std::string::npos) << "leftover " << e.path();
+  // Every checkpoint that is there is complete and valid; the newest is the last good one.
+  const auto left = granflow::list_checkpoints((out / "checkpoints").string());
+  ASSERT_EQ(left.size(), k_fail);
+  for (const auto& [step, path] : left) {
+    const granflow::Checkpoint c = granflow::read_checkpoint_file(path, nullptr, nullptr);
+    EXPECT_EQ(c.step, step) << path;
+  }
+  EXPECT_EQ(left.back().second, kept.string());
+
+  // The disk has room again: --restart continues from it and ends bitwise equal to the reference.
+  const fs::path rlog = out.string() + ".restart.log";
+  ASSERT_EQ(run_to_end(with(a, {"--restart"}), rlog), 0) << slurp(rlog);
+  EXPECT_NE(slurp(rlog).find("restart from " + kept.string()), std::string::npos) << slurp(rlog);
+  expect_same_results(ref, out);
 }
