@@ -371,6 +371,7 @@ class BagStorageScene : public Scene {
       } catch (const NumericalError& e) {  // name the case and the key that controls the step
         std::ostringstream os;
         os << file_ << ": time.dt_s = " << dt_ << " s: " << e.what() << " (try a smaller time.dt_s or more time.picard_passes)";
+        ck.write_diagnostic(steps, t, save, os.str());  // the model's state where the step failed
         throw NumericalError(os.str());
       }
       vapour_solves += ss.vapour_solves;
