@@ -144,8 +144,11 @@ class BagModel {
   void save(CheckpointState& s, const std::string& prefix) const;
   void restore(const CheckpointState& s, const std::string& prefix);
 
+  // One backward-Euler step, no retry (step() wraps it with the halving fallback). Public only
+  // because nvcc refuses extended device lambdas inside private member functions.
+  StepStats advance(Real t, Real dt);
+
  private:
-  StepStats advance(Real t, Real dt);  // one backward-Euler step, no retry
   void backup_state();
   void restore_backup();
   void set_heat_bcs(Real t_mid);
