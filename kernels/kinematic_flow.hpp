@@ -239,7 +239,7 @@ struct SurfaceParams {
 //    last step (shared by the layer's cells by height), so the surface does not overshoot below
 //    the repose angle whatever dt is; into the channel there is no such cap.
 //  - the repose envelope: across the face from a column to its parent column (the neighbour one
-//    step nearer the channel), a column that stands above env (the lowest surface the downstream
+//    step nearer the channel, or nearer the axis inside the channel), a column that stands above env (the lowest surface the downstream
 //    surface allows, see repose_envelope) also spills every cell above env, up to the material
 //    above env. Without it a slope steeper than the repose angle only relaxes by neighbour
 //    exchanges, one column per step, so a crater N columns wide needs ~N^2 steps to reach the
@@ -298,7 +298,8 @@ inline void surface_rates(const ExecSpace& exec, const MeshViews& m, const FlowT
           // The layer's cells share the slope-restoring volume by their height, plus what the
           // receiver passed on in the last step (so a chain of cells carries a steady surface
           // flow at a small excess slope); a cell above the envelope may give its material above
-          // it. Into the channel there is no cap: it carries the material away.
+          // it. From the crater into the channel there is no cap: the channel carries the
+          // material away; between two channel cells the cap holds (no sloshing).
           if (!channel_cell(R) || channel_cell(D)) {
             Real v = drop > 0 ? sp.restore * th.phi_flow * drop / (1.0 / aD + 1.0 / aR) * math::min(1.0, hD / sp.layer_m)
                               : 0.0;

@@ -141,7 +141,8 @@ KinematicFlow::KinematicFlow(const Mesh& mesh, KinematicOptions opt, Real phi_fl
   }
   // Column tree for the repose envelope: each column's parent is its side neighbour column
   // nearest the channel (horizontal distance from the bottom cells' centroids to the nearest
-  // channel column), provided that is nearer than itself; channel columns are the roots.
+  // channel column), provided that is nearer than itself; inside the channel the parent is the
+  // neighbour channel column nearest the axis, and the axis columns are the roots.
   std::vector<Index> col_parent, lvl_off{0}, lvl_cols;
   std::vector<Real> col_dist, col_tan;
   std::vector<Index> col_of(nc, -1);

@@ -4,9 +4,10 @@
 // Nedderman–Tüzün profile at the orifice (so the field is discretely divergence-free in full
 // material); material outside the channel is stagnant unless the free surface moves it: surface
 // avalanches hold the free surface at the angle of repose and loose material settles. See
-// kernels/kinematic_flow.hpp for the fluxes and the per-step budgets that keep 0 <= f_i and
-// phi <= phi_flow < phi_max by construction. Works on layered bin meshes (wedge, 3D cylinder,
-// extruded Gmsh bins) with the z axis vertical.
+// kernels/kinematic_flow.hpp for the fluxes, the repose envelope on the tree of columns (material
+// above the cone the downstream surface allows avalanches at once, mesh-independently) and the
+// per-step budgets that keep 0 <= f_i and phi <= phi_flow < phi_max by construction. Works on
+// layered bin meshes (wedge, 3D cylinder, extruded Gmsh bins) with the z axis vertical.
 #pragma once
 
 #include <string>
