@@ -235,28 +235,22 @@ KinematicFlow::KinematicFlow(const Mesh& mesh, KinematicOptions opt, Real phi_fl
   all_cells_ = dev_idx("all_col_cells", acells);
   col_cells_ = dev_idx("col_cells", cells);
   col_face_ = dev_idx("col_face", faces);
-  col_rate_ = zeros("col_rate", ncol);
   col_of_cell_ = dev_idx("col_of_cell", col_of);
   col_parent_ = dev_idx("col_parent", col_parent);
   lvl_cols_ = dev_idx("level_columns", lvl_cols);
   lvl_off_ = lvl_off;
-  col_dist_ = zeros("col_parent_distance", col_dist.size());
-  col_tan_ = zeros("col_parent_slope", col_tan.size());
+  auto dev_real = [](const char* l, const std::vector<Real>& v) {
+    ScalarField d = zeros(l, static_cast<Index>(v.size()));
+    auto h = Kokkos::create_mirror_view(d);
+    for (std::size_t i = 0; i < v.size(); ++i) h(i) = v[i];
+    Kokkos::deep_copy(d, h);
+    return d;
+  };
+  col_rate_ = dev_real("col_rate", qcol);
+  col_dist_ = dev_real("col_parent_distance", col_dist);
+  col_tan_ = dev_real("col_parent_slope", col_tan);
   env_ = zeros("repose_envelope", col_dist.size());
   {
-    auto h = Kokkos::create_mirror_view(col_dist_);
-    auto ht = Kokkos::create_mirror_view(col_tan_);
-    for (std::size_t k = 0; k < col_dist.size(); ++k) {
-      h(k) = col_dist[k];
-      ht(k) = col_tan[k];
-    }
-    Kokkos::deep_copy(col_dist_, h);
-    Kokkos::deep_copy(col_tan_, ht);
-  }
-  {
-    auto h = Kokkos::create_mirror_view(col_rate_);
-    for (Index k = 0; k < ncol; ++k) h(k) = qcol[k];
-    Kokkos::deep_copy(col_rate_, h);
     auto hc = Kokkos::create_mirror_view(chan_cell_);
     auto hr = Kokkos::create_mirror_view(cell_rate_);
     for (Index c = 0; c < nc; ++c) {
@@ -272,8 +266,10 @@ KinematicFlow::KinematicFlow(const Mesh& mesh, KinematicOptions opt, Real phi_fl
 }
 
 std::size_t KinematicFlow::device_bytes() const {
-  return sizeof(Real) * (Js_.span() * 6 + phi_.span() * 10 + u_.span()) +
-         sizeof(Index) * (up_.span() * 4 + col_cells_.span() * 2) + sizeof(int) * (2 * state_.span() + chan_face_.span());
+  return sizeof(Real) * (Js_.span() * 6 + phi_.span() * 10 + u_.span() + col_dist_.span() * 3) +
+         sizeof(Index) * (up_.span() * 4 + col_cells_.span() * 2 + col_of_cell_.span() + col_parent_.span() +
+                          lvl_cols_.span() + all_cells_.span()) +
+         sizeof(int) * (2 * state_.span() + chan_face_.span());
 }
 
 void KinematicFlow::save(CheckpointState& s, const std::string& prefix) const {
