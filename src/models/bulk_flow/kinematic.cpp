@@ -6,6 +6,7 @@
 #include <map>
 #include <sstream>
 #include <stdexcept>
+#include <type_traits>
 #include <vector>
 
 #include "core/error.hpp"
@@ -223,32 +224,27 @@ KinematicFlow::KinematicFlow(const Mesh& mesh, KinematicOptions opt, Real phi_fl
     qcol[k] = Q_mesh_ * phi_flow * w[k] / wsum;
     for (Index i = off[k]; i < off[k + 1]; ++i) crate[cells[i]] = qcol[k];
   }
-  auto dev_idx = [](const char* l, const std::vector<Index>& v) {
-    IndexView d(std::string("granflow::kinematic::") + l, v.size());
+  // Host vector -> new device View of the same element type (Index or Real).
+  auto to_device = [](const char* l, const auto& v) {
+    using T = typename std::decay_t<decltype(v)>::value_type;
+    Kokkos::View<T*, Layout, MemSpace> d(std::string("granflow::kinematic::") + l, v.size());
     auto h = Kokkos::create_mirror_view(d);
     for (std::size_t i = 0; i < v.size(); ++i) h(i) = v[i];
     Kokkos::deep_copy(d, h);
     return d;
   };
-  col_off_ = dev_idx("col_off", off);
-  all_off_ = dev_idx("all_col_off", aoff);
-  all_cells_ = dev_idx("all_col_cells", acells);
-  col_cells_ = dev_idx("col_cells", cells);
-  col_face_ = dev_idx("col_face", faces);
-  col_of_cell_ = dev_idx("col_of_cell", col_of);
-  col_parent_ = dev_idx("col_parent", col_parent);
-  lvl_cols_ = dev_idx("level_columns", lvl_cols);
+  col_off_ = to_device("col_off", off);
+  all_off_ = to_device("all_col_off", aoff);
+  all_cells_ = to_device("all_col_cells", acells);
+  col_cells_ = to_device("col_cells", cells);
+  col_face_ = to_device("col_face", faces);
+  col_of_cell_ = to_device("col_of_cell", col_of);
+  col_parent_ = to_device("col_parent", col_parent);
+  lvl_cols_ = to_device("level_columns", lvl_cols);
   lvl_off_ = lvl_off;
-  auto dev_real = [](const char* l, const std::vector<Real>& v) {
-    ScalarField d = zeros(l, static_cast<Index>(v.size()));
-    auto h = Kokkos::create_mirror_view(d);
-    for (std::size_t i = 0; i < v.size(); ++i) h(i) = v[i];
-    Kokkos::deep_copy(d, h);
-    return d;
-  };
-  col_rate_ = dev_real("col_rate", qcol);
-  col_dist_ = dev_real("col_parent_distance", col_dist);
-  col_tan_ = dev_real("col_parent_slope", col_tan);
+  col_rate_ = to_device("col_rate", qcol);
+  col_dist_ = to_device("col_parent_distance", col_dist);
+  col_tan_ = to_device("col_parent_slope", col_tan);
   env_ = zeros("repose_envelope", col_dist.size());
   {
     auto hc = Kokkos::create_mirror_view(chan_cell_);

@@ -351,32 +351,30 @@ void BagModel::set_heat_bcs(Real t_mid) {
   }
 }
 
-void BagModel::backup_state() {
-  Kokkos::deep_copy(T_bk_, T_);
-  Kokkos::deep_copy(rv_bk_, rv_);
-  Kokkos::deep_copy(X_bk_, X_);
-  Kokkos::deep_copy(W_bk_, W_);
-  Kokkos::deep_copy(S_bk_, S_);
-  Kokkos::deep_copy(neck_bk_, neck_);
-  Kokkos::deep_copy(sigma_bk_, sigma_);
-  Kokkos::deep_copy(mdot_bk_, mdot_);
-  Kokkos::deep_copy(mode_bk_, mode_);
-  heat_in_bk_ = heat_in_;
-  heat_gross_bk_ = heat_gross_;
-}
-
-void BagModel::restore_backup() {
-  Kokkos::deep_copy(T_, T_bk_);
-  Kokkos::deep_copy(rv_, rv_bk_);
-  Kokkos::deep_copy(X_, X_bk_);
-  Kokkos::deep_copy(W_, W_bk_);
-  Kokkos::deep_copy(S_, S_bk_);
-  Kokkos::deep_copy(neck_, neck_bk_);
-  Kokkos::deep_copy(sigma_, sigma_bk_);
-  Kokkos::deep_copy(mdot_, mdot_bk_);
-  Kokkos::deep_copy(mode_, mode_bk_);
-  heat_in_ = heat_in_bk_;
-  heat_gross_ = heat_gross_bk_;
+// The state a failed (sub-)step must be undone to: to_backup copies it aside, else back.
+void BagModel::copy_backup(bool to_backup) {
+  auto cp = [to_backup](const auto& live, const auto& bk) {
+    if (to_backup)
+      Kokkos::deep_copy(bk, live);
+    else
+      Kokkos::deep_copy(live, bk);
+  };
+  cp(T_, T_bk_);
+  cp(rv_, rv_bk_);
+  cp(X_, X_bk_);
+  cp(W_, W_bk_);
+  cp(S_, S_bk_);
+  cp(neck_, neck_bk_);
+  cp(sigma_, sigma_bk_);
+  cp(mdot_, mdot_bk_);
+  cp(mode_, mode_bk_);
+  if (to_backup) {
+    heat_in_bk_ = heat_in_;
+    heat_gross_bk_ = heat_gross_;
+  } else {
+    heat_in_ = heat_in_bk_;
+    heat_gross_ = heat_gross_bk_;
+  }
 }
 
 // Step with retry: a failed (sub-)step is undone and the rest of the interval is walked in
@@ -394,7 +392,7 @@ StepStats BagModel::step(Real t, Real dt) {
   while (tau < t_end) {
     const bool last = level == 0 || tau + h >= t_end - 1e-9 * h;
     const Real hh = last ? t_end - tau : h;
-    backup_state();
+    copy_backup(true);
     try {
       const StepStats s = advance(tau, hh);
       total.vapour_solves += s.vapour_solves;
@@ -404,7 +402,7 @@ StepStats BagModel::step(Real t, Real dt) {
       ++total.sub_steps;
       tau = last ? t_end : tau + hh;
     } catch (const NumericalError& e) {
-      restore_backup();
+      copy_backup(false);
       if (level >= max_h) {
         std::ostringstream os;
         os << e.what() << " (still failing after " << level << " step halvings, at a sub-step of " << hh << " s)";

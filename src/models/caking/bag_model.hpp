@@ -149,8 +149,7 @@ class BagModel {
   StepStats advance(Real t, Real dt);
 
  private:
-  void backup_state();
-  void restore_backup();
+  void copy_backup(bool to_backup);
   void set_heat_bcs(Real t_mid);
   void check_state(Real t) const;
 
