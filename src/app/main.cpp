@@ -10,6 +10,8 @@
 #include <functional>
 #include <iostream>
 #include <sstream>
+#include <string>
+#include <vector>
 
 #include "core/comm.hpp"
 #include "core/error.hpp"
@@ -85,11 +87,6 @@ int run_figures(const std::string& script, const std::string& out_dir) {
   return rc;
 }
 
-// An output error that every rank throws (raised on rank 0, broadcast).
-struct SharedOutputError : OutputError {
-  using OutputError::OutputError;
-};
-
 // Whether the failure being handled was raised on every rank alike (set by report()).
 bool collective_failure = false;
 
@@ -120,10 +117,34 @@ void on_root(const Comm& comm, const std::function<void()>& what) {
   if (!err.empty()) throw SharedOutputError(err);
 }
 
+// One device per rank: under an MPI launcher, unless the user chose (a --kokkos-device-id /
+// --kokkos-map-device-id-by / --kokkos-num-devices argument, or KOKKOS_DEVICE_ID), Kokkos >= 3.7 is
+// asked to map devices by the node-local MPI rank (device = local rank mod visible devices), so
+// `mpirun -np 4` on a 4-GPU node drives four GPUs, not one. Older Kokkos: pass
+// --kokkos-num-devices=N yourself. Host backends ignore the setting.
+std::vector<char*> with_device_per_rank(int argc, char** argv) {
+  std::vector<char*> args(argv, argv + argc);
+#if defined(KOKKOS_VERSION) && KOKKOS_VERSION >= 30700
+  static char map_by_rank[] = "--kokkos-map-device-id-by=mpi_rank";
+  bool chosen = std::getenv("KOKKOS_DEVICE_ID") != nullptr;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    for (const char* k : {"--kokkos-device-id", "--kokkos-map-device-id-by", "--kokkos-num-devices", "--device-id"})
+      chosen = chosen || a.rfind(k, 0) == 0;
+  }
+  if (launched_by_mpi() && !chosen) args.insert(args.begin() + 1, map_by_rank);
+#endif
+  args.push_back(nullptr);
+  return args;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
-  MpiSession mpi(argc, argv);      // MPI first (only when an MPI launcher started us), then Kokkos
+  MpiSession mpi(argc, argv);  // MPI first (only when an MPI launcher started us), then Kokkos
+  std::vector<char*> kargs = with_device_per_rank(argc, argv);
+  argc = static_cast<int>(kargs.size()) - 1;
+  argv = kargs.data();
   Kokkos::initialize(argc, argv);  // removes --kokkos-* arguments
   const Comm& comm = Comm::world();
   int rc = kOk;
@@ -194,16 +215,13 @@ int main(int argc, char** argv) {
                            std::to_string(comm.size()) +
                            " ranks started); only 'advect' is domain-decomposed so far: run it without mpirun "
                            "or with -np 1");
-        if (comm.parallel() && restart)
-          throw InputError("--restart runs on one MPI rank only so far (" + std::to_string(comm.size()) +
-                           " ranks started): checkpoints of multi-rank runs are not written yet");
         if (out_dir.empty()) out_dir = (fs::path("out") / fs::path(case_path).stem()).string();
         RunContext ctx;
         ctx.out_dir = out_dir;
         ctx.resolved_case = l.file->resolved_yaml();
         ctx.progress = !quiet && comm.root();
         ctx.restart = restart;
-        ctx.handle_signals = !comm.parallel();
+        ctx.handle_signals = true;
         on_root(comm, [&] {
           prepare_output_dir(out_dir, overwrite, restart);
           write_text_atomic(join_path(out_dir, "case.resolved.yaml"), ctx.resolved_case);
@@ -243,7 +261,8 @@ int main(int argc, char** argv) {
       report(comm, false, "output error", e.what());
       rc = kOutput;
     } catch (const Interrupted& e) {
-      report(comm, false, "interrupted", e.what());
+      // The checkpointer agrees on a signal across ranks: every rank stops at the same step.
+      report(comm, true, "interrupted", e.what());
       rc = kInterrupted;
     } catch (const std::exception& e) {
       report(comm, false, "internal error", e.what());

@@ -1,6 +1,8 @@
 // World communicator wrapper; MPI calls only when compiled in and initialised.
 #include "core/comm.hpp"
 
+#include "core/error.hpp"
+
 #include <cstdlib>
 #include <numeric>
 
@@ -156,6 +158,30 @@ std::vector<int> Comm::gatherv(const std::vector<int>& v, int root) const {
 #endif
   (void)root;
   return v;
+}
+
+std::vector<double> Comm::scatterv(const std::vector<double>& all, const std::vector<int>& counts, int root) const {
+#ifdef GRANFLOW_HAVE_MPI
+  if (GF_MPI_ACTIVE) {
+    std::vector<int> displs;
+    if (rank_ == root) {
+      if (static_cast<int>(counts.size()) != size_) throw Error("Comm::scatterv: one count per rank is needed");
+      displs.assign(size_, 0);
+      for (int r = 1; r < size_; ++r) displs[r] = displs[r - 1] + counts[r - 1];
+      if (static_cast<std::size_t>(displs[size_ - 1] + counts[size_ - 1]) != all.size())
+        throw Error("Comm::scatterv: counts do not add up to the data");
+    }
+    int n = 0;
+    MPI_Scatter(counts.data(), 1, MPI_INT, &n, 1, MPI_INT, root, MPI_COMM_WORLD);
+    std::vector<double> mine(static_cast<std::size_t>(n));
+    MPI_Scatterv(all.data(), counts.data(), displs.data(), MPI_DOUBLE, mine.data(), n, MPI_DOUBLE, root,
+                 MPI_COMM_WORLD);
+    return mine;
+  }
+#endif
+  (void)counts;
+  (void)root;
+  return all;
 }
 
 void Comm::bcast(std::vector<int>& v, int root) const {

@@ -34,6 +34,9 @@ class Comm {
   // Variable-length gathers to `root` (concatenated in rank order there; empty elsewhere).
   std::vector<double> gatherv(const std::vector<double>& v, int root = 0) const;
   std::vector<int> gatherv(const std::vector<int>& v, int root = 0) const;
+  // The inverse of gatherv: `all` (read on `root` only) is every rank's piece concatenated in rank
+  // order, `counts` (root only) their lengths; each rank gets its own piece.
+  std::vector<double> scatterv(const std::vector<double>& all, const std::vector<int>& counts, int root = 0) const;
   void bcast(std::vector<int>& v, int root = 0) const;
   void bcast(std::string& s, int root = 0) const;
   void bcast(int& v, int root = 0) const;

@@ -31,6 +31,12 @@ struct OutputError : Error {
   using Error::Error;
 };
 
+// An output failure raised alike on every rank of a multi-rank run (rank 0 failed to write a
+// shared file and told the others): reported once, no MPI_Abort needed.
+struct SharedOutputError : OutputError {
+  using OutputError::OutputError;
+};
+
 // SIGINT/SIGTERM: the time loop wrote a final checkpoint and stopped (CLI exit code 5).
 struct Interrupted : Error {
   using Error::Error;

@@ -17,6 +17,8 @@
 #include <filesystem>
 #include <sstream>
 
+#include "core/comm.hpp"
+#include "core/partition.hpp"
 #include "io/case.hpp"
 #include "io/field_writer.hpp"
 #include "io/output.hpp"
@@ -72,6 +74,7 @@ std::uint64_t payload_checksum(const std::string& scene, const std::string& case
     const std::int32_t type = static_cast<std::int32_t>(e.type);
     h = mix(h, &type, sizeof(type));
     h = mix(h, e.dims.data(), e.dims.size() * sizeof(std::uint64_t));
+    if (e.cells) h = mix(h, "cells", 5);  // only when set: earlier checkpoints keep their sums
     switch (e.type) {
       case CheckpointState::Type::F64: h = mix(h, e.f64.data(), e.f64.size() * sizeof(double)); break;
       case CheckpointState::Type::I64: h = mix(h, e.i64.data(), e.i64.size() * sizeof(std::int64_t)); break;
@@ -117,7 +120,7 @@ void write_attr_scalar(hid_t obj, const char* name, hid_t type, T v, const std::
 }
 
 void write_data(hid_t loc, const std::string& name, hid_t type, const void* data, const std::vector<std::uint64_t>& dims,
-                int kind, const std::string& path) {
+                int kind, const std::string& path, bool cells = false) {
   std::vector<hsize_t> hd(dims.begin(), dims.end());
   H5Obj space(hd.empty() ? H5Screate(H5S_SCALAR) : H5Screate_simple(static_cast<int>(hd.size()), hd.data(), nullptr),
               H5Sclose);
@@ -127,6 +130,7 @@ void write_data(hid_t loc, const std::string& name, hid_t type, const void* data
   if (count(dims) > 0)
     h5check(H5Dwrite(ds.id, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data), path + ": cannot write " + name + " (out of memory?)");
   write_attr_scalar<int>(ds.id, "type", H5T_NATIVE_INT, kind, path);
+  if (cells) write_attr_scalar<int>(ds.id, "cells", H5T_NATIVE_INT, 1, path);
 }
 
 void fsync_path(const std::string& p, bool dir) {
@@ -354,6 +358,134 @@ std::vector<std::vector<double>> CheckpointState::table(const std::string& key) 
   return rows;
 }
 
+// ---- cell fields of a decomposed mesh -----------------------------------------------------------
+
+Index owned_cells(const Decomposition& dec) { return dec.n_owned(); }
+
+namespace {
+std::size_t row_width(const std::vector<std::uint64_t>& row_dims) {
+  std::size_t w = 1;
+  for (auto d : row_dims) w *= static_cast<std::size_t>(d);
+  return w;
+}
+}  // namespace
+
+void CheckpointState::put_cell_rows(const std::string& key, const std::vector<double>& owned_rows,
+                                    const std::vector<std::uint64_t>& row_dims, const Decomposition& dec,
+                                    const Comm& comm) {
+  const std::size_t w = row_width(row_dims);
+  Entry e;
+  e.type = Type::F64;
+  e.cells = true;
+  e.dims = {static_cast<std::uint64_t>(dec.n_global_cells)};
+  e.dims.insert(e.dims.end(), row_dims.begin(), row_dims.end());
+  if (!comm.parallel()) {
+    e.f64 = owned_rows;
+    entries_[key] = std::move(e);
+    return;
+  }
+  const Index no = dec.n_owned();
+  const std::vector<int> gid = comm.gatherv(std::vector<int>(dec.cell_gid.begin(), dec.cell_gid.begin() + no));
+  const std::vector<double> all = comm.gatherv(owned_rows);
+  if (!comm.root()) return;
+  e.f64.assign(static_cast<std::size_t>(dec.n_global_cells) * w, 0.0);
+  for (std::size_t i = 0; i < gid.size(); ++i)
+    std::copy(all.begin() + i * w, all.begin() + (i + 1) * w, e.f64.begin() + static_cast<std::size_t>(gid[i]) * w);
+  entries_[key] = std::move(e);
+}
+
+std::vector<double> CheckpointState::get_cell_rows(const std::string& key, const std::vector<std::uint64_t>& row_dims,
+                                                   const Decomposition& dec, const Comm& comm) const {
+  const std::size_t w = row_width(row_dims);
+  std::vector<std::uint64_t> want{static_cast<std::uint64_t>(dec.n_global_cells)};
+  want.insert(want.end(), row_dims.begin(), row_dims.end());
+  // Rank 0 holds the entry: it checks it and tells every rank, so all raise the same Error.
+  std::string problem;
+  const Entry* e = nullptr;
+  if (comm.root()) {
+    const auto it = entries_.find(key);
+    if (it == entries_.end() || it->second.type != Type::F64)
+      problem = "checkpoint has no cell field '" + key + "'";
+    else if (it->second.dims != want)
+      problem = "checkpoint entry '" + key + "' has another shape than the field it restores (mesh or classes changed?)";
+    else
+      e = &it->second;
+  }
+  comm.bcast(problem);
+  if (!problem.empty()) throw Error(problem);
+  const std::size_t nl = dec.cell_gid.size();
+  if (!comm.parallel()) return e->f64;  // one rank: local cells are the global ones
+  const std::vector<int> gid = comm.gatherv(dec.cell_gid);
+  const std::vector<int> counts_cells = comm.gatherv(std::vector<int>{static_cast<int>(nl)});
+  std::vector<double> send;
+  std::vector<int> counts;
+  if (comm.root()) {
+    send.reserve(gid.size() * w);
+    for (int g : gid) send.insert(send.end(), e->f64.begin() + static_cast<std::size_t>(g) * w,
+                                  e->f64.begin() + static_cast<std::size_t>(g + 1) * w);
+    for (int c : counts_cells) counts.push_back(static_cast<int>(static_cast<std::size_t>(c) * w));
+  }
+  return comm.scatterv(send, counts);
+}
+
+namespace {
+template <class T>
+void pack_raw(std::string& out, const T& v) {
+  out.append(reinterpret_cast<const char*>(&v), sizeof(T));
+}
+template <class T>
+T unpack_raw(const std::string& in, std::size_t& p) {
+  if (p + sizeof(T) > in.size()) throw Error("checkpoint broadcast: truncated state");
+  T v;
+  std::memcpy(&v, in.data() + p, sizeof(T));
+  p += sizeof(T);
+  return v;
+}
+void pack_bytes(std::string& out, const void* data, std::size_t n) {
+  pack_raw(out, static_cast<std::uint64_t>(n));
+  out.append(static_cast<const char*>(data), n);
+}
+std::string unpack_bytes(const std::string& in, std::size_t& p) {
+  const auto n = static_cast<std::size_t>(unpack_raw<std::uint64_t>(in, p));
+  if (p + n > in.size()) throw Error("checkpoint broadcast: truncated state");
+  std::string s = in.substr(p, n);
+  p += n;
+  return s;
+}
+}  // namespace
+
+std::string CheckpointState::pack_global() const {
+  std::string out;
+  for (const auto& [key, e] : entries_) {
+    if (e.cells) continue;
+    pack_bytes(out, key.data(), key.size());
+    pack_raw(out, static_cast<std::int32_t>(e.type));
+    pack_bytes(out, e.dims.data(), e.dims.size() * sizeof(std::uint64_t));
+    pack_bytes(out, e.f64.data(), e.f64.size() * sizeof(double));
+    pack_bytes(out, e.i64.data(), e.i64.size() * sizeof(std::int64_t));
+    pack_bytes(out, e.text.data(), e.text.size());
+  }
+  return out;
+}
+
+void CheckpointState::unpack_global(const std::string& in) {
+  std::size_t p = 0;
+  while (p < in.size()) {
+    const std::string key = unpack_bytes(in, p);
+    Entry e;
+    e.type = static_cast<Type>(unpack_raw<std::int32_t>(in, p));
+    const std::string dims = unpack_bytes(in, p), f64 = unpack_bytes(in, p), i64 = unpack_bytes(in, p);
+    e.dims.resize(dims.size() / sizeof(std::uint64_t));
+    e.f64.resize(f64.size() / sizeof(double));
+    e.i64.resize(i64.size() / sizeof(std::int64_t));
+    if (!dims.empty()) std::memcpy(e.dims.data(), dims.data(), dims.size());
+    if (!f64.empty()) std::memcpy(e.f64.data(), f64.data(), f64.size());
+    if (!i64.empty()) std::memcpy(e.i64.data(), i64.data(), i64.size());
+    e.text = unpack_bytes(in, p);
+    entries_[key] = std::move(e);
+  }
+}
+
 // ---- files ------------------------------------------------------------------------------------
 
 void write_checkpoint_file(const std::string& path, const std::string& scene, const std::string& case_text, long step,
@@ -376,7 +508,9 @@ void write_checkpoint_file(const std::string& path, const std::string& scene, co
         for (const auto& [key, e] : s.entries()) {
           const int kind = static_cast<int>(e.type);
           switch (e.type) {
-            case CheckpointState::Type::F64: write_data(g.id, key, H5T_NATIVE_DOUBLE, e.f64.data(), e.dims, kind, path); break;
+            case CheckpointState::Type::F64:
+              write_data(g.id, key, H5T_NATIVE_DOUBLE, e.f64.data(), e.dims, kind, path, e.cells);
+              break;
             case CheckpointState::Type::I64: write_data(g.id, key, H5T_NATIVE_INT64, e.i64.data(), e.dims, kind, path); break;
             case CheckpointState::Type::Text: write_data(g.id, key, H5T_NATIVE_UCHAR, e.text.data(), e.dims, kind, path); break;
           }
@@ -422,6 +556,7 @@ Checkpoint read_checkpoint_file(const std::string& path, std::string* scene_out,
     const int kind = read_attr_scalar<int>(ds.id, "type", H5T_NATIVE_INT, path);
     CheckpointState::Entry& e = c.state.raw(name);
     e.dims = dims_of(ds.id, path, name);
+    e.cells = H5Aexists(ds.id, "cells") > 0;
     const std::size_t n = count(e.dims);
     if (n > (std::size_t(1) << 40)) corrupt(path, std::string("implausible size of /state/") + name);
     switch (kind) {
@@ -491,7 +626,8 @@ void clear_interrupt_signal() { g_signal = 0; }
 // ---- Checkpointer -----------------------------------------------------------------------------
 
 Checkpointer::Checkpointer(const CheckpointSetup& c)
-    : dir_(join_path(c.out_dir, "checkpoints")),
+    : comm_(&Comm::world()),
+      dir_(join_path(c.out_dir, "checkpoints")),
       scene_(c.scene),
       case_text_(case_for_checkpoint(c.resolved_case)),
       opt_(c.options),
@@ -505,8 +641,7 @@ Checkpointer::~Checkpointer() {
   if (signals_) restore_interrupt_handlers();
 }
 
-std::optional<Checkpoint> Checkpointer::restore() {
-  if (!restart_) return std::nullopt;
+std::optional<Checkpoint> Checkpointer::newest_valid() {
   auto list = list_checkpoints(dir_);
   for (auto it = list.rbegin(); it != list.rend(); ++it) {
     std::string scene, case_text;
@@ -527,20 +662,59 @@ std::optional<Checkpoint> Checkpointer::restore() {
       throw InputError(c.path + ": checkpoint of a different case (" + describe_case_difference(case_text, case_text_) +
                        "); restart with the same case and --set values, or use another --out or --overwrite");
     spdlog::info("restart from {} (step {}, t = {} s)", c.path, c.step, c.time);
-    last_wall_ = wall_now();
     return c;
   }
   spdlog::warn("--restart: no usable checkpoint in {}; starting from the beginning", dir_);
   return std::nullopt;
 }
 
-std::string Checkpointer::write(long step, double time, const std::function<void(CheckpointState&)>& save) {
+std::optional<Checkpoint> Checkpointer::restore() {
+  if (!restart_) return std::nullopt;
+  const Comm& comm = *comm_;
+  if (!comm.parallel()) {
+    auto c = newest_valid();
+    last_wall_ = wall_now();
+    return c;
+  }
+  // Rank 0 searches and verifies; the outcome (none / found / input error) reaches every rank.
+  std::optional<Checkpoint> c;
+  int status = 0;  // 0 none, 1 found, 2 input error
+  std::string message;
+  if (comm.root()) {
+    try {
+      c = newest_valid();
+      status = c ? 1 : 0;
+    } catch (const InputError& e) {
+      status = 2;
+      message = e.what();
+    }
+  }
+  comm.bcast(status);
+  comm.bcast(message);
+  if (status == 2) throw InputError(message);
+  last_wall_ = wall_now();
+  if (status == 0) return std::nullopt;
+  std::string bytes, path = comm.root() ? c->path : std::string();
+  std::vector<double> header{comm.root() ? static_cast<double>(c->step) : 0.0, comm.root() ? c->time : 0.0};
+  if (comm.root()) bytes = c->state.pack_global();
+  comm.bcast(bytes);
+  comm.bcast(path);
+  header = comm.allgather(header);  // rank 0's pair first
+  if (!comm.root()) {
+    c = Checkpoint{};
+    c->path = path;
+    c->step = static_cast<long>(header[0]);
+    c->time = header[1];
+    c->state.unpack_global(bytes);
+  }
+  return c;
+}
+
+std::string Checkpointer::write_file(long step, double time, const CheckpointState& s) {
   std::error_code ec;
   fs::create_directories(dir_, ec);
   if (ec || !fs::is_directory(dir_, ec))
     throw OutputError(dir_ + ": cannot create the checkpoint folder" + (ec ? ": " + ec.message() : std::string()));
-  CheckpointState s;
-  save(s);
   char name[64];
   std::snprintf(name, sizeof(name), "checkpoint_%06ld.h5", step);
   const std::string path = join_path(dir_, name);
@@ -552,8 +726,6 @@ std::string Checkpointer::write(long step, double time, const std::function<void
                       (list.empty() ? std::string("; no earlier checkpoint exists")
                                     : "; the previous checkpoint " + list.back().second + " is kept"));
   }
-  ++written_;
-  last_wall_ = wall_now();
   auto list = list_checkpoints(dir_);
   while (list.size() > static_cast<std::size_t>(opt_.keep)) {
     fs::remove(list.front().second, ec);
@@ -564,29 +736,68 @@ std::string Checkpointer::write(long step, double time, const std::function<void
   return path;
 }
 
+std::string Checkpointer::write(long step, double time, const std::function<void(CheckpointState&)>& save) {
+  const Comm& comm = *comm_;
+  CheckpointState s;
+  save(s);  // collective on several ranks (cell fields are gathered to rank 0)
+  if (!comm.parallel()) {
+    const std::string path = write_file(step, time, s);
+    ++written_;
+    last_wall_ = wall_now();
+    return path;
+  }
+  std::string path, failure;
+  if (comm.root()) {
+    try {
+      path = write_file(step, time, s);
+    } catch (const OutputError& e) {
+      failure = e.what();
+    }
+  }
+  comm.bcast(failure);
+  comm.bcast(path);
+  if (!failure.empty()) throw SharedOutputError(failure);
+  ++written_;
+  last_wall_ = wall_now();
+  return path;
+}
+
 std::string Checkpointer::write_diagnostic(long step, double time, const std::function<void(CheckpointState&)>& save,
                                            const std::string& failure) {
   char name[64];
   std::snprintf(name, sizeof(name), "diagnostic_step%06ld.h5", step);
   const std::string path = (fs::path(dir_).parent_path() / name).string();
+  const Comm& comm = *comm_;
+  std::string problem;
   try {
     CheckpointState s;
-    save(s);
+    save(s);  // collective
     s.put("failure", failure);
-    write_checkpoint_file(path, scene_, case_text_, step, time, s);
+    if (comm.root()) write_checkpoint_file(path, scene_, case_text_, step, time, s);
   } catch (const std::exception& e) {
-    spdlog::warn("could not write the diagnostic dump {}: {}", path, e.what());
+    problem = e.what();
+  }
+  if (comm.parallel()) comm.bcast(problem);
+  if (!problem.empty()) {
+    if (comm.root()) spdlog::warn("could not write the diagnostic dump {}: {}", path, problem);
     return "";
   }
-  spdlog::error("diagnostic dump of the failing state: {}", path);
+  if (comm.root()) spdlog::error("diagnostic dump of the failing state: {}", path);
   return path;
 }
 
 void Checkpointer::end_of_step(long step, double time, const std::function<void(CheckpointState&)>& save) {
-  const int sig = signals_ ? interrupt_signal() : 0;
-  bool due = sig != 0;
+  int sig = signals_ ? interrupt_signal() : 0;
+  bool wall_due = opt_.interval_wall_s > 0 && wall_now() - last_wall_ >= opt_.interval_wall_s;
+  if (comm_->parallel() && (signals_ || opt_.interval_wall_s > 0)) {
+    // One reduction: the largest signal number any rank saw, and whether any rank's clock is due
+    // (a signal makes the step due anyway, so the bit lost to a larger code does not matter).
+    const long code = comm_->max(static_cast<long>(sig) * 2 + (wall_due ? 1 : 0));
+    sig = static_cast<int>(code / 2);
+    wall_due = code % 2 == 1 || sig != 0;
+  }
+  bool due = sig != 0 || wall_due;
   if (opt_.interval_steps > 0 && step % opt_.interval_steps == 0) due = true;
-  if (opt_.interval_wall_s > 0 && wall_now() - last_wall_ >= opt_.interval_wall_s) due = true;
   if (!due) return;
   const std::string path = write(step, time, save);
   if (sig != 0) {

@@ -38,12 +38,14 @@
 // Bitwise restart needs every variable that affects later steps or outputs in the state: the
 // time, the next output time/index, accumulated boundary fluxes, balance references and maxima.
 //
-// bin_discharge (not yet done) would follow advect: the fractions q, tr.save(s, "transport."),
-// v0, worst_balance, the outlet history (hist_t, and hist_out via the table put), last_out,
-// last_mon_t, breakthrough, next_out, next_field, next_field_regular, the running maxima and
-// counters (max_cg, max_div, limiter_steps, no_flow_since) and whatever the kinematic flow and
-// segregation models carry between steps (a CG warm start, for instance) via their own
-// save/restore, then ck.end_of_step(step, t, save) after the step's outputs.
+// Multi-rank runs (MPI): a checkpoint is the one a 1-rank run would write, so it restarts on any
+// rank count. Cell fields go in with put_cells/get_cells (owned rows gathered to rank 0 in global
+// cell order; on restart rank 0 scatters to every rank the rows of its owned and ghost cells);
+// every other entry must hold the same value on every rank (loop scalars, reduced sums). Only
+// rank 0 touches the files: it picks and verifies the checkpoint, then broadcasts the non-cell
+// entries; a write failure or a checkpoint of another case is raised on every rank alike. Signal
+// and wall-clock decisions are agreed across ranks, so all ranks stop or write at the same step.
+// The save lambda and end_of_step/write/restore/write_diagnostic are collective.
 #pragma once
 
 #include <cstdint>
@@ -62,6 +64,8 @@ namespace granflow {
 class CaseNode;
 class MonitorTable;
 class FieldWriter;
+class Comm;
+struct Decomposition;
 
 // `checkpoint:` section, accepted by every scene (read by make_scene).
 struct CheckpointOptions {
@@ -81,6 +85,7 @@ class CheckpointState {
     std::vector<double> f64;
     std::vector<std::int64_t> i64;
     std::string text;
+    bool cells = false;  // rows are the global mesh's cells in global id order (put_cells)
   };
 
   void put(const std::string& key, double v);
@@ -109,12 +114,30 @@ class CheckpointState {
   template <class V>
   void get_view(const std::string& key, const V& v) const;
 
+  // A cell field (rank 1-3 floating View, cell index first) of a possibly decomposed mesh. One
+  // rank: the same entry as put_view. Several ranks: collective; rows of the owned cells are
+  // gathered to rank 0 in global cell order (the entry exists on rank 0 only).
+  template <class V>
+  void put_cells(const std::string& key, const V& v, const Decomposition& dec, const Comm& comm);
+  // Collective inverse: every rank gets the rows of its local cells (owned and ghosts) from rank 0.
+  // A missing entry or another shape is an Error on every rank.
+  template <class V>
+  void get_cells(const std::string& key, const V& v, const Decomposition& dec, const Comm& comm) const;
+
+  // The entries without the cell fields as one byte string, and back (rank 0 -> other ranks).
+  std::string pack_global() const;
+  void unpack_global(const std::string& bytes);
+
   const std::map<std::string, Entry>& entries() const { return entries_; }
   Entry& raw(const std::string& key) { return entries_[key]; }
   const Entry& at(const std::string& key, Type type) const;  // Error naming the key if absent
 
  private:
   static void check_key(const std::string& key);
+  void put_cell_rows(const std::string& key, const std::vector<double>& owned_rows,
+                     const std::vector<std::uint64_t>& row_dims, const Decomposition& dec, const Comm& comm);
+  std::vector<double> get_cell_rows(const std::string& key, const std::vector<std::uint64_t>& row_dims,
+                                    const Decomposition& dec, const Comm& comm) const;
   std::map<std::string, Entry> entries_;
 };
 
@@ -182,12 +205,19 @@ class Checkpointer {
   int written() const { return written_; }
 
  private:
+  std::optional<Checkpoint> newest_valid();               // rank 0's search of the folder
+  std::string write_file(long step, double time, const CheckpointState& s);  // rank 0: write + prune
+
+  const Comm* comm_;
   std::string dir_, scene_, case_text_;
   CheckpointOptions opt_;
   bool restart_ = false, signals_ = false;
   double last_wall_ = 0;
   int written_ = 0;
 };
+
+// Owned cells of a decomposition (out of line: keeps partition.hpp out of this header).
+Index owned_cells(const Decomposition& dec);
 
 // Sorted (step, path) of the checkpoint_*.h5 files in a folder.
 std::vector<std::pair<long, std::string>> list_checkpoints(const std::string& dir);
@@ -248,6 +278,55 @@ void CheckpointState::get_view(const std::string& key, const V& v) const {
         if constexpr (R == 1) h(i) = x;
         else if constexpr (R == 2) h(i, j) = x;
         else h(i, j, k) = x;
+      }
+  Kokkos::deep_copy(v, h);
+}
+
+template <class V>
+void CheckpointState::put_cells(const std::string& key, const V& v, const Decomposition& dec, const Comm& comm) {
+  check_key(key);
+  constexpr unsigned R = V::rank;
+  static_assert(R >= 1 && R <= 3, "put_cells: rank 1-3");
+  static_assert(std::is_floating_point<typename V::non_const_value_type>::value, "put_cells: floating values");
+  auto h = Kokkos::create_mirror_view_and_copy(HostMemSpace(), v);
+  const std::size_t n1 = R > 1 ? v.extent(1) : 1, n2 = R > 2 ? v.extent(2) : 1;
+  const std::size_t no = static_cast<std::size_t>(owned_cells(dec));
+  std::vector<std::uint64_t> row_dims;
+  if (R > 1) row_dims.push_back(n1);
+  if (R > 2) row_dims.push_back(n2);
+  std::vector<double> rows;
+  rows.reserve(no * n1 * n2);
+  for (std::size_t i = 0; i < no; ++i)
+    for (std::size_t j = 0; j < n1; ++j)
+      for (std::size_t k = 0; k < n2; ++k) {
+        if constexpr (R == 1) rows.push_back(static_cast<double>(h(i)));
+        else if constexpr (R == 2) rows.push_back(static_cast<double>(h(i, j)));
+        else rows.push_back(static_cast<double>(h(i, j, k)));
+      }
+  put_cell_rows(key, rows, row_dims, dec, comm);
+}
+
+template <class V>
+void CheckpointState::get_cells(const std::string& key, const V& v, const Decomposition& dec, const Comm& comm) const {
+  constexpr unsigned R = V::rank;
+  static_assert(R >= 1 && R <= 3, "get_cells: rank 1-3");
+  using T = typename V::non_const_value_type;
+  static_assert(std::is_floating_point<T>::value, "get_cells: floating values");
+  const std::size_t n1 = R > 1 ? v.extent(1) : 1, n2 = R > 2 ? v.extent(2) : 1;
+  std::vector<std::uint64_t> row_dims;
+  if (R > 1) row_dims.push_back(n1);
+  if (R > 2) row_dims.push_back(n2);
+  const std::vector<double> rows = get_cell_rows(key, row_dims, dec, comm);  // local cells
+  const std::size_t nl = rows.size() / (n1 * n2);
+  if (nl > v.extent(0)) throw Error("checkpoint entry '" + key + "': more local cells than the field holds");
+  auto h = Kokkos::create_mirror_view_and_copy(HostMemSpace(), v);
+  std::size_t p = 0;
+  for (std::size_t i = 0; i < nl; ++i)
+    for (std::size_t j = 0; j < n1; ++j)
+      for (std::size_t k = 0; k < n2; ++k, ++p) {
+        if constexpr (R == 1) h(i) = static_cast<T>(rows[p]);
+        else if constexpr (R == 2) h(i, j) = static_cast<T>(rows[p]);
+        else h(i, j, k) = static_cast<T>(rows[p]);
       }
   Kokkos::deep_copy(v, h);
 }

@@ -170,24 +170,20 @@ class AdvectScene : public Scene {
     double dt = dt_cfl;
     // Checkpoints: everything the remaining steps and outputs depend on (dt follows from t,
     // next_out and the fixed CFL step, so the continued dt sequence is the uninterrupted one).
-    // Checkpoints hold one rank's state: on more than one rank they are off in this version
-    // (the CLI refuses --restart there).
-    CheckpointSetup cks = checkpoint_setup(ctx);
-    if (comm.parallel()) {
-      cks.restart = false;
-      cks.handle_signals = false;
-      cks.options.interval_steps = 0;
-      cks.options.interval_wall_s = 0;
-    }
-    Checkpointer ck(cks);
+    // On several ranks the checkpoint is the 1-rank one (fractions gathered in global cell order;
+    // the scalars, v0 and the transport's outflow sums are the same on every rank), so a run
+    // restarts on any rank count; monitors and the output history live on rank 0.
+    Checkpointer ck(checkpoint_setup(ctx));
     auto save = [&](CheckpointState& s) {
       s.put("next_out", next_out);
       s.put("worst_balance", worst_balance);
       s.put("initial_class_volumes", v0);
-      s.put_view("fractions", q);
+      s.put_cells("fractions", q, dec_, comm);
       tr.save(s, "transport.");
-      save_monitors(s, mon);
-      save_field_history(s, fw);
+      if (comm.root()) {
+        save_monitors(s, mon);
+        save_field_history(s, fw);
+      }
     };
     if (auto c = ck.restore()) {
       step = c->step;
@@ -198,10 +194,12 @@ class AdvectScene : public Scene {
       if (static_cast<int>(v0.size()) != nk) throw InputError(c->path + ": checkpoint has another number of classes");
       v0_total = 0;
       for (double x : v0) v0_total += x;
-      c->state.get_view("fractions", q);
+      c->state.get_cells("fractions", q, dec_, comm);
       tr.restore(c->state, "transport.");
-      restore_monitors(c->state, mon);
-      restore_field_history(c->state, fw);
+      if (comm.root()) {
+        restore_monitors(c->state, mon);
+        restore_field_history(c->state, fw);
+      }
     } else {
       record(0.0, 0, 0.0);
     }
@@ -227,8 +225,8 @@ class AdvectScene : public Scene {
         ck.end_of_step(step, t, save);
       }
     } catch (const NumericalError& e) {
-      // One rank's state: written by a single-rank run only (ranks would share the file name).
-      if (!comm.parallel()) ck.write_diagnostic(step, t, save, e.what());
+      // Collective: the guard's failure is raised on every rank alike.
+      ck.write_diagnostic(step, t, save, e.what());
       throw;
     }
     prog.finish();

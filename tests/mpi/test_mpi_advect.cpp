@@ -194,12 +194,79 @@ TEST(MpiScenes, OtherScenesRefuseMoreThanOneRank) {
   EXPECT_FALSE(fs::exists(out / "summary.json"));
 }
 
-TEST(MpiScenes, RestartRefusedOnMoreThanOneRank) {
-  const fs::path out = scratch("restart");
-  const auto r = mpitest::launch(2, std::string(GRANFLOW_BINARY) + " run " + GRANFLOW_CASES +
-                                        "/advect_box.yaml --quiet --no-figures --restart --out " + out.string());
-  EXPECT_EQ(r.rc, 2) << r.output;
-  EXPECT_NE(r.output.find("--restart runs on one MPI rank only"), std::string::npos) << r.output;
+// Restart on another rank count: a 3-rank run writes checkpoints every 10 steps; the 3-rank
+// checkpoint's cell field is bitwise the 1-rank one (the same file content but the round-off of the
+// monitor sums); continuing it from step 20 on 2 ranks, 1 rank (no launcher) and 4 ranks, with the
+// later checkpoint and the later field files deleted, rewrites every field file bitwise equal to the
+// uninterrupted 1-rank run's, and the same XDMF index.
+TEST(MpiRestart, ThreeRankCheckpointContinuesBitwiseOnTwoOneAndFourRanks) {
+  H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+  const std::string sets = " --set checkpoint.interval_steps=10 --set checkpoint.keep=100";
+  const fs::path ref = scratch("restart_ref"), np3 = scratch("restart_np3");
+  ASSERT_EQ(run_advect(0, ref, sets).rc, 0);
+  const auto r3 = run_advect(3, np3, sets);
+  ASSERT_EQ(r3.rc, 0) << r3.output;
+  const long steps = summary(ref)["steps"].get<long>();
+  ASSERT_GE(steps, 31) << "the case must run past the step-30 checkpoint";
+  const auto c1 = datasets(ref / "checkpoints" / "checkpoint_000020.h5");
+  const auto c3 = datasets(np3 / "checkpoints" / "checkpoint_000020.h5");
+  ASSERT_TRUE(c1.count("state/fractions") && c3.count("state/fractions"));
+  EXPECT_TRUE(c1.at("state/fractions") == c3.at("state/fractions")) << "3-rank checkpoint fractions differ";
+  EXPECT_EQ(c1.at("state/fractions").size(), 40u * 40u * 2u * sizeof(double));  // global cells x classes
+
+  std::vector<fs::path> ref_fields;
+  for (const auto& e : fs::directory_iterator(ref))
+    if (e.path().filename().string().rfind("fields_", 0) == 0) ref_fields.push_back(e.path().filename());
+  ASSERT_EQ(ref_fields.size(), 4u);
+  for (int ranks : {2, 0, 4}) {
+    SCOPED_TRACE("restart on " + std::to_string(ranks) + " ranks (0: no launcher)");
+    const fs::path out = scratch("restart_on_" + std::to_string(ranks));
+    fs::copy(np3, out, fs::copy_options::recursive);
+    for (const auto& e : fs::directory_iterator(out / "checkpoints"))
+      if (e.path().filename() != "checkpoint_000010.h5" && e.path().filename() != "checkpoint_000020.h5")
+        fs::remove(e.path());
+    // Outputs after t(step 20) = 0.063 s: written again by the continued run.
+    fs::remove(out / "fields_000002.h5");
+    fs::remove(out / "fields_000003.h5");
+    fs::remove(out / "summary.json");
+    const auto r = mpitest::launch(ranks, std::string(GRANFLOW_BINARY) + " run " + GRANFLOW_CASES +
+                                              "/advect_box.yaml --quiet --no-figures --restart --out " +
+                                              out.string() + kBase + sets);
+    ASSERT_EQ(r.rc, 0) << r.output;
+    EXPECT_NE(r.output.find("restart from"), std::string::npos) << r.output;
+    EXPECT_EQ(summary(out)["steps"].get<long>(), steps);
+    EXPECT_EQ(slurp(out / "fields.xdmf"), slurp(ref / "fields.xdmf"));
+    for (const auto& f : ref_fields) {
+      const auto a = datasets(ref / f), b = datasets(out / f);
+      ASSERT_FALSE(b.empty()) << f << " was not rewritten";
+      for (const auto& [name, bytes] : a) {
+        ASSERT_TRUE(b.count(name)) << f << ":" << name;
+        EXPECT_TRUE(bytes == b.at(name)) << f << ":" << name << " differs from the uninterrupted 1-rank run";
+      }
+    }
+    EXPECT_EQ(monitor_rows(out).size(), monitor_rows(ref).size());
+  }
+}
+
+// A numerical failure on several ranks writes one diagnostic dump of the global state (every rank's
+// cells in global order): the test hook puts a NaN into one owned cell per rank after step 5.
+TEST(MpiRestart, NumericalFailureWritesOneGlobalDiagnosticDump) {
+  H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+  const fs::path out = scratch("nan_np3");
+  const auto r = mpitest::launch(3, std::string(GRANFLOW_BINARY) + " run " + GRANFLOW_CASES +
+                                        "/advect_box.yaml --quiet --no-figures --out " + out.string() + kBase,
+                                 "GRANFLOW_TEST_INJECT_NAN_STEP=5");
+  EXPECT_EQ(r.rc, 3) << r.output;
+  const auto d = datasets(out / "diagnostic_step000005.h5");
+  ASSERT_TRUE(d.count("state/fractions")) << r.output;
+  const auto& bytes = d.at("state/fractions");
+  ASSERT_EQ(bytes.size(), 40u * 40u * 2u * sizeof(double));
+  std::vector<double> f(bytes.size() / sizeof(double));
+  std::memcpy(f.data(), bytes.data(), bytes.size());
+  int nans = 0;
+  for (double x : f) nans += std::isnan(x) ? 1 : 0;
+  EXPECT_EQ(nans, 3) << "one NaN per rank, each in its place of the global field";
+  EXPECT_FALSE(fs::exists(out / "summary.json"));
 }
 
 // The guard across ranks: an overfull blob (packing above phi_max at t = 0) stops every rank with
