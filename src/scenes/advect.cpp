@@ -2,6 +2,7 @@
 #include "scenes/advect.hpp"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdlib>
 #include <limits>
@@ -207,6 +208,10 @@ class AdvectScene : public Scene {
     // step N, so the guard -> diagnostic dump -> exit 3 path can be tested end to end.
     const char* inject = std::getenv("GRANFLOW_TEST_INJECT_NAN_STEP");
     const long inject_step = inject ? std::atol(inject) : -1;
+    // Time-loop wall time (for perf/mpi_scaling.py): from a barrier to the slowest rank's end.
+    comm.barrier();
+    const auto loop_t0 = std::chrono::steady_clock::now();
+    const long loop_step0 = step;
     try {
       while (t < t_end_ * (1 - 1e-12)) {
         if (step >= max_steps_) throw NumericalError("advect: max_steps reached before end_s");
@@ -230,6 +235,8 @@ class AdvectScene : public Scene {
       throw;
     }
     prog.finish();
+    const double loop_wall_s =
+        comm.max(std::chrono::duration<double>(std::chrono::steady_clock::now() - loop_t0).count());
 
     // Error against the exact solution (blobs carried by the velocity field without diffusion).
     CellField exact(GF_LABEL("exact_fractions"), m.n_local, nk);
@@ -257,6 +264,11 @@ class AdvectScene : public Scene {
     s["l1_error_vs_exact"] = l1_ref > 0 ? l1 / l1_ref : 0.0;
     s["memory_bytes_per_cell"] = bytes_per_cell;  // the largest over the ranks
     s["final_time_s"] = t;
+    // Time loop only (no mesh build, partition or initial output; outputs inside the loop count).
+    s["time_loop_wall_s"] = loop_wall_s;
+    s["cell_steps_per_s"] = loop_wall_s > 0 ? static_cast<double>(dec_.n_global_cells) *
+                                                  static_cast<double>(step - loop_step0) / loop_wall_s
+                                            : 0.0;
     // Extremes over every step (the guard refuses f < -1e-12 or a packing above phi_max).
     s["min_fraction_seen"] = seen.min_fraction;
     s["max_packing_seen"] = seen.max_packing;

@@ -1,0 +1,113 @@
+#!/usr/bin/env python3
+"""Strong and weak MPI scaling of the domain-decomposed transport (issue 7), measured on this
+machine with the real binary: `granflow run cases/advect_box.yaml` made 3D (a box of NX*NY*NZ
+cells, solid-body rotation about z, MUSCL/van Leer, SSP-RK2, two size classes) under
+`mpiexec -n R`, for a fixed number of steps and no output inside the time loop.
+
+    python3 perf/mpi_scaling.py --build build/release                 # 128^3 = 2.1 M cells, 1 -> 2 ranks
+    python3 perf/mpi_scaling.py --build build/release --cells 64 64 64 --ranks 1 2 4
+
+Figures are read from each run's summary.json: `time_loop_wall_s` (barrier to the slowest rank's
+end of the loop; mesh build, partition and the initial output are outside it) and
+`cell_steps_per_s`. The limit each figure is compared with is measured in the same invocation:
+
+  * strong scaling (same mesh on R ranks): efficiency = T(1) / (R * T(R)), against perfect
+    division of the 1-rank run measured here;
+  * weak scaling (R times the cells on R ranks, the z extent stretched): efficiency = T(1) / T(R).
+
+Each row is the best of --repeat runs. On a 2-core machine R = 2 uses both cores with one Kokkos
+thread per rank (OMP_NUM_THREADS=1 for OpenMP builds); R > cores is oversubscribed and says
+nothing about scaling. The load average printed with each row tells whether others were running.
+Python standard library only; exits non-zero when a run fails.
+"""
+import argparse
+import json
+import os
+import shutil
+import subprocess
+import sys
+import tempfile
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+CASE = os.path.join(HERE, "..", "cases", "advect_box.yaml")
+
+
+def run_once(args, ranks, cells, zmax, out):
+    nx, ny, nz = cells
+    dt_est = 0.8 * (1.0 / max(nx, ny)) / (0.5 * 2 ** 0.5 * 6.283185307179586)  # CFL step of the corners
+    end = dt_est * args.steps
+    sets = [f"mesh.cells=[{nx},{ny},{nz}]", f"mesh.upper=[1,1,{zmax}]", f"time.end_s={end}",
+            f"time.output_interval_s={end}", "boundaries.zmin.type=wall", "boundaries.zmax.type=wall",
+            f"checkpoint.interval_wall_s=0"]
+    cmd = [os.path.join(args.build, "granflow"), "--log-level", "warn", "run", CASE, "--quiet", "--no-figures",
+           "--overwrite", "--out", out]
+    for s in sets:
+        cmd += ["--set", s]
+    env = dict(os.environ, OMP_NUM_THREADS=str(args.threads), OMPI_ALLOW_RUN_AS_ROOT="1",
+               OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1", OMPI_MCA_btl_vader_single_copy_mechanism="none")
+    if ranks > 1 or args.launcher_for_one:
+        cmd = [args.mpiexec, "-n", str(ranks), "--oversubscribe", "--bind-to", "core" if ranks <= os.cpu_count() else "none"] + cmd
+    p = subprocess.run(cmd, env=env, capture_output=True, text=True)
+    if p.returncode != 0:
+        sys.exit(f"mpi_scaling: {' '.join(cmd)} failed (exit {p.returncode}):\n{p.stdout[-1500:]}{p.stderr[-1500:]}")
+    with open(os.path.join(out, "summary.json")) as f:
+        s = json.load(f)
+    return s
+
+
+def best(args, ranks, cells, zmax, tmp):
+    runs = [run_once(args, ranks, cells, zmax, os.path.join(tmp, f"r{ranks}_{i}")) for i in range(args.repeat)]
+    return min(runs, key=lambda s: s["time_loop_wall_s"])
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--build", default=os.path.join(HERE, "..", "build", "release"), help="granflow build folder")
+    ap.add_argument("--cells", type=int, nargs=3, default=[128, 128, 128], metavar=("NX", "NY", "NZ"),
+                    help="strong-scaling mesh (default 128 128 128)")
+    ap.add_argument("--weak-nz", type=int, default=0, help="cells in z per rank for weak scaling (default NZ/2)")
+    ap.add_argument("--ranks", type=int, nargs="+", default=[1, 2])
+    ap.add_argument("--steps", type=int, default=10, help="time steps per run (default 10)")
+    ap.add_argument("--repeat", type=int, default=2, help="runs per row, the fastest counts (default 2)")
+    ap.add_argument("--threads", type=int, default=1, help="Kokkos threads per rank (OpenMP builds)")
+    ap.add_argument("--mpiexec", default=shutil.which("mpiexec") or "mpiexec")
+    ap.add_argument("--launcher-for-one", action="store_true", help="run R = 1 under mpiexec too")
+    ap.add_argument("--no-weak", action="store_true")
+    args = ap.parse_args()
+    if 1 not in args.ranks:
+        sys.exit("mpi_scaling: --ranks must include 1 (the reference)")
+
+    tmp = tempfile.mkdtemp(prefix="granflow_scaling_")
+    try:
+        print(f"granflow MPI scaling, build {os.path.abspath(args.build)}, {os.cpu_count()} cores, "
+              f"{args.threads} thread(s) per rank, {args.steps} steps, best of {args.repeat}")
+        hdr = f"{'mode':<7} {'ranks':>5} {'cells':>10} {'loop s':>9} {'Mcell-steps/s':>14} {'efficiency':>10} {'load':>5} {'B/cell':>7}"
+        print(hdr)
+        print("-" * len(hdr))
+        nx, ny, nz = args.cells
+        ref = None
+        for r in sorted(args.ranks):
+            load = os.getloadavg()[0]
+            s = best(args, r, args.cells, 1.0, tmp)
+            if r == 1:
+                ref = s["time_loop_wall_s"]
+            eff = ref / (r * s["time_loop_wall_s"])
+            print(f"{'strong':<7} {r:>5} {s['cells']:>10} {s['time_loop_wall_s']:>9.3f} {s['cell_steps_per_s'] / 1e6:>14.3f} "
+                  f"{eff:>10.3f} {load:>5.1f} {s['memory_bytes_per_cell']:>7.0f}")
+        if not args.no_weak:
+            wnz = args.weak_nz or max(1, nz // 2)
+            ref = None
+            for r in sorted(args.ranks):
+                load = os.getloadavg()[0]
+                s = best(args, r, [nx, ny, wnz * r], float(wnz * r) / nz, tmp)
+                if r == 1:
+                    ref = s["time_loop_wall_s"]
+                eff = ref / s["time_loop_wall_s"]
+                print(f"{'weak':<7} {r:>5} {s['cells']:>10} {s['time_loop_wall_s']:>9.3f} {s['cell_steps_per_s'] / 1e6:>14.3f} "
+                      f"{eff:>10.3f} {load:>5.1f} {s['memory_bytes_per_cell']:>7.0f}")
+    finally:
+        shutil.rmtree(tmp, ignore_errors=True)
+
+
+if __name__ == "__main__":
+    main()
