@@ -206,6 +206,82 @@ std::size_t Mesh::device_bytes() const {
          cell_faces.span() * sizeof(Index) + cell_face_sign.span() * sizeof(Real);
 }
 
+HostGeometry::HostGeometry(Index nf, Index nc)
+    : area("granflow::face_area_h", nf),
+      normal("granflow::face_normal_h", nf),
+      face_centroid("granflow::face_centroid_h", nf),
+      face_cells("granflow::face_cells_h", nf),
+      volume("granflow::cell_volume_h", nc),
+      cell_centroid("granflow::cell_centroid_h", nc),
+      region("granflow::cell_region_h", nc) {}
+
+void HostGeometry::upload(Mesh& m) const {
+  const Index nf = static_cast<Index>(area.extent(0)), nc = static_cast<Index>(volume.extent(0));
+  m.face_area = ScalarField(GF_LABEL("face_area"), nf);
+  m.face_normal = VecField(GF_LABEL("face_normal"), nf);
+  m.face_centroid = VecField(GF_LABEL("face_centroid"), nf);
+  m.face_cells = FaceCellsView(GF_LABEL("face_cells"), nf);
+  m.cell_volume = ScalarField(GF_LABEL("cell_volume"), nc);
+  m.cell_centroid = VecField(GF_LABEL("cell_centroid"), nc);
+  m.cell_region = IndexView(GF_LABEL("cell_region"), nc);
+  Kokkos::deep_copy(m.face_area, area);
+  Kokkos::deep_copy(m.face_normal, normal);
+  Kokkos::deep_copy(m.face_centroid, face_centroid);
+  Kokkos::deep_copy(m.face_cells, face_cells);
+  Kokkos::deep_copy(m.cell_volume, volume);
+  Kokkos::deep_copy(m.cell_centroid, cell_centroid);
+  Kokkos::deep_copy(m.cell_region, region);
+  m.cell_volume_host = volume;
+  m.cell_centroid_host = cell_centroid;
+  build_cell_face_map(m);
+}
+
+// One 64-bit key (cell * n_faces + face) per cell-face incidence, sorted; each cell's run of keys
+// is its face list in ascending face order, and a cell's offset is where its run starts. The result
+// does not depend on thread order, so every later gather is deterministic.
+void build_cell_face_map(Mesh& m) {
+  const Index nl = m.n_local, nf = m.n_faces;
+  auto fc = m.face_cells;
+  Index ni = 0;  // faces with a neighbour (interior, or shared with a ghost cell)
+  Kokkos::parallel_reduce(
+      GF_LABEL("csr_count"), CellPolicy(0, nf), KOKKOS_LAMBDA(const Index f, Index& n) { n += fc(f, 1) >= 0 ? 1 : 0; },
+      ni);
+  const Index total = nf + ni;
+  Kokkos::View<std::int64_t*, MemSpace> ckeys(Kokkos::view_alloc(GF_LABEL("csr_keys"), Kokkos::WithoutInitializing),
+                                             total);
+  const std::int64_t nf64 = nf;
+  // Owner incidences [0, nf); neighbour incidences packed after them in face order.
+  IndexView nslot(GF_LABEL("csr_neighbour_slot"), nf + 1);
+  Kokkos::parallel_scan(
+      GF_LABEL("csr_neighbour_slots"), CellPolicy(0, nf), KOKKOS_LAMBDA(const Index f, Index& acc, const bool final) {
+        if (final) nslot(f) = acc;
+        acc += fc(f, 1) >= 0 ? 1 : 0;
+      });
+  Kokkos::parallel_for(
+      GF_LABEL("csr_keys"), CellPolicy(0, nf), KOKKOS_LAMBDA(const Index f) {
+        ckeys(f) = static_cast<std::int64_t>(fc(f, 0)) * nf64 + f;
+        if (fc(f, 1) >= 0) ckeys(nf + nslot(f)) = static_cast<std::int64_t>(fc(f, 1)) * nf64 + f;
+      });
+  Kokkos::sort(ckeys);
+  IndexView offsets(GF_LABEL("cell_face_offsets"), nl + 1);
+  IndexView faces(Kokkos::view_alloc(GF_LABEL("cell_faces"), Kokkos::WithoutInitializing), total);
+  SignView signs(Kokkos::view_alloc(GF_LABEL("cell_face_sign"), Kokkos::WithoutInitializing), total);
+  Kokkos::parallel_for(
+      GF_LABEL("csr_fill"), CellPolicy(0, total), KOKKOS_LAMBDA(const Index i) {
+        const Index c = static_cast<Index>(ckeys(i) / nf64);
+        const Index f = static_cast<Index>(ckeys(i) % nf64);
+        faces(i) = f;
+        signs(i) = fc(f, 0) == c ? 1.0 : -1.0;
+        const Index prev = i > 0 ? static_cast<Index>(ckeys(i - 1) / nf64) : -1;
+        for (Index cc = prev + 1; cc <= c; ++cc) offsets(cc) = i;  // cells without faces get empty runs
+        if (i == total - 1)
+          for (Index cc = c + 1; cc <= nl; ++cc) offsets(cc) = total;
+      });
+  m.cell_face_offsets = offsets;
+  m.cell_faces = faces;
+  m.cell_face_sign = signs;
+}
+
 Mesh build_mesh(const MeshSource& src) {
   validate_source(src);
   const Index nc = src.n_cells();
@@ -336,13 +412,14 @@ Mesh build_mesh(const MeshSource& src) {
 
   // 3. Geometry on the host (once, at load), then copied to the device.
   const Index nf = m.n_faces;
-  auto h_area = Kokkos::View<Real*, Layout, HostMemSpace>("granflow::face_area_h", nf);
-  auto h_normal = Kokkos::View<Real* [3], Layout, HostMemSpace>("granflow::face_normal_h", nf);
-  auto h_fc = Kokkos::View<Real* [3], Layout, HostMemSpace>("granflow::face_centroid_h", nf);
-  auto h_cells = Kokkos::View<Index* [2], Layout, HostMemSpace>("granflow::face_cells_h", nf);
-  auto h_vol = Kokkos::View<Real*, Layout, HostMemSpace>("granflow::cell_volume_h", nc);
-  auto h_cc = Kokkos::View<Real* [3], Layout, HostMemSpace>("granflow::cell_centroid_h", nc);
-  auto h_region = Kokkos::View<Index*, Layout, HostMemSpace>("granflow::cell_region_h", nc);
+  HostGeometry hg(nf, nc);
+  auto h_area = hg.area;
+  auto h_normal = hg.normal;
+  auto h_fc = hg.face_centroid;
+  auto h_cells = hg.face_cells;
+  auto h_vol = hg.volume;
+  auto h_cc = hg.cell_centroid;
+  auto h_region = hg.region;
 
   // Cell volume and centroid from tetrahedra (node mean, face triangle); the same triangles as
   // the face geometry, so the divergence theorem holds exactly per cell.
@@ -405,58 +482,7 @@ Mesh build_mesh(const MeshSource& src) {
   for (Index f = 0; f < m.n_interior_faces; ++f) fill_face(f, interior[f]);
   for (Index f = m.n_interior_faces; f < nf; ++f) fill_face(f, boundary[f - m.n_interior_faces]);
 
-  m.face_area = ScalarField(GF_LABEL("face_area"), nf);
-  m.face_normal = VecField(GF_LABEL("face_normal"), nf);
-  m.face_centroid = VecField(GF_LABEL("face_centroid"), nf);
-  m.face_cells = FaceCellsView(GF_LABEL("face_cells"), nf);
-  m.cell_volume = ScalarField(GF_LABEL("cell_volume"), nc);
-  m.cell_centroid = VecField(GF_LABEL("cell_centroid"), nc);
-  m.cell_region = IndexView(GF_LABEL("cell_region"), nc);
-  Kokkos::deep_copy(m.face_area, h_area);
-  Kokkos::deep_copy(m.face_normal, h_normal);
-  Kokkos::deep_copy(m.face_centroid, h_fc);
-  Kokkos::deep_copy(m.face_cells, h_cells);
-  Kokkos::deep_copy(m.cell_volume, h_vol);
-  Kokkos::deep_copy(m.cell_centroid, h_cc);
-  Kokkos::deep_copy(m.cell_region, h_region);
-  m.cell_volume_host = h_vol;
-  m.cell_centroid_host = h_cc;
-
-  // 4. CSR cell->face map on the device without atomics: one 64-bit key (cell * n_faces + face)
-  // per cell-face incidence, sorted; each cell's run of ckeys is its face list in ascending face
-  // order, and a cell's offset is where its run starts. The result does not depend on thread order,
-  // so every later gather is deterministic.
-  const Index nl = m.n_local;
-  auto fc = m.face_cells;
-  const Index ni = m.n_interior_faces;
-  const Index total = nf + ni;  // every face has an owner; interior faces also a neighbour
-  Kokkos::View<std::int64_t*, MemSpace> ckeys(Kokkos::view_alloc(GF_LABEL("csr_keys"), Kokkos::WithoutInitializing),
-                                             total);
-  const std::int64_t nf64 = nf;
-  Kokkos::parallel_for(
-      GF_LABEL("csr_keys"), CellPolicy(0, total), KOKKOS_LAMBDA(const Index i) {
-        const Index f = i < nf ? i : i - nf;
-        const Index c = i < nf ? fc(f, 0) : fc(f, 1);
-        ckeys(i) = static_cast<std::int64_t>(c) * nf64 + f;
-      });
-  Kokkos::sort(ckeys);
-  IndexView offsets(GF_LABEL("cell_face_offsets"), nl + 1);
-  IndexView faces(Kokkos::view_alloc(GF_LABEL("cell_faces"), Kokkos::WithoutInitializing), total);
-  SignView signs(Kokkos::view_alloc(GF_LABEL("cell_face_sign"), Kokkos::WithoutInitializing), total);
-  Kokkos::parallel_for(
-      GF_LABEL("csr_fill"), CellPolicy(0, total), KOKKOS_LAMBDA(const Index i) {
-        const Index c = static_cast<Index>(ckeys(i) / nf64);
-        const Index f = static_cast<Index>(ckeys(i) % nf64);
-        faces(i) = f;
-        signs(i) = fc(f, 0) == c ? 1.0 : -1.0;
-        const Index prev = i > 0 ? static_cast<Index>(ckeys(i - 1) / nf64) : -1;
-        for (Index cc = prev + 1; cc <= c; ++cc) offsets(cc) = i;  // cells without faces get empty runs
-        if (i == total - 1)
-          for (Index cc = c + 1; cc <= nl; ++cc) offsets(cc) = total;
-      });
-  m.cell_face_offsets = offsets;
-  m.cell_faces = faces;
-  m.cell_face_sign = signs;
+  hg.upload(m);  // device geometry and, step 4, the CSR cell->face map
 
   // 5. Closed cells: sum_f sign A n must vanish to round-off.
   const Real closure = max_cell_closure_error(m);

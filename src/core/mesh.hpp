@@ -103,6 +103,25 @@ struct Mesh {
 // more than two cells, and boundary faces that no patch claims.
 Mesh build_mesh(const MeshSource& src);
 
+// Host-side geometry of a mesh under construction (build_mesh, or a rank's local mesh cut from
+// the global one), sized for nf faces and nc cells. upload() allocates the mesh's device Views,
+// copies the geometry there, keeps the host copies of cell volume and centroid, and builds the
+// CSR cell->face map from face_cells (build_cell_face_map).
+struct HostGeometry {
+  HostGeometry(Index nf, Index nc);
+  Kokkos::View<Real*, Layout, HostMemSpace> area;
+  Kokkos::View<Real* [3], Layout, HostMemSpace> normal, face_centroid;
+  Kokkos::View<Index* [2], Layout, HostMemSpace> face_cells;
+  Kokkos::View<Real*, Layout, HostMemSpace> volume;
+  Kokkos::View<Real* [3], Layout, HostMemSpace> cell_centroid;
+  Kokkos::View<Index*, Layout, HostMemSpace> region;
+  void upload(Mesh& m) const;
+};
+
+// The CSR cell->face map of m (m.n_local cells, m.n_faces faces) from m.face_cells, on the device
+// without atomics: each cell's faces in ascending face id, sign +1 where it is the face's owner.
+void build_cell_face_map(Mesh& m);
+
 // Largest |sum_f sign A n| / sum_f A over all cells (0 for a closed mesh), on the device.
 Real max_cell_closure_error(const Mesh& mesh);
 

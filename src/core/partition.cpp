@@ -194,75 +194,26 @@ Mesh extract_local_mesh(const Mesh& g, const std::vector<int>& part, int rank, D
     m.cell_node_offsets.push_back(static_cast<Index>(m.cell_nodes.size()));
   }
 
-  // Geometry copied bit for bit; faces keep the global orientation.
-  auto l_area = Kokkos::View<Real*, Layout, HostMemSpace>("granflow::face_area_h", nf);
-  auto l_normal = Kokkos::View<Real* [3], Layout, HostMemSpace>("granflow::face_normal_h", nf);
-  auto l_fc = Kokkos::View<Real* [3], Layout, HostMemSpace>("granflow::face_centroid_h", nf);
-  auto l_cells = Kokkos::View<Index* [2], Layout, HostMemSpace>("granflow::face_cells_h", nf);
-  auto l_vol = Kokkos::View<Real*, Layout, HostMemSpace>("granflow::cell_volume_h", nl);
-  auto l_cc = Kokkos::View<Real* [3], Layout, HostMemSpace>("granflow::cell_centroid_h", nl);
-  auto l_region = Kokkos::View<Index*, Layout, HostMemSpace>("granflow::cell_region_h", nl);
+  // Geometry copied bit for bit; faces keep the global orientation. The CSR map built from it
+  // lists each cell's faces in ascending local (= global) id: the order of the global map.
+  HostGeometry hg(nf, nl);
   for (Index f = 0; f < nf; ++f) {
     const Index gf = dec.face_gid[f];
-    l_area(f) = h_area(gf);
+    hg.area(f) = h_area(gf);
     for (int d = 0; d < 3; ++d) {
-      l_normal(f, d) = h_normal(gf, d);
-      l_fc(f, d) = h_fc(gf, d);
+      hg.normal(f, d) = h_normal(gf, d);
+      hg.face_centroid(f, d) = h_fc(gf, d);
     }
-    l_cells(f, 0) = local_of[h_cells(gf, 0)];
-    l_cells(f, 1) = h_cells(gf, 1) >= 0 ? local_of[h_cells(gf, 1)] : -1;
+    hg.face_cells(f, 0) = local_of[h_cells(gf, 0)];
+    hg.face_cells(f, 1) = h_cells(gf, 1) >= 0 ? local_of[h_cells(gf, 1)] : -1;
   }
   for (Index c = 0; c < nl; ++c) {
     const Index gc = dec.cell_gid[c];
-    l_vol(c) = g.cell_volume_host(gc);
-    for (int d = 0; d < 3; ++d) l_cc(c, d) = g.cell_centroid_host(gc, d);
-    l_region(c) = h_region(gc);
+    hg.volume(c) = g.cell_volume_host(gc);
+    for (int d = 0; d < 3; ++d) hg.cell_centroid(c, d) = g.cell_centroid_host(gc, d);
+    hg.region(c) = h_region(gc);
   }
-
-  // CSR cell -> faces: faces visited in ascending local (= global) id, so each cell's list is in
-  // the order of the global CSR map.
-  auto l_off = Kokkos::View<Index*, Layout, HostMemSpace>("granflow::cell_face_offsets_h", nl + 1);
-  for (Index f = 0; f < nf; ++f) {
-    ++l_off(l_cells(f, 0) + 1);
-    if (l_cells(f, 1) >= 0) ++l_off(l_cells(f, 1) + 1);
-  }
-  for (Index c = 0; c < nl; ++c) l_off(c + 1) += l_off(c);
-  const Index total = l_off(nl);
-  auto l_faces = Kokkos::View<Index*, Layout, HostMemSpace>("granflow::cell_faces_h", total);
-  auto l_sign = Kokkos::View<Real*, Layout, HostMemSpace>("granflow::cell_face_sign_h", total);
-  std::vector<Index> pos(l_off.data(), l_off.data() + nl);
-  for (Index f = 0; f < nf; ++f) {
-    const Index o = l_cells(f, 0), n = l_cells(f, 1);
-    l_faces(pos[o]) = f;
-    l_sign(pos[o]++) = 1.0;
-    if (n >= 0) {
-      l_faces(pos[n]) = f;
-      l_sign(pos[n]++) = -1.0;
-    }
-  }
-
-  m.face_area = ScalarField(GF_LABEL("face_area"), nf);
-  m.face_normal = VecField(GF_LABEL("face_normal"), nf);
-  m.face_centroid = VecField(GF_LABEL("face_centroid"), nf);
-  m.face_cells = FaceCellsView(GF_LABEL("face_cells"), nf);
-  m.cell_volume = ScalarField(GF_LABEL("cell_volume"), nl);
-  m.cell_centroid = VecField(GF_LABEL("cell_centroid"), nl);
-  m.cell_region = IndexView(GF_LABEL("cell_region"), nl);
-  m.cell_face_offsets = IndexView(GF_LABEL("cell_face_offsets"), nl + 1);
-  m.cell_faces = IndexView(GF_LABEL("cell_faces"), total);
-  m.cell_face_sign = SignView(GF_LABEL("cell_face_sign"), total);
-  Kokkos::deep_copy(m.face_area, l_area);
-  Kokkos::deep_copy(m.face_normal, l_normal);
-  Kokkos::deep_copy(m.face_centroid, l_fc);
-  Kokkos::deep_copy(m.face_cells, l_cells);
-  Kokkos::deep_copy(m.cell_volume, l_vol);
-  Kokkos::deep_copy(m.cell_centroid, l_cc);
-  Kokkos::deep_copy(m.cell_region, l_region);
-  Kokkos::deep_copy(m.cell_face_offsets, l_off);
-  Kokkos::deep_copy(m.cell_faces, l_faces);
-  Kokkos::deep_copy(m.cell_face_sign, l_sign);
-  m.cell_volume_host = l_vol;
-  m.cell_centroid_host = l_cc;
+  hg.upload(m);
 
   const Real closure = max_cell_closure_error(m);
   if (closure > 1e-10)
