@@ -64,7 +64,35 @@ struct Loaded {
   std::unique_ptr<Scene> scene;
 };
 
+Loaded load_case_here(const std::string& path, const std::vector<std::string>& overrides);
+
+// load_case on every rank, agreed: a case or mesh error that only some ranks raise (a section
+// read on rank 0 only, a file one rank cannot open) is raised on every rank with the message of
+// the lowest failing rank, so no rank is left waiting in a collective.
 Loaded load_case(const std::string& path, const std::vector<std::string>& overrides) {
+  const Comm& comm = Comm::world();
+  if (!comm.parallel()) return load_case_here(path, overrides);
+  Loaded l;
+  std::string err;
+  int kind = 0;  // 1 input, 2 mesh
+  try {
+    l = load_case_here(path, overrides);
+  } catch (const InputError& e) {
+    err = e.what();
+    kind = 1;
+  } catch (const MeshError& e) {
+    err = e.what();
+    kind = 2;
+  }
+  const int first = static_cast<int>(comm.min(static_cast<double>(kind != 0 ? comm.rank() : comm.size())));
+  if (first == comm.size()) return l;
+  comm.bcast(err, first);
+  comm.bcast(kind, first);
+  if (kind == 2) throw MeshError(err);
+  throw InputError(err);
+}
+
+Loaded load_case_here(const std::string& path, const std::vector<std::string>& overrides) {
   Loaded l;
   l.file = CaseFile::load(path, overrides);
   l.scene = make_scene(l.file->root());

@@ -3,6 +3,7 @@
 
 #include "core/error.hpp"
 
+#include <algorithm>
 #include <cstdlib>
 #include <numeric>
 
@@ -216,6 +217,44 @@ void Comm::bcast(int& v, int root) const {
 #endif
   (void)v;
   (void)root;
+}
+
+namespace {
+constexpr std::size_t kPiece = std::size_t(1) << 30;
+}
+
+void Comm::send(const std::string& bytes, int dest) const {
+#ifdef GRANFLOW_HAVE_MPI
+  if (GF_MPI_ACTIVE) {
+    unsigned long long n = bytes.size();
+    MPI_Send(&n, 1, MPI_UNSIGNED_LONG_LONG, dest, 7, MPI_COMM_WORLD);
+    for (std::size_t p = 0; p < bytes.size(); p += kPiece) {
+      const int len = static_cast<int>(std::min(kPiece, bytes.size() - p));
+      MPI_Send(bytes.data() + p, len, MPI_BYTE, dest, 8, MPI_COMM_WORLD);
+    }
+    return;
+  }
+#endif
+  (void)bytes;
+  (void)dest;
+  throw Error("Comm::send: no other rank");
+}
+
+std::string Comm::recv(int source) const {
+#ifdef GRANFLOW_HAVE_MPI
+  if (GF_MPI_ACTIVE) {
+    unsigned long long n = 0;
+    MPI_Recv(&n, 1, MPI_UNSIGNED_LONG_LONG, source, 7, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
+    std::string bytes(static_cast<std::size_t>(n), '\0');
+    for (std::size_t p = 0; p < bytes.size(); p += kPiece) {
+      const int len = static_cast<int>(std::min(kPiece, bytes.size() - p));
+      MPI_Recv(&bytes[p], len, MPI_BYTE, source, 8, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
+    }
+    return bytes;
+  }
+#endif
+  (void)source;
+  throw Error("Comm::recv: no other rank");
 }
 
 void Comm::barrier() const {

@@ -40,6 +40,9 @@ class Comm {
   void bcast(std::vector<int>& v, int root = 0) const;
   void bcast(std::string& s, int root = 0) const;
   void bcast(int& v, int root = 0) const;
+  // Point to point: a byte string of any length (sent in pieces of at most 1 GiB).
+  void send(const std::string& bytes, int dest) const;
+  std::string recv(int source) const;
   void barrier() const;
   // Ends every rank's process with `code` (for failures that only some ranks see).
   [[noreturn]] void abort(int code) const;

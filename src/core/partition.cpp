@@ -2,7 +2,9 @@
 #include "core/partition.hpp"
 
 #include <algorithm>
+#include <cstdint>
 #include <cstdlib>
+#include <cstring>
 #include <numeric>
 
 #include "core/comm.hpp"
@@ -95,23 +97,6 @@ PartitionMethod partition_method_from_env() {
   throw InputError("GRANFLOW_PARTITION='" + v + "': expected 'metis' or 'block'");
 }
 
-Mesh distribute_mesh(const Mesh& global, const Comm& comm, Decomposition& dec) {
-  std::vector<int> part;
-  std::string err;
-  if (comm.root()) {
-    try {
-      part = partition_cells(global, comm.size(), partition_method_from_env());
-    } catch (const Error& e) {
-      err = e.what();
-      if (err.empty()) err = "partition failed";
-    }
-  }
-  comm.bcast(err);
-  if (!err.empty()) throw InputError(err);
-  comm.bcast(part);
-  return extract_local_mesh(global, part, comm.rank(), dec);
-}
-
 Decomposition serial_decomposition(const Mesh& mesh) {
   Decomposition d;
   d.n_global_cells = mesh.n_owned;
@@ -124,16 +109,35 @@ Decomposition serial_decomposition(const Mesh& mesh) {
   return d;
 }
 
-Mesh extract_local_mesh(const Mesh& g, const std::vector<int>& part, int rank, Decomposition& dec) {
+namespace {
+
+// Host mirrors of the global mesh's device arrays that a cut reads (made once for all ranks).
+struct GlobalHost {
+  explicit GlobalHost(const Mesh& g)
+      : cells(Kokkos::create_mirror_view_and_copy(HostMemSpace(), g.face_cells)),
+        area(Kokkos::create_mirror_view_and_copy(HostMemSpace(), g.face_area)),
+        normal(Kokkos::create_mirror_view_and_copy(HostMemSpace(), g.face_normal)),
+        fc(Kokkos::create_mirror_view_and_copy(HostMemSpace(), g.face_centroid)),
+        region(Kokkos::create_mirror_view_and_copy(HostMemSpace(), g.cell_region)) {}
+  FaceCellsView::HostMirror cells;
+  ScalarField::HostMirror area;
+  VecField::HostMirror normal, fc;
+  IndexView::HostMirror region;
+};
+
+// One rank's local mesh on the host: the Mesh's host members (device Views still empty), its
+// geometry and its decomposition record.
+struct LocalPiece {
+  Mesh mesh;
+  HostGeometry geom{0, 0};
+  Decomposition dec;
+};
+
+LocalPiece cut_piece(const Mesh& g, const GlobalHost& gh, const std::vector<int>& part, int rank) {
   const Index ngc = g.n_owned;
   if (static_cast<Index>(part.size()) != ngc) throw Error("extract_local_mesh: partition size differs from the mesh");
-  auto h_cells = Kokkos::create_mirror_view_and_copy(HostMemSpace(), g.face_cells);
-  auto h_area = Kokkos::create_mirror_view_and_copy(HostMemSpace(), g.face_area);
-  auto h_normal = Kokkos::create_mirror_view_and_copy(HostMemSpace(), g.face_normal);
-  auto h_fc = Kokkos::create_mirror_view_and_copy(HostMemSpace(), g.face_centroid);
-  auto h_region = Kokkos::create_mirror_view_and_copy(HostMemSpace(), g.cell_region);
-
-  dec = Decomposition{};
+  LocalPiece piece;
+  Decomposition& dec = piece.dec;
   dec.rank = rank;
   dec.nranks = part.empty() ? 1 : *std::max_element(part.begin(), part.end()) + 1;
   dec.n_global_cells = ngc;
@@ -149,7 +153,7 @@ Mesh extract_local_mesh(const Mesh& g, const std::vector<int>& part, int rank, D
   const Index n_owned = static_cast<Index>(dec.cell_gid.size());
   std::vector<Index> ghosts;
   for (Index f = 0; f < g.n_faces; ++f) {
-    const Index o = h_cells(f, 0), n = h_cells(f, 1);
+    const Index o = gh.cells(f, 0), n = gh.cells(f, 1);
     const bool mine_o = part[o] == rank, mine_n = n >= 0 && part[n] == rank;
     if (!mine_o && !mine_n) continue;
     dec.face_gid.push_back(f);
@@ -166,7 +170,7 @@ Mesh extract_local_mesh(const Mesh& g, const std::vector<int>& part, int rank, D
   dec.cell_rank.resize(static_cast<std::size_t>(nl));
   for (Index c = 0; c < nl; ++c) dec.cell_rank[c] = part[dec.cell_gid[c]];
 
-  Mesh m;
+  Mesh& m = piece.mesh;
   m.origin = g.origin;
   m.dim = g.dim;
   m.n_owned = n_owned;
@@ -184,41 +188,244 @@ Mesh extract_local_mesh(const Mesh& g, const std::vector<int>& part, int rank, D
                                     dec.face_gid.begin());
     m.patches.push_back(p);
   }
-  // Host connectivity of the local cells (node ids of the global point list, kept whole).
-  m.points = g.points;
+  // Host connectivity of the local cells, with the points they use (renumbered in first-use order).
+  std::vector<Index> point_of(g.points.size(), -1);
   m.cell_node_offsets.assign(1, 0);
   for (Index c = 0; c < nl; ++c) {
     const Index gc = dec.cell_gid[c];
     m.shapes.push_back(g.shapes[gc]);
-    for (Index k = g.cell_node_offsets[gc]; k < g.cell_node_offsets[gc + 1]; ++k) m.cell_nodes.push_back(g.cell_nodes[k]);
+    for (Index k = g.cell_node_offsets[gc]; k < g.cell_node_offsets[gc + 1]; ++k) {
+      const Index gp = g.cell_nodes[k];
+      if (point_of[gp] < 0) {
+        point_of[gp] = static_cast<Index>(m.points.size());
+        m.points.push_back(g.points[gp]);
+      }
+      m.cell_nodes.push_back(point_of[gp]);
+    }
     m.cell_node_offsets.push_back(static_cast<Index>(m.cell_nodes.size()));
   }
 
   // Geometry copied bit for bit; faces keep the global orientation. The CSR map built from it
   // lists each cell's faces in ascending local (= global) id: the order of the global map.
-  HostGeometry hg(nf, nl);
+  HostGeometry& hg = piece.geom;
+  hg = HostGeometry(nf, nl);
   for (Index f = 0; f < nf; ++f) {
     const Index gf = dec.face_gid[f];
-    hg.area(f) = h_area(gf);
+    hg.area(f) = gh.area(gf);
     for (int d = 0; d < 3; ++d) {
-      hg.normal(f, d) = h_normal(gf, d);
-      hg.face_centroid(f, d) = h_fc(gf, d);
+      hg.normal(f, d) = gh.normal(gf, d);
+      hg.face_centroid(f, d) = gh.fc(gf, d);
     }
-    hg.face_cells(f, 0) = local_of[h_cells(gf, 0)];
-    hg.face_cells(f, 1) = h_cells(gf, 1) >= 0 ? local_of[h_cells(gf, 1)] : -1;
+    hg.face_cells(f, 0) = local_of[gh.cells(gf, 0)];
+    hg.face_cells(f, 1) = gh.cells(gf, 1) >= 0 ? local_of[gh.cells(gf, 1)] : -1;
   }
   for (Index c = 0; c < nl; ++c) {
     const Index gc = dec.cell_gid[c];
     hg.volume(c) = g.cell_volume_host(gc);
     for (int d = 0; d < 3; ++d) hg.cell_centroid(c, d) = g.cell_centroid_host(gc, d);
-    hg.region(c) = h_region(gc);
+    hg.region(c) = gh.region(gc);
   }
-  hg.upload(m);
+  return piece;
+}
 
+// Device Views of the piece, and the check that every owned cell is still closed.
+Mesh assemble(LocalPiece&& piece, Decomposition& dec) {
+  Mesh m = std::move(piece.mesh);
+  piece.geom.upload(m);
+  dec = std::move(piece.dec);
   const Real closure = max_cell_closure_error(m);
   if (closure > 1e-10)
-    throw MeshError(g.origin + ": rank " + std::to_string(rank) + " has an owned cell that is not closed after " +
+    throw MeshError(m.origin + ": rank " + std::to_string(dec.rank) + " has an owned cell that is not closed after " +
                     "the decomposition (relative |sum A n| = " + std::to_string(closure) + ")");
+  return m;
+}
+
+// ---- a piece as bytes (rank 0 -> its rank) ----------------------------------------------------
+
+struct Writer {
+  std::string out;
+  template <class T>
+  void raw(const T& v) {
+    out.append(reinterpret_cast<const char*>(&v), sizeof(T));
+  }
+  template <class T>
+  void vec(const std::vector<T>& v) {
+    raw(static_cast<std::uint64_t>(v.size()));
+    if (!v.empty()) out.append(reinterpret_cast<const char*>(v.data()), v.size() * sizeof(T));
+  }
+  void str(const std::string& s) {
+    raw(static_cast<std::uint64_t>(s.size()));
+    out.append(s);
+  }
+  template <class V>
+  void view(const V& v) {  // host View, contiguous
+    out.append(reinterpret_cast<const char*>(v.data()), v.span() * sizeof(typename V::value_type));
+  }
+};
+
+struct Reader {
+  const std::string& in;
+  std::size_t p = 0;
+  void take(void* dst, std::size_t n) {
+    if (p + n > in.size()) throw Error("distribute_mesh: truncated mesh piece");
+    if (n > 0) std::memcpy(dst, in.data() + p, n);
+    p += n;
+  }
+  template <class T>
+  T raw() {
+    T v;
+    take(&v, sizeof(T));
+    return v;
+  }
+  template <class T>
+  std::vector<T> vec() {
+    std::vector<T> v(static_cast<std::size_t>(raw<std::uint64_t>()));
+    take(v.data(), v.size() * sizeof(T));
+    return v;
+  }
+  std::string str() {
+    std::string s(static_cast<std::size_t>(raw<std::uint64_t>()), '\0');
+    take(s.data(), s.size());
+    return s;
+  }
+  template <class V>
+  void view(const V& v) {
+    take(v.data(), v.span() * sizeof(typename V::value_type));
+  }
+};
+
+std::string pack_piece(const LocalPiece& pc) {
+  Writer w;
+  const Mesh& m = pc.mesh;
+  w.str(m.origin);
+  w.raw(m.dim);
+  w.raw(m.n_owned);
+  w.raw(m.n_local);
+  w.raw(m.n_faces);
+  w.raw(m.n_interior_faces);
+  w.raw(static_cast<std::uint64_t>(m.patches.size()));
+  for (const Patch& p : m.patches) {
+    w.str(p.name);
+    w.raw(p.face_begin);
+    w.raw(p.face_end);
+  }
+  w.raw(static_cast<std::uint64_t>(m.region_names.size()));
+  for (const auto& r : m.region_names) w.str(r);
+  w.vec(m.points);
+  w.vec(m.shapes);
+  w.vec(m.cell_node_offsets);
+  w.vec(m.cell_nodes);
+  w.view(pc.geom.area);
+  w.view(pc.geom.normal);
+  w.view(pc.geom.face_centroid);
+  w.view(pc.geom.face_cells);
+  w.view(pc.geom.volume);
+  w.view(pc.geom.cell_centroid);
+  w.view(pc.geom.region);
+  const Decomposition& d = pc.dec;
+  w.raw(d.rank);
+  w.raw(d.nranks);
+  w.raw(d.n_global_cells);
+  w.raw(d.n_global_faces);
+  w.vec(d.cell_gid);
+  w.vec(d.face_gid);
+  w.vec(d.cell_rank);
+  return std::move(w.out);
+}
+
+LocalPiece unpack_piece(const std::string& bytes) {
+  Reader r{bytes};
+  LocalPiece pc;
+  Mesh& m = pc.mesh;
+  m.origin = r.str();
+  m.dim = r.raw<int>();
+  m.n_owned = r.raw<Index>();
+  m.n_local = r.raw<Index>();
+  m.n_faces = r.raw<Index>();
+  m.n_interior_faces = r.raw<Index>();
+  const auto np = r.raw<std::uint64_t>();
+  for (std::uint64_t i = 0; i < np; ++i) {
+    Patch p;
+    p.name = r.str();
+    p.face_begin = r.raw<Index>();
+    p.face_end = r.raw<Index>();
+    m.patches.push_back(p);
+  }
+  const auto nr = r.raw<std::uint64_t>();
+  m.region_names.clear();
+  for (std::uint64_t i = 0; i < nr; ++i) m.region_names.push_back(r.str());
+  m.points = r.vec<std::array<Real, 3>>();
+  m.shapes = r.vec<CellShape>();
+  m.cell_node_offsets = r.vec<Index>();
+  m.cell_nodes = r.vec<Index>();
+  pc.geom = HostGeometry(m.n_faces, m.n_local);
+  r.view(pc.geom.area);
+  r.view(pc.geom.normal);
+  r.view(pc.geom.face_centroid);
+  r.view(pc.geom.face_cells);
+  r.view(pc.geom.volume);
+  r.view(pc.geom.cell_centroid);
+  r.view(pc.geom.region);
+  Decomposition& d = pc.dec;
+  d.rank = r.raw<int>();
+  d.nranks = r.raw<int>();
+  d.n_global_cells = r.raw<Index>();
+  d.n_global_faces = r.raw<Index>();
+  d.cell_gid = r.vec<Index>();
+  d.face_gid = r.vec<Index>();
+  d.cell_rank = r.vec<int>();
+  if (r.p != bytes.size()) throw Error("distribute_mesh: mesh piece has trailing bytes");
+  return pc;
+}
+
+}  // namespace
+
+Mesh extract_local_mesh(const Mesh& g, const std::vector<int>& part, int rank, Decomposition& dec) {
+  return assemble(cut_piece(g, GlobalHost(g), part, rank), dec);
+}
+
+Mesh distribute_mesh(const Mesh* global, const Comm& comm, Decomposition& dec) {
+  if (comm.root() && !global) throw Error("distribute_mesh: rank 0 needs the global mesh");
+  std::vector<int> part;
+  std::string err;
+  if (comm.root()) {
+    try {
+      part = partition_cells(*global, comm.size(), partition_method_from_env());
+    } catch (const Error& e) {
+      err = e.what();
+      if (err.empty()) err = "partition failed";
+    }
+  }
+  comm.bcast(err);
+  if (!err.empty()) throw InputError(err);
+  if (!comm.root()) return assemble(unpack_piece(comm.recv(0)), dec);
+  // Rank 0 cuts every piece and sends it as soon as it is cut (one piece in memory at a time).
+  const GlobalHost gh(*global);
+  for (int r = 1; r < comm.size(); ++r) comm.send(pack_piece(cut_piece(*global, gh, part, r)), r);
+  return assemble(cut_piece(*global, gh, part, 0), dec);
+}
+
+std::unique_ptr<Mesh> build_on_root(const Comm& comm, const std::function<Mesh()>& build) {
+  if (!comm.parallel()) return std::make_unique<Mesh>(build());
+  // Rank 0's case and mesh errors are raised on every rank alike (kind 1: input, 2: mesh).
+  int kind = 0;
+  std::string what;
+  std::unique_ptr<Mesh> m;
+  if (comm.root()) {
+    try {
+      m = std::make_unique<Mesh>(build());
+    } catch (const InputError& e) {
+      kind = 1;
+      what = e.what();
+    } catch (const MeshError& e) {
+      kind = 2;
+      what = e.what();
+    }
+  }
+  comm.bcast(kind);
+  comm.bcast(what);
+  if (kind == 1) throw InputError(what);
+  if (kind == 2) throw MeshError(what);
   return m;
 }
 

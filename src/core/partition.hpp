@@ -15,6 +15,8 @@
 // [0, n_owned) and ghost values come from the halo exchange, never from a ghost's own gather.
 #pragma once
 
+#include <functional>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -50,10 +52,15 @@ Mesh extract_local_mesh(const Mesh& global, const std::vector<int>& part, int ra
 
 class Comm;
 
-// Collective: rank 0 partitions the global mesh (the same on every rank) and broadcasts the part
-// vector; a partition error reaches every rank as the same InputError. Each rank then extracts its
-// local mesh. Method: `GRANFLOW_PARTITION=block|metis` in the environment, else the default.
-Mesh distribute_mesh(const Mesh& global, const Comm& comm, Decomposition& dec);
+// Collective: rank 0 partitions the global mesh (`global`, needed on rank 0 only; other ranks
+// pass nullptr and never hold it) and a partition error reaches every rank as the same
+// InputError; rank 0 then cuts each rank's local mesh and sends it (host arrays only, one piece
+// at a time) and every rank uploads its own piece. Method: `GRANFLOW_PARTITION=block|metis` in
+// the environment, else the default.
+Mesh distribute_mesh(const Mesh* global, const Comm& comm, Decomposition& dec);
+// Runs `build` on rank 0 only (every rank on one rank); its InputError or MeshError is raised on
+// every rank alike. Returns nullptr on the other ranks.
+std::unique_ptr<Mesh> build_on_root(const Comm& comm, const std::function<Mesh()>& build);
 PartitionMethod partition_method_from_env();
 
 // The identity decomposition of a 1-rank run (global ids = local ids).

@@ -216,6 +216,19 @@ void CaseFile::check_unknown_keys() const {
 
 const std::string& CaseNode::file() const { return file_->file_; }
 
+void CaseNode::accept_all() const {
+  if (!node_.IsMap()) return;
+  for (const auto& kv : node_) {
+    const std::string k = kv.first.as<std::string>();
+    (void)has(k);
+    if (kv.second.IsMap()) {
+      child(k).accept_all();
+    } else if (kv.second.IsSequence() && kv.second.size() > 0 && kv.second[0].IsMap()) {
+      for (const CaseNode& item : items(k)) item.accept_all();
+    }
+  }
+}
+
 void CaseNode::fail(const std::string& key, const std::string& what) const {
   const YAML::Node n = node_.IsMap() ? node_[key] : YAML::Node();
   throw InputError(file() + ": key '" + key_path(key) + "'" + (n ? line_of(n) : "") + ": " + what);

@@ -47,6 +47,9 @@ class CaseNode {
   std::vector<CaseNode> items(const std::string& key) const;  // required sequence of mappings
   std::vector<CaseNode> optional_items(const std::string& key) const;
   std::vector<std::string> keys() const;  // keys of this mapping (for maps keyed by name)
+  // Registers every key below this mapping as known without reading it: for a section that
+  // another rank reads and checks (the mesh, built on MPI rank 0 only).
+  void accept_all() const;
 
   double number(const std::string& key, const Range& r) const;  // required
   double number(const std::string& key, double def, const Range& r) const;

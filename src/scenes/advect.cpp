@@ -61,12 +61,13 @@ class AdvectScene : public Scene {
     const int nk = static_cast<int>(classes_.size());
     topt_ = read_transport_options(root.section("transport"));
     const std::size_t bytes_per_cell = sizeof(Real) * (8 + 6 * nk + (topt_.limiter != kernels::Limiter::Upwind ? 3 * nk : 0));
-    mesh_ = std::make_unique<Mesh>(build_mesh_from_case(root.child("mesh"), bytes_per_cell));
-    // Under MPI: every rank builds the global mesh (deterministic), rank 0 partitions it, each rank
-    // keeps its local mesh; rank 0 also keeps the global one for the output files.
+    // Under MPI: rank 0 builds the global mesh, partitions it and sends every rank its local mesh
+    // (the other ranks never hold the global one); rank 0 keeps it for the output files.
     const Comm& comm = Comm::world();
+    mesh_ = build_on_root(comm, [&] { return build_mesh_from_case(root.child("mesh"), bytes_per_cell); });
+    if (!comm.root()) root.child("mesh").accept_all();  // read and checked on rank 0
     if (comm.parallel()) {
-      auto local = std::make_unique<Mesh>(distribute_mesh(*mesh_, comm, dec_));
+      auto local = std::make_unique<Mesh>(distribute_mesh(mesh_.get(), comm, dec_));
       if (comm.root()) global_mesh_ = std::move(mesh_);
       mesh_ = std::move(local);
       halo_ = Halo(*mesh_, dec_);

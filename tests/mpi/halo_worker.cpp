@@ -137,7 +137,7 @@ int main(int argc, char** argv) {
     b.hi = {0.9, 0.7, 0.3};
     const Mesh g = build_mesh(renumber_rcm(box_source(b)));
     Decomposition dec;
-    const Mesh m = distribute_mesh(g, comm, dec);
+    const Mesh m = distribute_mesh(&g, comm, dec);  // only rank 0 reads g; the others check against it
     const Halo halo(m, dec);
     check_local_mesh(comm, g, m, dec);
     check_exchange(comm, m, dec, halo);
