@@ -1,10 +1,12 @@
 // One bin time step (kinematic bulk flow: surface, channel and budgets + segregation drift + transport)
 // on the paper wedge at three mesh sizes: cells/s and the scaling with cell count. `--tiny` runs
 // small meshes for a few steps (ctest). The ratio printed is cells/s against a plain copy of the
-// fraction field (the memory-bandwidth floor measured in the same run).
+// fraction field (the memory-bandwidth floor measured in the same run). `--cylinder N_CORE N_RING
+// NZ [STEPS]` runs one full 3D O-grid bin of that size instead (and prints its mesh build time).
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 
 #include "core/bin_mesh.hpp"
@@ -17,12 +19,31 @@ using namespace granflow;
 namespace {
 double now() { return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count(); }
 
+void bench_mesh(const Mesh& m, Real sector, int steps);
+
 void bench(Index nr, Index nz, int steps) {
   WedgeBinSpec w;
   w.nr = nr;
   w.nz = nz;
-  Mesh m = build_mesh(renumber_rcm(wedge_bin_source(w)));
-  const Real phi = 0.64 * (1 - 1e-3), sector = std::sin(5.0 * M_PI / 180) / (2 * M_PI);
+  const Mesh m = build_mesh(renumber_rcm(wedge_bin_source(w)));
+  bench_mesh(m, std::sin(5.0 * M_PI / 180) / (2 * M_PI), steps);
+}
+
+// The full 3D O-grid bin (cases/bin3d.yaml, cases/hopper3d_large.yaml), with the mesh build time.
+void bench_cylinder(Index n_core, Index n_ring, Index nz, int steps) {
+  CylinderBinSpec c;
+  c.n_core = n_core;
+  c.n_ring = n_ring;
+  c.nz = nz;
+  const double t0 = now();
+  const Mesh m = build_mesh(renumber_rcm(cylinder_bin_source(c)));
+  Kokkos::fence();  // mesh Views filled before reading the clock
+  std::printf("cylinder bin mesh: %d cells built in %.2f s\n", m.n_owned, now() - t0);
+  bench_mesh(m, m.total_volume() / (M_PI * 0.275 * 0.275 * 0.77), steps);
+}
+
+void bench_mesh(const Mesh& m, Real sector, int steps) {
+  const Real phi = 0.64 * (1 - 1e-3);
   KinematicOptions ko;
   ko.B0_m = 0.009;
   KinematicFlow flow(m, ko, phi, 2.8e-3, sector);
@@ -61,7 +82,22 @@ int main(int argc, char** argv) {
   Kokkos::initialize(argc, argv);
   {
     const bool tiny = argc > 1 && std::strcmp(argv[1], "--tiny") == 0;
-    if (tiny) {
+    if (argc > 1 && std::strcmp(argv[1], "--cylinder") == 0) {
+      // --cylinder N_CORE N_RING NZ [STEPS]: one 3D O-grid of that size (2,022,400 cells: 32 64 200).
+      if (argc < 5) {
+        std::fprintf(stderr, "usage: bench_bin_step [--tiny | --cylinder N_CORE N_RING NZ [STEPS]]\n");
+        Kokkos::finalize();
+        return 2;
+      }
+      const int steps = argc > 5 ? std::atoi(argv[5]) : 5;
+      const int nc = std::atoi(argv[2]), nr = std::atoi(argv[3]), nz = std::atoi(argv[4]);
+      if (nc < 2 || nr < 1 || nz < 1 || steps < 1) {
+        std::fprintf(stderr, "bench_bin_step --cylinder: need N_CORE >= 2, N_RING >= 1, NZ >= 1, STEPS >= 1\n");
+        Kokkos::finalize();
+        return 2;
+      }
+      bench_cylinder(nc, nr, nz, steps);
+    } else if (tiny) {
       bench(8, 20, 3);
       bench(16, 40, 3);
       bench(22, 60, 3);

@@ -7,11 +7,14 @@
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
+#include <cstdint>
 #include <cstdlib>
+#include <cstring>
 #include <fstream>
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
+#include <unordered_map>
 
 #include "core/error.hpp"
 #include "io/field_writer.hpp"
@@ -664,27 +667,59 @@ class BinDischargeScene : public Scene {
   }
 
   std::vector<double> composition(double r, double z, double n) const {
+    std::vector<double> c(classes_.size());
+    composition_from_g(1.0 - std::pow(std::min(1.0, r / geo_.R), n), z, c.data());
+    return c;
+  }
+
+  // The profile at height z for the radial factor g = 1 - (r/R)^n, into c[0..classes).
+  void composition_from_g(double g, double z, double* c) const {
     const int nk = static_cast<int>(classes_.size());
-    const double g = 1.0 - std::pow(std::min(1.0, r / geo_.R), n);
     const double a = std::clamp(z / fill_.level, 0.0, 1.0);
-    std::vector<double> c(nk);
     for (int k = 0; k < nk; ++k) {
       const double ax = (1 - a) * fill_.axis[k] + a * fill_.axis_top[k];
       const double wl = (1 - a) * fill_.wall[k] + a * fill_.wall_top[k];
       c[k] = wl + (ax - wl) * g;
     }
-    return c;
+  }
+
+  // The cells below the fill level (in cell order) with their height, volume and the index of
+  // their radius among the distinct radii: the cells of one column of a layered mesh share one,
+  // so the exponent fit costs one pow per column instead of per cell (2M-cell meshes: 10^4 vs
+  // 2 10^6 per evaluation). Same operations on the same numbers as composition(): bitwise equal.
+  struct FillCells {
+    std::vector<double> z, v, r_unique;
+    std::vector<int> r_index;
+  };
+  const FillCells& fill_cells() const {
+    if (fill_cells_built_) return fill_cells_;
+    std::unordered_map<std::uint64_t, int> seen;
+    for (Index c = 0; c < mesh_->n_owned; ++c) {
+      const double zc = mesh_->cell_centroid_host(c, 2);
+      if (zc > fill_.level) continue;
+      const double r = radius(c);
+      std::uint64_t bits;
+      std::memcpy(&bits, &r, sizeof bits);
+      const auto it = seen.emplace(bits, static_cast<int>(fill_cells_.r_unique.size()));
+      if (it.second) fill_cells_.r_unique.push_back(r);
+      fill_cells_.r_index.push_back(it.first->second);
+      fill_cells_.z.push_back(zc);
+      fill_cells_.v.push_back(mesh_->cell_volume_host(c));
+    }
+    fill_cells_built_ = true;
+    return fill_cells_;
   }
 
   std::vector<double> mean_composition_for(double n) const {
     const int nk = static_cast<int>(classes_.size());
-    std::vector<double> s(nk, 0.0);
+    const FillCells& fc = fill_cells();
+    std::vector<double> g(fc.r_unique.size());
+    for (std::size_t i = 0; i < g.size(); ++i) g[i] = 1.0 - std::pow(std::min(1.0, fc.r_unique[i] / geo_.R), n);
+    std::vector<double> s(nk, 0.0), cc(nk);
     double w = 0;
-    for (Index c = 0; c < mesh_->n_owned; ++c) {
-      const double zc = mesh_->cell_centroid_host(c, 2);
-      if (zc > fill_.level) continue;
-      const double v = mesh_->cell_volume_host(c);
-      const auto cc = composition(radius(c), zc, n);
+    for (std::size_t i = 0; i < fc.z.size(); ++i) {
+      composition_from_g(g[fc.r_index[i]], fc.z[i], cc.data());
+      const double v = fc.v[i];
       for (int k = 0; k < nk; ++k) s[k] += v * cc[k];
       w += v;
     }
@@ -709,6 +744,9 @@ class BinDischargeScene : public Scene {
     }
     for (int it = 0; it < 200; ++it) {
       const double mid = 0.5 * (lo + hi);
+      // Converged to adjacent doubles: every further pass would leave exp(0.5 (lo + hi)) = exp(mid)
+      // (it moves lo or hi onto mid at most), so stopping here gives the same exponent bit for bit.
+      if (mid == lo || mid == hi) break;
       if ((val(mid) - target) * (vlo - target) > 0)
         lo = mid;
       else
@@ -812,6 +850,8 @@ class BinDischargeScene : public Scene {
   long max_steps_ = 0;
   bool debug_ = std::getenv("GRANFLOW_BIN_DEBUG") != nullptr;
   double late_fraction_ = 0.2, early_fraction_ = 0.05, breakthrough_depth_ = 0.05;
+  mutable FillCells fill_cells_;
+  mutable bool fill_cells_built_ = false;
 };
 
 }  // namespace
