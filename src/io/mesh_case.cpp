@@ -3,6 +3,7 @@
 
 #include <unistd.h>
 
+#include <cctype>
 #include <filesystem>
 #include <sstream>
 
@@ -10,6 +11,7 @@
 #include "core/bin_mesh.hpp"
 #include "core/generators.hpp"
 #include "core/gmsh_reader.hpp"
+#include "io/gmsh_geo.hpp"
 
 namespace granflow {
 
@@ -34,6 +36,17 @@ void check_memory_estimate(const CaseNode& n, const std::string& key, double ite
 }
 
 namespace {
+
+bool ends_with(const std::string& s, const std::string& tail) {
+  return s.size() >= tail.size() && s.compare(s.size() - tail.size(), tail.size(), tail) == 0;
+}
+
+bool is_identifier(const std::string& s) {
+  if (s.empty() || std::isdigit(static_cast<unsigned char>(s[0]))) return false;
+  for (char ch : s)
+    if (!std::isalnum(static_cast<unsigned char>(ch)) && ch != '_') return false;
+  return true;
+}
 
 void check_memory(const CaseNode& m, const std::string& key, double cells, std::size_t bytes_per_cell) {
   // Mesh construction itself needs ~1 kB per cell on the host (keys, geometry, connectivity).
@@ -94,7 +107,28 @@ MeshRequest read_mesh_request(const CaseNode& m, std::size_t bytes_per_cell) {
       check_memory(m, "n_core", (static_cast<double>(c.n_core) * c.n_core + ring) * c.nz, bytes_per_cell);
       r.source = cylinder_bin_source(c);
     }
+  } else if (type == "gmsh" && ends_with(m.string("file"), ".geo")) {
+    // A Gmsh script: meshed now by the gmsh program (3D, .msh 4.1) in a temporary folder that is
+    // removed afterwards, with geo_parameters passed as -setnumber overrides of its constants.
+    GeoMeshRequest g;
+    g.geo_path = m.existing_path("file");
+    g.gmsh = m.string("gmsh_executable", "gmsh");
+    const CaseNode p = m.section("geo_parameters");
+    for (const std::string& k : p.keys()) {
+      if (!is_identifier(k))
+        p.fail(k, "is not a Gmsh constant name (letters, digits and '_', not starting with a digit)");
+      g.numbers.emplace_back(k, p.number(k, Range{}));
+    }
+    try {
+      r.source = mesh_geo_with_gmsh(g);
+    } catch (const MeshError& e) {
+      throw MeshError(m.file() + ": key '" + m.key_path("file") + "': " + e.what());
+    }
+    // Checked once the cell count is known (gmsh has then already done its part).
+    check_memory(m, "geo_parameters", static_cast<double>(r.source.n_cells()), bytes_per_cell);
   } else if (type == "gmsh") {
+    if (m.has("geo_parameters")) m.fail("geo_parameters", "applies to a .geo mesh.file only (this one is a .msh)");
+    if (m.has("gmsh_executable")) m.fail("gmsh_executable", "applies to a .geo mesh.file only (this one is a .msh)");
     const std::string path = m.existing_path("file");
     std::error_code ec;
     const double size = static_cast<double>(std::filesystem::file_size(path, ec));

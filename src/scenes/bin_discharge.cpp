@@ -149,6 +149,41 @@ class BinDischargeScene : public Scene {
            << (a > 0 ? an / a : 0.0) << ", must be < -0.5): the orifice must be in the bin's floor";
         bf.fail("outlet_patch", os.str());
       }
+      // A Gmsh mesh may be any bin shape (a hopper's volume is not pi R^2 H), so the share of the
+      // full bin it covers is its outlet area against the full orifice circle. The generators
+      // keep the volume ratio above (the same share for their exact polyhedra, and their results
+      // stay bitwise as they were).
+      if (mtype == "gmsh") {
+        geo_.sector = a / (kPi * geo_.r_o * geo_.r_o);
+        if (!(geo_.sector <= 1.02)) {
+          std::ostringstream os;
+          os << "the mesh's outlet patch '" << kopt_.outlet_patch << "' has an area of " << a << " m^2, that of a circle "
+             << 2 * std::sqrt(a / kPi) << " m across: it does not fit orifice_diameter_m = " << 2 * geo_.r_o << " m";
+          mnode.fail("orifice_diameter_m", os.str());
+        }
+      }
+      // Converging walls: the largest angle to the vertical of a downward-facing boundary face
+      // outside the outlet (90 deg for a flat floor, the cone's half-angle for a conical hopper).
+      double worst = 0;
+      for (Index f = mesh_->n_interior_faces; f < mesh_->n_faces; ++f) {
+        if (f >= op->face_begin && f < op->face_end) continue;
+        if (fn(f, 2) < -1e-3) worst = std::max(worst, std::asin(std::min(1.0, -fn(f, 2))) * 180.0 / kPi);
+      }
+      wall_half_angle_deg_ = worst;
+      flat_floor_ = worst > 89.0;
+    }
+    // Jenike's mass-flow boundary for a conical hopper, when the material's friction angles are
+    // given: the kinematic model makes every column above the outlet flow, which a real hopper
+    // does only with walls steeper than this.
+    if (mat.has("wall_friction_angle_deg") || mat.has("effective_friction_angle_deg")) {
+      const double phi_w = mat.number("wall_friction_angle_deg", Range{0.0, 60.0, true, true});
+      const double delta = mat.number("effective_friction_angle_deg", Range{20.0, 70.0, false, false});
+      mass_flow_limit_deg_ = jenike_conical_mass_flow_limit_deg(delta, phi_w);
+      if (!flat_floor_ && wall_half_angle_deg_ > mass_flow_limit_deg_)
+        spdlog::warn("bin_discharge: the hopper wall is {:.1f} deg from the vertical, flatter than Jenike's mass-flow "
+                     "limit of {:.1f} deg for wall friction {} deg and effective friction {} deg: a real hopper would "
+                     "funnel-flow, while the kinematic model lets every column above the outlet flow",
+                     wall_half_angle_deg_, mass_flow_limit_deg_, phi_w, delta);
     }
 
     sopt_ = read_segregation_options(root.section("segregation"));
@@ -527,13 +562,33 @@ class BinDischargeScene : public Scene {
     const double tr_ = std::tan(repose_deg_ * kPi / 180.0);
     const double cone = 2 * kPi * tr_ *
                         (std::pow(geo_.R, 3) / 3 - geo_.r_o * geo_.R * geo_.R / 2 + std::pow(geo_.r_o, 3) / 6);
-    s["repose_cone_volume_m3"] = cone;
-    s["bin_volume_m3"] = kPi * geo_.R * geo_.R * fill_.level;
-    s["geometric_discharge_time_s"] = (kPi * geo_.R * geo_.R * fill_.level - cone) / Q_full_;
+    if (flat_floor_) {
+      // The flat-bottomed bin's geometry: a stagnant cone at the angle of repose from the orifice edge.
+      s["repose_cone_volume_m3"] = cone;
+      s["bin_volume_m3"] = kPi * geo_.R * geo_.R * fill_.level;
+      s["geometric_discharge_time_s"] = (kPi * geo_.R * geo_.R * fill_.level - cone) / Q_full_;
+    }
+    // Any bin shape: the packed volume filled in at the start (full bin), the share of it left at
+    // the end, and the time that volume takes at the outlet rate.
+    const double filled = v0_total / phi_flow_;
+    s["filled_volume_m3"] = filled / geo_.sector;
+    s["stagnant_fraction"] = filled > 0 ? stag / filled : 0.0;
+    s["filled_volume_discharge_time_s"] = filled / geo_.sector / Q_full_;
+    s["wall_half_angle_deg"] = wall_half_angle_deg_;
+    s["wall_half_angle_definition"] =
+        "largest angle to the vertical of a downward-facing boundary face outside the outlet (90 = flat floor)";
+    if (mass_flow_limit_deg_ > -1) {
+      s["mass_flow_limit_half_angle_deg"] = mass_flow_limit_deg_;
+      s["expected_flow_pattern"] =
+          !flat_floor_ && wall_half_angle_deg_ <= mass_flow_limit_deg_ ? "mass_flow" : "funnel_flow";
+    }
     s["stagnant_angle_deg"] = angle;
-    s["channel_breakthrough_time_s"] = breakthrough;
-    s["channel_breakthrough_definition"] = "first time the free surface on the axis is " +
-                                            std::to_string(breakthrough_depth_) + " x fill level below its start";
+    if (flat_floor_) {
+      // Core flow only: in a hopper the cells near the axis are those at the outlet, which drain last.
+      s["channel_breakthrough_time_s"] = breakthrough;
+      s["channel_breakthrough_definition"] = "first time the free surface on the axis is " +
+                                              std::to_string(breakthrough_depth_) + " x fill level below its start";
+    }
     Json total, late, early;
     const auto ctot = composition_between(0.0, 1.0);
     const auto clate = composition_between(1.0 - late_fraction_, 1.0);
@@ -850,6 +905,8 @@ class BinDischargeScene : public Scene {
   long max_steps_ = 0;
   bool debug_ = std::getenv("GRANFLOW_BIN_DEBUG") != nullptr;
   double late_fraction_ = 0.2, early_fraction_ = 0.05, breakthrough_depth_ = 0.05;
+  double wall_half_angle_deg_ = 90, mass_flow_limit_deg_ = -2;
+  bool flat_floor_ = true;
   mutable FillCells fill_cells_;
   mutable bool fill_cells_built_ = false;
 };

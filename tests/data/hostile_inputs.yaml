@@ -73,6 +73,9 @@ bases:
     set: [time.end_s=3600, "outputs.times_s=[0, 3600]"]
   chain:
     file: process_chain.yaml
+  hopper:
+    file: conical_hopper.yaml
+    set: [mesh.geo_parameters.n_core=2, mesh.geo_parameters.n_ring=2, mesh.geo_parameters.n_cone=4, mesh.geo_parameters.n_cyl=2, time.end_s=0.5]
 
 cases:
   # ---- advect: the 29 rows that were inline in test_case_errors.cpp --------------------------
@@ -196,3 +199,11 @@ cases:
   - {id: chain_stage_override_typo, category: unknown_key, base: chain, set: [stages.bin.set.mesh.nrr=4], expect: ["stage 'stages.bin'", paper_bin.yaml, "did you mean 'mesh.nr'"]}
   - {id: chain_stage_override_bad_value, category: fractions, base: chain, set: ["stages.conveyor.set.solids.inlet_mass_fractions=[0.5, 0.0, 0.3, 0.0, 0.0]"], expect: ["stage 'stages.conveyor'", solids.inlet_mass_fractions, sum to 0.8]}
   - {id: chain_no_stages, category: unknown_key, base: chain, set: ["stages={}"], expect: [stages]}
+  # ---- conical hopper: a .geo meshed by the gmsh program at run time --------------------------
+  - {id: hopper_gmsh_not_found, category: mesh_file, base: hopper, set: [mesh.gmsh_executable=/no/such/gmsh], expect: [mesh.file, conical_hopper.geo, "'/no/such/gmsh' was not found", install]}
+  - {id: hopper_geo_rejects_parameter, category: geometry, base: hopper, set: [mesh.geo_parameters.H_cone=-1], expect: [mesh.file, gmsh could not mesh, "H_cone > 0"]}
+  - {id: hopper_geo_parameter_name, category: type, base: hopper, set: [mesh.geo_parameters.2x=1], expect: [mesh.geo_parameters.2x, Gmsh constant name]}
+  - {id: hopper_geo_parameter_not_a_number, category: type, base: hopper, set: [mesh.geo_parameters.n_core=many], expect: [mesh.geo_parameters.n_core, must be a number]}
+  - {id: hopper_outlet_does_not_fit, category: geometry, base: hopper, set: [mesh.orifice_diameter_m=0.05], expect: [mesh.orifice_diameter_m, does not fit]}
+  - {id: hopper_wall_friction_out_of_range, category: size, base: hopper, set: [material.wall_friction_angle_deg=75], expect: [material.wall_friction_angle_deg]}
+  - {id: msh_with_geo_parameters, category: unknown_key, base: bin_gmsh, set: ["mesh.geo_parameters={n_core: 2}"], expect: [mesh.geo_parameters, .geo mesh.file only]}

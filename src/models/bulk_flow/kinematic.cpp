@@ -19,6 +19,13 @@ Real beverloo_volume_rate(Real C, Real k, Real D0, Real d, Real g) {
   return C * std::sqrt(g) * std::pow(e, 2.5);
 }
 
+Real jenike_conical_mass_flow_limit_deg(Real delta_deg, Real phi_w_deg) {
+  if (!(delta_deg >= 20.0 && delta_deg <= 70.0))
+    throw std::domain_error("Jenike mass-flow limit: effective friction angle must be in [20, 70] deg");
+  const Real sd = std::sin(delta_deg * M_PI / 180.0);
+  return 90.0 - 0.5 * std::acos((1.0 - sd) / (2.0 * sd)) * 180.0 / M_PI - phi_w_deg;
+}
+
 KinematicOptions read_kinematic_options(const CaseNode& b, Real d_mean, Real repose_deg) {
   KinematicOptions o;
   o.repose_deg = repose_deg;

@@ -7,7 +7,11 @@
 // kernels/kinematic_flow.hpp for the fluxes, the repose envelope on the tree of columns (material
 // above the cone the downstream surface allows avalanches at once, mesh-independently) and the
 // per-step budgets that keep 0 <= f_i and phi <= phi_flow < phi_max by construction. Works on
-// layered bin meshes (wedge, 3D cylinder, extruded Gmsh bins) with the z axis vertical.
+// layered bin meshes (wedge, 3D cylinder, extruded Gmsh bins) with the z axis vertical. A
+// column need not be vertical, only a chain of cells across near-horizontal faces (|n_z| >= 0.5):
+// in a conical hopper whose whole floor is the outlet (cases/meshes/conical_hopper.geo) the
+// columns lean along the rays to the cone's apex and every column is a channel column, which
+// is mass flow (all material moves, first in first out).
 #pragma once
 
 #include <string>
@@ -36,6 +40,13 @@ struct KinematicOptions {
 // Beverloo et al. (1961): W = C rho_b sqrt(g) (D0 - k d)^2.5 [kg/s]; returns the volume rate
 // W / rho_b [m^3/s]. Throws std::domain_error when D0 <= k d (the caller names the case keys).
 Real beverloo_volume_rate(Real C, Real k, Real orifice_diameter, Real particle_diameter, Real g = 9.81);
+
+// Mass-flow boundary of a conical hopper: the largest wall half-angle to the vertical [deg] at
+// which a material of effective angle of internal friction delta and wall friction angle phi_w
+// flows in mass flow, by the approximation to Jenike's (1964) boundary of Arnold & McLean (1976):
+// theta_c = 90 - arccos((1 - sin delta) / (2 sin delta)) / 2 - phi_w (delta in [20, 70] deg).
+// Negative: no conical hopper gives mass flow. Throws std::domain_error outside that delta range.
+Real jenike_conical_mass_flow_limit_deg(Real delta_deg, Real phi_w_deg);
 
 // Reads `bulk_flow:` keys other than the outflow rate (see cases/paper_bin.yaml for the list).
 KinematicOptions read_kinematic_options(const CaseNode& bulk_flow, Real d_mean, Real repose_deg);
