@@ -7,11 +7,14 @@
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
+#include <cstdint>
 #include <cstdlib>
+#include <cstring>
 #include <fstream>
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
+#include <unordered_map>
 
 #include "core/error.hpp"
 #include "io/field_writer.hpp"
@@ -146,6 +149,41 @@ class BinDischargeScene : public Scene {
            << (a > 0 ? an / a : 0.0) << ", must be < -0.5): the orifice must be in the bin's floor";
         bf.fail("outlet_patch", os.str());
       }
+      // A Gmsh mesh may be any bin shape (a hopper's volume is not pi R^2 H), so the share of the
+      // full bin it covers is its outlet area against the full orifice circle. The generators
+      // keep the volume ratio above (the same share for their exact polyhedra, and their results
+      // stay bitwise as they were).
+      if (mtype == "gmsh") {
+        geo_.sector = a / (kPi * geo_.r_o * geo_.r_o);
+        if (!(geo_.sector <= 1.02)) {
+          std::ostringstream os;
+          os << "the mesh's outlet patch '" << kopt_.outlet_patch << "' has an area of " << a << " m^2, that of a circle "
+             << 2 * std::sqrt(a / kPi) << " m across: it does not fit orifice_diameter_m = " << 2 * geo_.r_o << " m";
+          mnode.fail("orifice_diameter_m", os.str());
+        }
+      }
+      // Converging walls: the largest angle to the vertical of a downward-facing boundary face
+      // outside the outlet (90 deg for a flat floor, the cone's half-angle for a conical hopper).
+      double worst = 0;
+      for (Index f = mesh_->n_interior_faces; f < mesh_->n_faces; ++f) {
+        if (f >= op->face_begin && f < op->face_end) continue;
+        if (fn(f, 2) < -1e-3) worst = std::max(worst, std::asin(std::min(1.0, -fn(f, 2))) * 180.0 / kPi);
+      }
+      wall_half_angle_deg_ = worst;
+      flat_floor_ = worst > 89.0;
+    }
+    // Jenike's mass-flow boundary for a conical hopper, when the material's friction angles are
+    // given: the kinematic model makes every column above the outlet flow, which a real hopper
+    // does only with walls steeper than this.
+    if (mat.has("wall_friction_angle_deg") || mat.has("effective_friction_angle_deg")) {
+      const double phi_w = mat.number("wall_friction_angle_deg", Range{0.0, 60.0, true, true});
+      const double delta = mat.number("effective_friction_angle_deg", Range{20.0, 70.0, false, false});
+      mass_flow_limit_deg_ = jenike_conical_mass_flow_limit_deg(delta, phi_w);
+      if (!flat_floor_ && wall_half_angle_deg_ > mass_flow_limit_deg_)
+        spdlog::warn("bin_discharge: the hopper wall is {:.1f} deg from the vertical, flatter than Jenike's mass-flow "
+                     "limit of {:.1f} deg for wall friction {} deg and effective friction {} deg: a real hopper would "
+                     "funnel-flow, while the kinematic model lets every column above the outlet flow",
+                     wall_half_angle_deg_, mass_flow_limit_deg_, phi_w, delta);
     }
 
     sopt_ = read_segregation_options(root.section("segregation"));
@@ -524,13 +562,33 @@ class BinDischargeScene : public Scene {
     const double tr_ = std::tan(repose_deg_ * kPi / 180.0);
     const double cone = 2 * kPi * tr_ *
                         (std::pow(geo_.R, 3) / 3 - geo_.r_o * geo_.R * geo_.R / 2 + std::pow(geo_.r_o, 3) / 6);
-    s["repose_cone_volume_m3"] = cone;
-    s["bin_volume_m3"] = kPi * geo_.R * geo_.R * fill_.level;
-    s["geometric_discharge_time_s"] = (kPi * geo_.R * geo_.R * fill_.level - cone) / Q_full_;
+    if (flat_floor_) {
+      // The flat-bottomed bin's geometry: a stagnant cone at the angle of repose from the orifice edge.
+      s["repose_cone_volume_m3"] = cone;
+      s["bin_volume_m3"] = kPi * geo_.R * geo_.R * fill_.level;
+      s["geometric_discharge_time_s"] = (kPi * geo_.R * geo_.R * fill_.level - cone) / Q_full_;
+    }
+    // Any bin shape: the packed volume filled in at the start (full bin), the share of it left at
+    // the end, and the time that volume takes at the outlet rate.
+    const double filled = v0_total / phi_flow_;
+    s["filled_volume_m3"] = filled / geo_.sector;
+    s["stagnant_fraction"] = filled > 0 ? stag / filled : 0.0;
+    s["filled_volume_discharge_time_s"] = filled / geo_.sector / Q_full_;
+    s["wall_half_angle_deg"] = wall_half_angle_deg_;
+    s["wall_half_angle_definition"] =
+        "largest angle to the vertical of a downward-facing boundary face outside the outlet (90 = flat floor)";
+    if (mass_flow_limit_deg_ > -1) {
+      s["mass_flow_limit_half_angle_deg"] = mass_flow_limit_deg_;
+      s["expected_flow_pattern"] =
+          !flat_floor_ && wall_half_angle_deg_ <= mass_flow_limit_deg_ ? "mass_flow" : "funnel_flow";
+    }
     s["stagnant_angle_deg"] = angle;
-    s["channel_breakthrough_time_s"] = breakthrough;
-    s["channel_breakthrough_definition"] = "first time the free surface on the axis is " +
-                                            std::to_string(breakthrough_depth_) + " x fill level below its start";
+    if (flat_floor_) {
+      // Core flow only: in a hopper the cells near the axis are those at the outlet, which drain last.
+      s["channel_breakthrough_time_s"] = breakthrough;
+      s["channel_breakthrough_definition"] = "first time the free surface on the axis is " +
+                                              std::to_string(breakthrough_depth_) + " x fill level below its start";
+    }
     Json total, late, early;
     const auto ctot = composition_between(0.0, 1.0);
     const auto clate = composition_between(1.0 - late_fraction_, 1.0);
@@ -664,27 +722,59 @@ class BinDischargeScene : public Scene {
   }
 
   std::vector<double> composition(double r, double z, double n) const {
+    std::vector<double> c(classes_.size());
+    composition_from_g(1.0 - std::pow(std::min(1.0, r / geo_.R), n), z, c.data());
+    return c;
+  }
+
+  // The profile at height z for the radial factor g = 1 - (r/R)^n, into c[0..classes).
+  void composition_from_g(double g, double z, double* c) const {
     const int nk = static_cast<int>(classes_.size());
-    const double g = 1.0 - std::pow(std::min(1.0, r / geo_.R), n);
     const double a = std::clamp(z / fill_.level, 0.0, 1.0);
-    std::vector<double> c(nk);
     for (int k = 0; k < nk; ++k) {
       const double ax = (1 - a) * fill_.axis[k] + a * fill_.axis_top[k];
       const double wl = (1 - a) * fill_.wall[k] + a * fill_.wall_top[k];
       c[k] = wl + (ax - wl) * g;
     }
-    return c;
+  }
+
+  // The cells below the fill level (in cell order) with their height, volume and the index of
+  // their radius among the distinct radii: the cells of one column of a layered mesh share one,
+  // so the exponent fit costs one pow per column instead of per cell (2M-cell meshes: 10^4 vs
+  // 2 10^6 per evaluation). Same operations on the same numbers as composition(): bitwise equal.
+  struct FillCells {
+    std::vector<double> z, v, r_unique;
+    std::vector<int> r_index;
+  };
+  const FillCells& fill_cells() const {
+    if (fill_cells_built_) return fill_cells_;
+    std::unordered_map<std::uint64_t, int> seen;
+    for (Index c = 0; c < mesh_->n_owned; ++c) {
+      const double zc = mesh_->cell_centroid_host(c, 2);
+      if (zc > fill_.level) continue;
+      const double r = radius(c);
+      std::uint64_t bits;
+      std::memcpy(&bits, &r, sizeof bits);
+      const auto it = seen.emplace(bits, static_cast<int>(fill_cells_.r_unique.size()));
+      if (it.second) fill_cells_.r_unique.push_back(r);
+      fill_cells_.r_index.push_back(it.first->second);
+      fill_cells_.z.push_back(zc);
+      fill_cells_.v.push_back(mesh_->cell_volume_host(c));
+    }
+    fill_cells_built_ = true;
+    return fill_cells_;
   }
 
   std::vector<double> mean_composition_for(double n) const {
     const int nk = static_cast<int>(classes_.size());
-    std::vector<double> s(nk, 0.0);
+    const FillCells& fc = fill_cells();
+    std::vector<double> g(fc.r_unique.size());
+    for (std::size_t i = 0; i < g.size(); ++i) g[i] = 1.0 - std::pow(std::min(1.0, fc.r_unique[i] / geo_.R), n);
+    std::vector<double> s(nk, 0.0), cc(nk);
     double w = 0;
-    for (Index c = 0; c < mesh_->n_owned; ++c) {
-      const double zc = mesh_->cell_centroid_host(c, 2);
-      if (zc > fill_.level) continue;
-      const double v = mesh_->cell_volume_host(c);
-      const auto cc = composition(radius(c), zc, n);
+    for (std::size_t i = 0; i < fc.z.size(); ++i) {
+      composition_from_g(g[fc.r_index[i]], fc.z[i], cc.data());
+      const double v = fc.v[i];
       for (int k = 0; k < nk; ++k) s[k] += v * cc[k];
       w += v;
     }
@@ -709,6 +799,9 @@ class BinDischargeScene : public Scene {
     }
     for (int it = 0; it < 200; ++it) {
       const double mid = 0.5 * (lo + hi);
+      // Converged to adjacent doubles: every further pass would leave exp(0.5 (lo + hi)) = exp(mid)
+      // (it moves lo or hi onto mid at most), so stopping here gives the same exponent bit for bit.
+      if (mid == lo || mid == hi) break;
       if ((val(mid) - target) * (vlo - target) > 0)
         lo = mid;
       else
@@ -812,6 +905,10 @@ class BinDischargeScene : public Scene {
   long max_steps_ = 0;
   bool debug_ = std::getenv("GRANFLOW_BIN_DEBUG") != nullptr;
   double late_fraction_ = 0.2, early_fraction_ = 0.05, breakthrough_depth_ = 0.05;
+  double wall_half_angle_deg_ = 90, mass_flow_limit_deg_ = -2;
+  bool flat_floor_ = true;
+  mutable FillCells fill_cells_;
+  mutable bool fill_cells_built_ = false;
 };
 
 }  // namespace
