@@ -109,6 +109,10 @@ int main(int argc, char** argv) {
     std::printf("granflow transport benchmark: backend %s, %d threads, %d^3 = %d cells, %d classes\n",
                 ExecSpace::name(), ExecSpace().concurrency(), n, n * n * n, nk);
     std::printf("STREAM triad (same process): %.2f GB/s\n\n", stream / 1e9);
+    if (perf::has_flag(argc, argv, "--stream-only")) {  // perf/mpi_scaling.py: the bandwidth alone
+      Kokkos::finalize();
+      return 0;
+    }
     BoxSpec b;
     b.n = {n, n, n};
     const MeshSource natural = box_source(b);

@@ -13,7 +13,10 @@ end of the loop; mesh build, partition and the initial output are outside it) an
 
   * strong scaling (same mesh on R ranks): efficiency = T(1) / (R * T(R)), against perfect
     division of the 1-rank run measured here;
-  * weak scaling (R times the cells on R ranks, the z extent stretched): efficiency = T(1) / T(R).
+  * weak scaling (R times the cells on R ranks, the z extent stretched): efficiency = T(1) / T(R);
+  * the memory-bandwidth ceiling: STREAM triad of R concurrent 1-thread processes over that of
+    one (bench_transport --stream-only). The transport is bandwidth-bound, so a strong-scaling
+    speedup T(1)/T(R) near that ratio is the most R ranks can give on this machine.
 
 Each row is the best of --repeat runs. On a 2-core machine R = 2 uses both cores with one Kokkos
 thread per rank (OMP_NUM_THREADS=1 for OpenMP builds); R > cores is oversubscribed and says
@@ -55,6 +58,23 @@ def run_once(args, ranks, cells, zmax, out):
     return s
 
 
+def stream_aggregate(args, procs):
+    """STREAM triad summed over `procs` concurrent single-thread processes (bench_transport
+    --stream-only): the memory-bandwidth ceiling of `procs` ranks on this machine."""
+    exe = os.path.join(args.build, "perf", "bench_transport")
+    env = dict(os.environ, OMP_NUM_THREADS="1")
+    ps = [subprocess.Popen([exe, "--stream-only"], env=env, stdout=subprocess.PIPE, text=True) for _ in range(procs)]
+    total = 0.0
+    for p in ps:
+        out, _ = p.communicate()
+        if p.returncode != 0:
+            sys.exit(f"mpi_scaling: {exe} --stream-only failed (exit {p.returncode})")
+        for line in out.splitlines():
+            if "STREAM triad" in line:
+                total += float(line.split(":")[1].split()[0])
+    return total
+
+
 def best(args, ranks, cells, zmax, tmp):
     runs = [run_once(args, ranks, cells, zmax, os.path.join(tmp, f"r{ranks}_{i}")) for i in range(args.repeat)]
     return min(runs, key=lambda s: s["time_loop_wall_s"])
@@ -81,6 +101,14 @@ def main():
     try:
         print(f"granflow MPI scaling, build {os.path.abspath(args.build)}, {os.cpu_count()} cores, "
               f"{args.threads} thread(s) per rank, {args.steps} steps, best of {args.repeat}")
+        if os.path.exists(os.path.join(args.build, "perf", "bench_transport")):
+            s1 = stream_aggregate(args, 1)
+            line = f"STREAM triad, 1 process: {s1:.2f} GB/s"
+            for r in sorted(args.ranks):
+                if r > 1:
+                    sr = stream_aggregate(args, r)
+                    line += f"; {r} concurrent processes: {sr:.2f} GB/s (bandwidth ceiling of the speedup: {sr / s1:.2f})"
+            print(line)
         hdr = f"{'mode':<7} {'ranks':>5} {'cells':>10} {'loop s':>9} {'Mcell-steps/s':>14} {'efficiency':>10} {'load':>5} {'B/cell':>7}"
         print(hdr)
         print("-" * len(hdr))
