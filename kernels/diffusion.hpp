@@ -18,11 +18,12 @@
 namespace granflow::kernels {
 
 // Distances from owner (and neighbour) centroid to the face centroid, projected on the normal.
-inline void face_normal_distances(const ExecSpace& exec, Index n_interior, Index n_faces, const ConstFaceCellsView& fc,
+template <class Exec>
+inline void face_normal_distances(const Exec& exec, Index n_interior, Index n_faces, const ConstFaceCellsView& fc,
                                   const ConstVecField& normal, const ConstVecField& face_x, const ConstVecField& cell_x,
                                   const ScalarField& d_own, const ScalarField& d_nb) {
   Kokkos::parallel_for(
-      GF_LABEL("diffusion::face_distances"), Kokkos::RangePolicy<ExecSpace>(exec, 0, n_faces), KOKKOS_LAMBDA(Index f) {
+      GF_LABEL("diffusion::face_distances"), Kokkos::RangePolicy<Exec>(exec, 0, n_faces), KOKKOS_LAMBDA(Index f) {
         const Index p = fc(f, 0), q = fc(f, 1);
         Real dp = 0, dq = 0;
         for (int d = 0; d < 3; ++d) {
@@ -36,11 +37,12 @@ inline void face_normal_distances(const ExecSpace& exec, Index n_interior, Index
 
 // Face conductances a_f (interior: series mean; boundary: the owner's half-cell A G_P / d_P).
 // A zero G on either side gives a_f = 0 (an impermeable region).
-inline void face_conductance(const ExecSpace& exec, Index n_interior, Index n_faces, const ConstFaceCellsView& fc,
+template <class Exec>
+inline void face_conductance(const Exec& exec, Index n_interior, Index n_faces, const ConstFaceCellsView& fc,
                              const ConstScalarField& area, const ConstScalarField& d_own, const ConstScalarField& d_nb,
                              const ConstScalarField& gamma, const ScalarField& cond) {
   Kokkos::parallel_for(
-      GF_LABEL("diffusion::face_conductance"), Kokkos::RangePolicy<ExecSpace>(exec, 0, n_faces), KOKKOS_LAMBDA(Index f) {
+      GF_LABEL("diffusion::face_conductance"), Kokkos::RangePolicy<Exec>(exec, 0, n_faces), KOKKOS_LAMBDA(Index f) {
         const Index p = fc(f, 0);
         const Real gp = gamma(p);
         if (f < n_interior) {
@@ -53,30 +55,33 @@ inline void face_conductance(const ExecSpace& exec, Index n_interior, Index n_fa
 }
 
 // Boundary coefficients on the faces [begin, end) of one patch.
-inline void boundary_zero_flux(const ExecSpace& exec, Index begin, Index end, const ScalarField& bc_coef,
+template <class Exec>
+inline void boundary_zero_flux(const Exec& exec, Index begin, Index end, const ScalarField& bc_coef,
                                const ScalarField& bc_value) {
   Kokkos::parallel_for(
-      GF_LABEL("diffusion::bc_zero_flux"), Kokkos::RangePolicy<ExecSpace>(exec, begin, end), KOKKOS_LAMBDA(Index f) {
+      GF_LABEL("diffusion::bc_zero_flux"), Kokkos::RangePolicy<Exec>(exec, begin, end), KOKKOS_LAMBDA(Index f) {
         bc_coef(f) = 0.0;
         bc_value(f) = 0.0;
       });
 }
 
-inline void boundary_fixed_value(const ExecSpace& exec, Index begin, Index end, const ConstScalarField& cond, Real value,
+template <class Exec>
+inline void boundary_fixed_value(const Exec& exec, Index begin, Index end, const ConstScalarField& cond, Real value,
                                  const ScalarField& bc_coef, const ScalarField& bc_value) {
   Kokkos::parallel_for(
-      GF_LABEL("diffusion::bc_fixed"), Kokkos::RangePolicy<ExecSpace>(exec, begin, end), KOKKOS_LAMBDA(Index f) {
+      GF_LABEL("diffusion::bc_fixed"), Kokkos::RangePolicy<Exec>(exec, begin, end), KOKKOS_LAMBDA(Index f) {
         bc_coef(f) = cond(f);
         bc_value(f) = value;
       });
 }
 
 // Film (Robin) condition: the film resistance 1/(h A) in series with the half cell.
-inline void boundary_film(const ExecSpace& exec, Index begin, Index end, const ConstScalarField& area,
+template <class Exec>
+inline void boundary_film(const Exec& exec, Index begin, Index end, const ConstScalarField& area,
                           const ConstScalarField& cond, Real h, Real value, const ScalarField& bc_coef,
                           const ScalarField& bc_value) {
   Kokkos::parallel_for(
-      GF_LABEL("diffusion::bc_film"), Kokkos::RangePolicy<ExecSpace>(exec, begin, end), KOKKOS_LAMBDA(Index f) {
+      GF_LABEL("diffusion::bc_film"), Kokkos::RangePolicy<Exec>(exec, begin, end), KOKKOS_LAMBDA(Index f) {
         const Real c = cond(f);
         bc_coef(f) = c > 0 ? 1.0 / (1.0 / c + 1.0 / (h * area(f))) : 0.0;
         bc_value(f) = value;
@@ -85,14 +90,14 @@ inline void boundary_film(const ExecSpace& exec, Index begin, Index end, const C
 
 // CSR graph of the cell matrix, two passes (count -> exclusive scan -> fill). Row i holds the
 // diagonal first, then one entry per interior face of cell i, in the order of the cell's faces.
-template <class RowMap, class Entries>
-inline void diffusion_graph(const ExecSpace& exec, Index n_cells, Index n_interior, const ConstIndexView& offsets,
+template <class Exec, class RowMap, class Entries>
+inline void diffusion_graph(const Exec& exec, Index n_cells, Index n_interior, const ConstIndexView& offsets,
                             const ConstIndexView& cell_faces, const ConstFaceCellsView& fc, RowMap& row_map,
                             Entries& entries) {
   using Size = typename RowMap::value_type;
   row_map = RowMap(Kokkos::view_alloc(GF_LABEL("diffusion::row_map"), Kokkos::WithoutInitializing), n_cells + 1);
   Kokkos::parallel_for(
-      GF_LABEL("diffusion::graph_count"), Kokkos::RangePolicy<ExecSpace>(exec, 0, n_cells), KOKKOS_LAMBDA(Index i) {
+      GF_LABEL("diffusion::graph_count"), Kokkos::RangePolicy<Exec>(exec, 0, n_cells), KOKKOS_LAMBDA(Index i) {
         Size n = 1;
         for (Index k = offsets(i); k < offsets(i + 1); ++k)
           if (cell_faces(k) < n_interior) ++n;
@@ -100,7 +105,7 @@ inline void diffusion_graph(const ExecSpace& exec, Index n_cells, Index n_interi
         if (i == 0) row_map(0) = 0;
       });
   Kokkos::parallel_scan(
-      GF_LABEL("diffusion::graph_scan"), Kokkos::RangePolicy<ExecSpace>(exec, 0, n_cells),
+      GF_LABEL("diffusion::graph_scan"), Kokkos::RangePolicy<Exec>(exec, 0, n_cells),
       KOKKOS_LAMBDA(Index i, Size & acc, bool final) {
         const Size n = row_map(i + 1);
         acc += n;
@@ -111,7 +116,7 @@ inline void diffusion_graph(const ExecSpace& exec, Index n_cells, Index n_interi
   exec.fence();  // nnz is needed on the host to size the entries
   entries = Entries(Kokkos::view_alloc(GF_LABEL("diffusion::entries"), Kokkos::WithoutInitializing), nnz);
   Kokkos::parallel_for(
-      GF_LABEL("diffusion::graph_fill"), Kokkos::RangePolicy<ExecSpace>(exec, 0, n_cells), KOKKOS_LAMBDA(Index i) {
+      GF_LABEL("diffusion::graph_fill"), Kokkos::RangePolicy<Exec>(exec, 0, n_cells), KOKKOS_LAMBDA(Index i) {
         Size e = row_map(i);
         entries(e++) = i;
         for (Index k = offsets(i); k < offsets(i + 1); ++k) {
@@ -122,13 +127,13 @@ inline void diffusion_graph(const ExecSpace& exec, Index n_cells, Index n_interi
 }
 
 // Matrix values: row i = capacity(i) u_i + sum_f a_f (u_i - u_nb) + sum_b b_f u_i. No atomics.
-template <class RowMap, class Values>
-inline void assemble_diffusion_rows(const ExecSpace& exec, Index n_cells, Index n_interior, const RowMap& row_map,
+template <class Exec, class RowMap, class Values>
+inline void assemble_diffusion_rows(const Exec& exec, Index n_cells, Index n_interior, const RowMap& row_map,
                                     const ConstIndexView& offsets, const ConstIndexView& cell_faces,
                                     const ConstScalarField& capacity, const ConstScalarField& cond,
                                     const ConstScalarField& bc_coef, const Values& values) {
   Kokkos::parallel_for(
-      GF_LABEL("diffusion::assemble"), Kokkos::RangePolicy<ExecSpace>(exec, 0, n_cells), KOKKOS_LAMBDA(Index i) {
+      GF_LABEL("diffusion::assemble"), Kokkos::RangePolicy<Exec>(exec, 0, n_cells), KOKKOS_LAMBDA(Index i) {
         auto e = row_map(i);
         const auto diag = e++;
         Real sum = capacity(i);
@@ -146,11 +151,12 @@ inline void assemble_diffusion_rows(const ExecSpace& exec, Index n_cells, Index 
 }
 
 // rhs(i) = base(i) + sum over the cell's boundary faces of b_f u_ext.
-inline void add_boundary_rhs(const ExecSpace& exec, Index n_cells, Index n_interior, const ConstIndexView& offsets,
+template <class Exec>
+inline void add_boundary_rhs(const Exec& exec, Index n_cells, Index n_interior, const ConstIndexView& offsets,
                              const ConstIndexView& cell_faces, const ConstScalarField& bc_coef,
                              const ConstScalarField& bc_value, const ConstScalarField& base, const ScalarField& rhs) {
   Kokkos::parallel_for(
-      GF_LABEL("diffusion::boundary_rhs"), Kokkos::RangePolicy<ExecSpace>(exec, 0, n_cells), KOKKOS_LAMBDA(Index i) {
+      GF_LABEL("diffusion::boundary_rhs"), Kokkos::RangePolicy<Exec>(exec, 0, n_cells), KOKKOS_LAMBDA(Index i) {
         Real r = base(i);
         for (Index k = offsets(i); k < offsets(i + 1); ++k) {
           const Index f = cell_faces(k);
@@ -162,12 +168,13 @@ inline void add_boundary_rhs(const ExecSpace& exec, Index n_cells, Index n_inter
 
 // Net diffusive inflow into each cell for field u (W or kg/s): the exact discrete divergence.
 // Summed over cells, interior faces cancel pairwise, leaving the boundary inflow.
-inline void net_inflow(const ExecSpace& exec, Index n_cells, Index n_interior, const ConstIndexView& offsets,
+template <class Exec>
+inline void net_inflow(const Exec& exec, Index n_cells, Index n_interior, const ConstIndexView& offsets,
                        const ConstIndexView& cell_faces, const ConstFaceCellsView& fc, const ConstScalarField& cond,
                        const ConstScalarField& bc_coef, const ConstScalarField& bc_value, const ConstScalarField& u,
                        const ScalarField& inflow) {
   Kokkos::parallel_for(
-      GF_LABEL("diffusion::net_inflow"), Kokkos::RangePolicy<ExecSpace>(exec, 0, n_cells), KOKKOS_LAMBDA(Index i) {
+      GF_LABEL("diffusion::net_inflow"), Kokkos::RangePolicy<Exec>(exec, 0, n_cells), KOKKOS_LAMBDA(Index i) {
         Real q = 0;
         const Real ui = u(i);
         for (Index k = offsets(i); k < offsets(i + 1); ++k) {
@@ -184,14 +191,101 @@ inline void net_inflow(const ExecSpace& exec, Index n_cells, Index n_interior, c
 }
 
 // Total inflow through the boundary faces [begin, end): sum b_f (u_ext - u_P).
-inline Real boundary_inflow(const ExecSpace& exec, Index begin, Index end, const ConstFaceCellsView& fc,
+template <class Exec>
+inline Real boundary_inflow(const Exec& exec, Index begin, Index end, const ConstFaceCellsView& fc,
                             const ConstScalarField& bc_coef, const ConstScalarField& bc_value,
                             const ConstScalarField& u) {
   Real total = 0;
   Kokkos::parallel_reduce(
-      GF_LABEL("diffusion::boundary_inflow"), Kokkos::RangePolicy<ExecSpace>(exec, begin, end),
+      GF_LABEL("diffusion::boundary_inflow"), Kokkos::RangePolicy<Exec>(exec, begin, end),
       KOKKOS_LAMBDA(Index f, Real & acc) { acc += bc_coef(f) * (bc_value(f) - u(fc(f, 0))); }, total);
   return total;
 }
+
+// ---- Jacobi-preconditioned CG, three kernels per iteration ------------------------------------
+// (instead of spmv, dot, 2 axpby, nrm2, mult, dot, axpby: 8 launches and 3 host round trips per
+// iteration; on a host backend every launch is a fork/join, which dominates on small meshes). Each
+// sum is accumulated in cell order like the BLAS-1 calls it replaces, so a Serial run gives the same
+// bits; the extra elementwise work (z after the last iteration) is harmless.
+struct CgSums {
+  Real a = 0, b = 0;
+  KOKKOS_INLINE_FUNCTION CgSums() = default;
+  KOKKOS_INLINE_FUNCTION void add(const CgSums& o) {
+    a += o.a;
+    b += o.b;
+  }
+  KOKKOS_INLINE_FUNCTION void add(const volatile CgSums& o) volatile {
+    a += o.a;
+    b += o.b;
+  }
+};
+
+// Row i of the CSR matrix times x, summed over the row's entries in order (as KokkosSparse's spmv).
+template <class RowMap, class Entries, class Values>
+KOKKOS_INLINE_FUNCTION Real csr_row_dot(const RowMap& row_map, const Entries& entries, const Values& values,
+                                        const ConstScalarField& x, Index i) {
+  Real sum = 0;
+  for (auto e = row_map(i); e < row_map(i + 1); ++e) sum += values(e) * x(entries(e));
+  return sum;
+}
+
+// Start: r = b - A u, z = D^-1 r, p = z; sums (r.r, r.z).
+template <class RowMap, class Entries, class Values>
+struct CgStart {
+  using value_type = CgSums;
+  RowMap row_map;
+  Entries entries;
+  Values values;
+  ConstScalarField b, u, inv_diag;
+  ScalarField r, z, p;
+  KOKKOS_INLINE_FUNCTION void operator()(Index i, CgSums& s) const {
+    const Real ri = b(i) - csr_row_dot(row_map, entries, values, u, i);
+    const Real zi = inv_diag(i) * ri;
+    r(i) = ri;
+    z(i) = zi;
+    p(i) = zi;
+    s.a += ri * ri;
+    s.b += ri * zi;
+  }
+  KOKKOS_INLINE_FUNCTION void init(CgSums& s) const { s = CgSums(); }
+  KOKKOS_INLINE_FUNCTION void join(CgSums& d, const CgSums& s) const { d.add(s); }
+  KOKKOS_INLINE_FUNCTION void join(volatile CgSums& d, const volatile CgSums& s) const { d.add(s); }
+};
+
+// ap = A p; returns p.ap.
+template <class RowMap, class Entries, class Values>
+struct CgMatvec {
+  using value_type = Real;
+  RowMap row_map;
+  Entries entries;
+  Values values;
+  ConstScalarField p;
+  ScalarField ap;
+  KOKKOS_INLINE_FUNCTION void operator()(Index i, Real& s) const {
+    const Real v = csr_row_dot(row_map, entries, values, p, i);
+    ap(i) = v;
+    s += p(i) * v;
+  }
+};
+
+// u += alpha p, r -= alpha ap, z = D^-1 r; sums (r.r, r.z).
+struct CgUpdate {
+  using value_type = CgSums;
+  Real alpha;
+  ConstScalarField p, ap, inv_diag;
+  ScalarField u, r, z;
+  KOKKOS_INLINE_FUNCTION void operator()(Index i, CgSums& s) const {
+    u(i) = u(i) + alpha * p(i);
+    const Real ri = r(i) - alpha * ap(i);
+    const Real zi = inv_diag(i) * ri;
+    r(i) = ri;
+    z(i) = zi;
+    s.a += ri * ri;
+    s.b += ri * zi;
+  }
+  KOKKOS_INLINE_FUNCTION void init(CgSums& s) const { s = CgSums(); }
+  KOKKOS_INLINE_FUNCTION void join(CgSums& d, const CgSums& s) const { d.add(s); }
+  KOKKOS_INLINE_FUNCTION void join(volatile CgSums& d, const volatile CgSums& s) const { d.add(s); }
+};
 
 }  // namespace granflow::kernels

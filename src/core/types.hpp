@@ -38,6 +38,24 @@ using ConstFaceCellsView = Kokkos::View<const Index* [2], Layout, MemSpace>;
 
 using CellPolicy = Kokkos::RangePolicy<ExecSpace>;
 
+// Where small problems run. On a host-parallel default backend (OpenMP, Threads, HPX) every
+// kernel launch is a fork/join of the thread pool: ~1-10 us idle, and milliseconds when the
+// machine is busier than it has cores, because the join waits for the thread the OS runs last.
+// A mesh of a few thousand cells does less work per kernel than that, so models with many small
+// kernels per step (the bag model's CG) run such meshes on Kokkos::Serial, which reads the same
+// host memory. Elsewhere (a Serial-only build, GPUs) it is ExecSpace.
+#if defined(KOKKOS_ENABLE_SERIAL) &&                                                            \
+    (defined(KOKKOS_ENABLE_DEFAULT_DEVICE_TYPE_OPENMP) || defined(KOKKOS_ENABLE_DEFAULT_DEVICE_TYPE_THREADS) || \
+     defined(KOKKOS_ENABLE_DEFAULT_DEVICE_TYPE_HPX))
+#define GRANFLOW_HAS_SMALL_EXEC_SPACE 1
+using SmallExecSpace = Kokkos::Serial;
+static_assert(Kokkos::SpaceAccessibility<SmallExecSpace, MemSpace>::accessible,
+              "SmallExecSpace must reach the default memory space");
+#else
+#define GRANFLOW_HAS_SMALL_EXEC_SPACE 0
+using SmallExecSpace = ExecSpace;
+#endif
+
 // Every kernel and allocation is labelled with the project prefix.
 #define GF_LABEL(name) ("granflow::" name)
 

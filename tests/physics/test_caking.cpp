@@ -302,3 +302,51 @@ TEST(Caking, SorptionUpdateAtAHugeStepRelaxesToTheIsothermWithoutOvershoot) {
     EXPECT_LE(at0(model.vapour_density()) / saturation_vapour_density(at0(model.temperature())), 0.85 + 1e-9);
   }
 }
+
+// Small meshes step on SmallExecSpace (Kokkos::Serial in an OpenMP build, BagSettings::
+// serial_below_cells): that path must be the ExecSpace path, kernel for kernel. A 40-cell strip
+// with a film boundary at 40 C (moisture moves, bridge liquid forms) is stepped both ways for 12 h
+// of 10-min steps; every field agrees to round-off (the two spaces may sum CG dot products in a
+// different order). In a build where SmallExecSpace is ExecSpace both models take the same path.
+TEST(Caking, SmallMeshHostPathMatchesTheDefaultSpace) {
+  using namespace granflow::caking;
+  const Mesh m = build_mesh(line_source(40, 0.0, 0.4, 1.0));
+  BagSettings s;
+  RegionProps bulk;
+  bulk.voidage = 0.44;
+  bulk.solid_density = 1588;
+  bulk.conductivity = 0.13;
+  bulk.heat_capacity = 1.1e6;
+  s.regions = {bulk};
+  HeatBC film;
+  film.patch = "xmin";
+  film.kind = HeatBCKind::Film;
+  film.ambient.value_c = 40;
+  s.heat_bcs = {film};
+  BagSettings s_default = s;
+  s_default.serial_below_cells = 0;
+  BagModel small(m, s), dflt(m, s_default);
+  EXPECT_EQ(small.runs_small(), GRANFLOW_HAS_SMALL_EXEC_SPACE != 0);
+  EXPECT_FALSE(dflt.runs_small());
+  small.initialise_equilibrium(291.15, 6.8e-4);
+  dflt.initialise_equilibrium(291.15, 6.8e-4);
+  for (int k = 0; k < 72; ++k) {
+    small.step(600.0 * k, 600.0);
+    dflt.step(600.0 * k, 600.0);
+  }
+  auto host = [](const ScalarField& f) { return Kokkos::create_mirror_view_and_copy(HostMemSpace(), f); };
+  const std::vector<std::pair<const char*, const ScalarField*>> fields{
+      {"T", &small.temperature()},   {"rho_v", &small.vapour_density()}, {"X", &small.adsorbed()},
+      {"W", &small.liquid()},        {"strength", &small.strength()},    {"mdot", &small.exchange_rate()}};
+  const std::vector<const ScalarField*> other{&dflt.temperature(), &dflt.vapour_density(), &dflt.adsorbed(),
+                                              &dflt.liquid(),      &dflt.strength(),       &dflt.exchange_rate()};
+  for (std::size_t k = 0; k < fields.size(); ++k) {
+    const auto a = host(*fields[k].second), b = host(*other[k]);
+    double scale = 0;
+    for (Index i = 0; i < m.n_owned; ++i) scale = std::max(scale, std::fabs(b(i)));
+    for (Index i = 0; i < m.n_owned; ++i)
+      EXPECT_NEAR(a(i), b(i), 1e-9 * scale + 1e-300) << fields[k].first << " in cell " << i;
+  }
+  // The film heated the strip: the comparison is not between two states at rest.
+  EXPECT_GT(host(dflt.temperature())(0), 291.15 + 1.0);
+}

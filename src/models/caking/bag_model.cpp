@@ -21,7 +21,8 @@ ScalarField field(const std::string& name, Index n) { return ScalarField("granfl
 // Linearised implicit exchange coefficients. mdot = (ga + gc) rho_v^{n+1} + (sa + sc) per volume,
 // with X^{n+1} eliminated from the backward-Euler sorption law, and the vapour row
 //   V (eps/dt + ga + gc) rho_v - fluxes = V (eps rho_v^n/dt - sa - sc).
-void exchange_coefficients(Index n, const MoistureProps& mp, Real dt, const ConstScalarField& vol,
+template <class Exec>
+void exchange_coefficients(const Exec& exec, Index n, const MoistureProps& mp, Real dt, const ConstScalarField& vol,
                            const ConstScalarField& eps, const ConstScalarField& rhob, const ConstScalarField& T_m,
                            const ConstScalarField& rv_star, const ConstScalarField& rv_old,
                            const ConstScalarField& X_old, const ConstScalarField& W_old, const ConstIndexView& mode,
@@ -30,7 +31,7 @@ void exchange_coefficients(Index n, const MoistureProps& mp, Real dt, const Cons
   const GabIsotherm iso = mp.isotherm;
   const Real km = mp.sorption_rate, hc = mp.condensation_rate, ac = mp.deliquescence_activity;
   Kokkos::parallel_for(
-      GF_LABEL("bag::exchange_coefficients"), CellPolicy(0, n), KOKKOS_LAMBDA(Index i) {
+      GF_LABEL("bag::exchange_coefficients"), Kokkos::RangePolicy<Exec>(exec, 0, n), KOKKOS_LAMBDA(Index i) {
         const Real e = eps(i), rb = rhob(i), v = vol(i);
         if (!(e > 0 && rb > 0)) {
           ga(i) = sa(i) = gc(i) = sc(i) = 0;
@@ -101,7 +102,8 @@ void exchange_coefficients(Index n, const MoistureProps& mp, Real dt, const Cons
 
 // Active-set update for the bridge liquid; returns how many cells changed mode.
 // Also flags for the lower positivity bound the candidate cells whose X the solve took below zero.
-Index update_condensation_modes(Index n, const MoistureProps& mp, Real dt, const ConstScalarField& eps,
+template <class Exec>
+Index update_condensation_modes(const Exec& exec, Index n, const MoistureProps& mp, Real dt, const ConstScalarField& eps,
                                 const ConstScalarField& rhob, const ConstScalarField& T_m, const ConstScalarField& rv,
                                 const ConstScalarField& X_old, const ConstScalarField& W_old,
                                 const ConstScalarField& ga, const ConstScalarField& sa, const ConstScalarField& gc,
@@ -109,7 +111,7 @@ Index update_condensation_modes(Index n, const MoistureProps& mp, Real dt, const
   const Real ac = mp.deliquescence_activity;
   Index changes = 0;
   Kokkos::parallel_reduce(
-      GF_LABEL("bag::condensation_modes"), CellPolicy(0, n),
+      GF_LABEL("bag::condensation_modes"), Kokkos::RangePolicy<Exec>(exec, 0, n),
       KOKKOS_LAMBDA(Index i, Index & acc) {
         if (!(eps(i) > 0 && rhob(i) > 0)) return;
         if (limit(i) == LimitCandidate && X_old(i) + dt * (ga(i) * rv(i) + sa(i)) / rhob(i) < 0) {
@@ -140,13 +142,14 @@ Index update_condensation_modes(Index n, const MoistureProps& mp, Real dt, const
 // and the adsorbed moisture takes the rest, so each cell's water balance closes to round-off. The
 // solver residual (relative 1e-12 of the step's change) thereby lands in the solids, which hold
 // ~99 % of the water, instead of being amplified in the vapour by G dt / eps.
-void update_moisture(Index n, Real dt, const ConstScalarField& vol, const ConstScalarField& eps,
+template <class Exec>
+void update_moisture(const Exec& exec, Index n, Real dt, const ConstScalarField& vol, const ConstScalarField& eps,
                      const ConstScalarField& rhob, const ConstScalarField& rv_sol, const ConstScalarField& inflow,
                      const ConstScalarField& rv_old, const ConstScalarField& X_old, const ConstScalarField& W_old,
                      const ConstScalarField& gc, const ConstScalarField& sc, const ConstIndexView& mode,
                      const ScalarField& rv, const ScalarField& X, const ScalarField& W, const ScalarField& mdot) {
   Kokkos::parallel_for(
-      GF_LABEL("bag::update_moisture"), CellPolicy(0, n), KOKKOS_LAMBDA(Index i) {
+      GF_LABEL("bag::update_moisture"), Kokkos::RangePolicy<Exec>(exec, 0, n), KOKKOS_LAMBDA(Index i) {
         const Real rb = rhob(i), e = eps(i);
         if (!(e > 0 && rb > 0)) {
           rv(i) = X(i) = W(i) = mdot(i) = 0;
@@ -165,11 +168,12 @@ void update_moisture(Index n, Real dt, const ConstScalarField& vol, const ConstS
 }
 
 // u = u_old + dt (inflow + V src) / C: the new state from the exact discrete balance.
-void conservative_update(Index n, Real dt, const ConstScalarField& capacity_per_vol, const ConstScalarField& vol,
+template <class Exec>
+void conservative_update(const Exec& exec, Index n, Real dt, const ConstScalarField& capacity_per_vol, const ConstScalarField& vol,
                          const ConstScalarField& u_old, const ConstScalarField& inflow, const ConstScalarField& src,
                          Real src_scale, const ScalarField& u) {
   Kokkos::parallel_for(
-      GF_LABEL("bag::conservative_update"), CellPolicy(0, n), KOKKOS_LAMBDA(Index i) {
+      GF_LABEL("bag::conservative_update"), Kokkos::RangePolicy<Exec>(exec, 0, n), KOKKOS_LAMBDA(Index i) {
         const Real c = capacity_per_vol(i);
         if (!(c > 0)) {
           u(i) = 0;
@@ -184,6 +188,7 @@ void conservative_update(Index n, Real dt, const ConstScalarField& capacity_per_
 
 BagModel::BagModel(const Mesh& mesh, BagSettings settings) : mesh_(&mesh), settings_(std::move(settings)) {
   n_ = mesh.n_owned;
+  small_ = GRANFLOW_HAS_SMALL_EXEC_SPACE && n_ < settings_.serial_below_cells;
   const int nreg = static_cast<int>(settings_.regions.size());
   if (nreg == 0) throw InputError("bag model: no region properties given");
   if (!(settings_.moisture.deliquescence_activity > 0 && settings_.moisture.deliquescence_activity <= 1))
@@ -333,19 +338,20 @@ void BagModel::restore(const CheckpointState& s, const std::string& prefix) {
   heat_gross_ = s.real(prefix + "heat_gross");
 }
 
-void BagModel::set_heat_bcs(Real t_mid) {
+template <class Exec>
+void BagModel::set_heat_bcs(const Exec& exec, Real t_mid) {
   for (std::size_t k = 0; k < settings_.heat_bcs.size(); ++k) {
     const HeatBC& bc = settings_.heat_bcs[k];
     const Patch& p = *bc_patch_[k];
     switch (bc.kind) {
       case HeatBCKind::Adiabatic:
-        heat_.set_zero_flux(p);
+        heat_.set_zero_flux(exec, p);
         break;
       case HeatBCKind::Fixed:
-        heat_.set_fixed_value(p, bc.ambient.temperature_k(t_mid));
+        heat_.set_fixed_value(exec, p, bc.ambient.temperature_k(t_mid));
         break;
       case HeatBCKind::Film:
-        heat_.set_film(p, bc.film_coefficient, bc.ambient.temperature_k(t_mid));
+        heat_.set_film(exec, p, bc.film_coefficient, bc.ambient.temperature_k(t_mid));
         break;
     }
   }
@@ -417,23 +423,34 @@ StepStats BagModel::step(Real t, Real dt) {
 }
 
 StepStats BagModel::advance(Real t, Real dt) {
+#if GRANFLOW_HAS_SMALL_EXEC_SPACE
+  if (small_) {
+    ExecSpace().fence();  // whatever ExecSpace wrote into the state (initialisation, a restore)
+    return advance_on(SmallExecSpace(), t, dt);
+  }
+#endif
+  return advance_on(ExecSpace(), t, dt);
+}
+
+template <class Exec>
+StepStats BagModel::advance_on(const Exec& exec, Real t, Real dt) {
   StepStats st;
   const Index n = n_;
   const MoistureProps& mp = settings_.moisture;
-  Kokkos::deep_copy(T_old_, T_);
-  Kokkos::deep_copy(rv_old_, rv_);
-  Kokkos::deep_copy(X_old_, X_);
-  Kokkos::deep_copy(W_old_, W_);
+  Kokkos::deep_copy(exec, T_old_, T_);
+  Kokkos::deep_copy(exec, rv_old_, rv_);
+  Kokkos::deep_copy(exec, X_old_, X_);
+  Kokkos::deep_copy(exec, W_old_, W_);
   // Boundary values at the middle of the step: exact for a square wave (steps end on its
   // switches) and second order for smooth schedules.
-  set_heat_bcs(t + 0.5 * dt);
+  set_heat_bcs(exec, t + 0.5 * dt);
   {
     auto W_old = W_old_;
     auto eps = eps_;
     auto mode = mode_;
     auto limit = limit_;
     Kokkos::parallel_for(
-        GF_LABEL("bag::reset_modes"), CellPolicy(0, n), KOKKOS_LAMBDA(Index i) {
+        GF_LABEL("bag::reset_modes"), Kokkos::RangePolicy<Exec>(exec, 0, n), KOKKOS_LAMBDA(Index i) {
           mode(i) = (eps(i) > 0 && W_old(i) > 0) ? ModeCondensing : ModeOff;
           limit(i) = 0;
         });
@@ -442,8 +459,8 @@ StepStats BagModel::advance(Real t, Real dt) {
   try {
     for (int pass = 0; pass < settings_.picard_passes; ++pass) {
       // Linearisation point: the step's start on the first pass, the latest iterate afterwards.
-      Kokkos::deep_copy(T_m_, pass == 0 ? T_old_ : T_);
-      Kokkos::deep_copy(rv_star_, pass == 0 ? rv_old_ : rv_);
+      Kokkos::deep_copy(exec, T_m_, pass == 0 ? T_old_ : T_);
+      Kokkos::deep_copy(exec, rv_star_, pass == 0 ? rv_old_ : rv_);
       {
         auto T_m = T_m_;
         auto eps = eps_;
@@ -451,21 +468,21 @@ StepStats BagModel::advance(Real t, Real dt) {
         const VapourDiffusivity dv = mp.vapour;
         const Real p = mp.tortuosity_exponent;
         Kokkos::parallel_for(
-            GF_LABEL("bag::vapour_diffusivity"), CellPolicy(0, n), KOKKOS_LAMBDA(Index i) {
+            GF_LABEL("bag::vapour_diffusivity"), Kokkos::RangePolicy<Exec>(exec, 0, n), KOKKOS_LAMBDA(Index i) {
               const Real e = eps(i);
               gam(i) = e > 0 ? dv(T_m(i)) * math::pow(e, p) : 0.0;
             });
-        vap_.set_diffusivity(gamma_v_);
+        vap_.set_diffusivity(exec, gamma_v_);
       }
-      Kokkos::deep_copy(rv_sol_, rv_star_);
+      Kokkos::deep_copy(exec, rv_sol_, rv_star_);
       int as = 0;
       for (;; ++as) {
-        exchange_coefficients(n, mp, dt, vol_, eps_, rhob_, T_m_, rv_star_, rv_old_, X_old_, W_old_, mode_, limit_, ga_, sa_,
+        exchange_coefficients(exec, n, mp, dt, vol_, eps_, rhob_, T_m_, rv_star_, rv_old_, X_old_, W_old_, mode_, limit_, ga_, sa_,
                               gc_, sc_, cap_, rhs_);
-        const SolveStats s = vap_.solve(cap_, rhs_, rv_sol_);
+        const SolveStats s = vap_.solve(exec, cap_, rhs_, rv_sol_);
         ++st.vapour_solves;
         st.vapour_iterations += s.iterations;
-        const Index changes = update_condensation_modes(n, mp, dt, eps_, rhob_, T_m_, rv_sol_, X_old_, W_old_, ga_, sa_,
+        const Index changes = update_condensation_modes(exec, n, mp, dt, eps_, rhob_, T_m_, rv_sol_, X_old_, W_old_, ga_, sa_,
                                                         gc_, sc_, mode_, limit_);
         if (changes == 0) break;
         if (as + 1 >= settings_.active_set_iterations) {
@@ -476,8 +493,8 @@ StepStats BagModel::advance(Real t, Real dt) {
           throw NumericalError(os.str());
         }
       }
-      vap_.net_inflow(rv_sol_, inflow_);
-      update_moisture(n, dt, vol_, eps_, rhob_, rv_sol_, inflow_, rv_old_, X_old_, W_old_, gc_, sc_, mode_, rv_, X_, W_,
+      vap_.net_inflow(exec, rv_sol_, inflow_);
+      update_moisture(exec, n, dt, vol_, eps_, rhob_, rv_sol_, inflow_, rv_old_, X_old_, W_old_, gc_, sc_, mode_, rv_, X_, W_,
                       mdot_);
 
       // Heat with the latent heat of the exchanged mass as a known source.
@@ -490,18 +507,18 @@ StepStats BagModel::advance(Real t, Real dt) {
         auto rhs = rhs_;
         const Real L = mp.latent_heat;
         Kokkos::parallel_for(
-            GF_LABEL("bag::heat_rows"), CellPolicy(0, n), KOKKOS_LAMBDA(Index i) {
+            GF_LABEL("bag::heat_rows"), Kokkos::RangePolicy<Exec>(exec, 0, n), KOKKOS_LAMBDA(Index i) {
               const Real c = rhoc(i) * vol(i) / dt;
               cap(i) = c;
               rhs(i) = c * T_old(i) + L * vol(i) * mdot(i);
             });
       }
-      Kokkos::deep_copy(T_sol_, T_);
-      const SolveStats sh = heat_.solve(cap_, rhs_, T_sol_);
+      Kokkos::deep_copy(exec, T_sol_, T_);
+      const SolveStats sh = heat_.solve(exec, cap_, rhs_, T_sol_);
       st.heat_iterations += sh.iterations;
-      heat_.net_inflow(T_sol_, inflow_);
-      conservative_update(n, dt, rhoc_, vol_, T_old_, inflow_, mdot_, mp.latent_heat, T_);
-      if (pass + 1 == settings_.picard_passes) q_rate = heat_.boundary_inflow(T_sol_);
+      heat_.net_inflow(exec, T_sol_, inflow_);
+      conservative_update(exec, n, dt, rhoc_, vol_, T_old_, inflow_, mdot_, mp.latent_heat, T_);
+      if (pass + 1 == settings_.picard_passes) q_rate = heat_.boundary_inflow(exec, T_sol_);
     }
   } catch (const NumericalError& e) {
     std::ostringstream os;
@@ -523,7 +540,7 @@ StepStats BagModel::advance(Real t, Real dt) {
     auto sigma = sigma_;
     const BridgeModel bm = settings_.bridges;
     Kokkos::parallel_reduce(
-        GF_LABEL("bag::bridges"), CellPolicy(0, n),
+        GF_LABEL("bag::bridges"), Kokkos::RangePolicy<Exec>(exec, 0, n),
         KOKKOS_LAMBDA(Index i, int& wet) {
           const Real e = eps(i);
           if (!(e > 0)) return;
@@ -536,18 +553,19 @@ StepStats BagModel::advance(Real t, Real dt) {
         },
         st.condensing_cells);
   }
-  check_state(t + dt);
+  check_state(exec, t + dt);
   return st;
 }
 
 namespace {
 // First cell with a non-finite, negative or supersaturated (without bridge liquid) state, or n.
 // A free function: nvcc rejects device lambdas in private member functions (check_state).
-Index first_bad_cell(Index n, const ConstScalarField& T, const ConstScalarField& rv, const ConstScalarField& X,
+template <class Exec>
+Index first_bad_cell(const Exec& exec, Index n, const ConstScalarField& T, const ConstScalarField& rv, const ConstScalarField& X,
                      const ConstScalarField& W, const ConstScalarField& S, const ConstScalarField& eps) {
   Index bad = n;
   Kokkos::parallel_reduce(
-      GF_LABEL("bag::check_state"), CellPolicy(0, n),
+      GF_LABEL("bag::check_state"), Kokkos::RangePolicy<Exec>(exec, 0, n),
       KOKKOS_LAMBDA(Index i, Index & first) {
         bool ok = math::isfinite(T(i)) && T(i) > 0;
         if (eps(i) > 0) {
@@ -563,9 +581,10 @@ Index first_bad_cell(Index n, const ConstScalarField& T, const ConstScalarField&
 }
 }  // namespace
 
-void BagModel::check_state(Real t) const {
+template <class Exec>
+void BagModel::check_state(const Exec& exec, Real t) const {
   const Index n = n_;
-  const Index bad = first_bad_cell(n, T_, rv_, X_, W_, S_, eps_);
+  const Index bad = first_bad_cell(exec, n, T_, rv_, X_, W_, S_, eps_);
   if (bad >= n) return;  // the Min reducer starts at the largest Index
   auto sub = [&](const ScalarField& f) { return value_at(f, bad); };
   const Real tv = sub(T_), rvv = sub(rv_), xv = sub(X_), wv = sub(W_), sv = sub(S_);

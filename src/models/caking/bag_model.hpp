@@ -89,6 +89,11 @@ struct BagSettings {
   // counted (StepStats::halvings, the scene's summary). 0: fail at once.
   int max_step_halvings = 8;
   SolverSettings solver;
+  // Meshes with fewer cells run their time steps on SmallExecSpace (core/types.hpp: Kokkos::Serial
+  // in an OpenMP build, ExecSpace elsewhere). A step is ~10 kernels per CG iteration over the
+  // whole mesh; below a few thousand cells each does less work than an OpenMP fork/join costs
+  // (perf/bench_launch), so the thread pool only slows it down. 0: always ExecSpace.
+  Index serial_below_cells = 4096;
 };
 
 struct BagDiagnostics {
@@ -147,15 +152,22 @@ class BagModel {
   // One backward-Euler step, no retry (step() wraps it with the halving fallback). Public only
   // because nvcc refuses extended device lambdas inside private member functions.
   StepStats advance(Real t, Real dt);
+  template <class Exec>
+  StepStats advance_on(const Exec& exec, Real t, Real dt);
+  // Whether steps run on SmallExecSpace (BagSettings::serial_below_cells) rather than ExecSpace.
+  bool runs_small() const { return small_; }
 
  private:
   void copy_backup(bool to_backup);
-  void set_heat_bcs(Real t_mid);
-  void check_state(Real t) const;
+  template <class Exec>
+  void set_heat_bcs(const Exec& exec, Real t_mid);
+  template <class Exec>
+  void check_state(const Exec& exec, Real t) const;
 
   const Mesh* mesh_;
   BagSettings settings_;
   Index n_ = 0;
+  bool small_ = false;
   ImplicitDiffusion heat_, vap_;
   std::vector<const Patch*> bc_patch_;
   // Per-cell properties.

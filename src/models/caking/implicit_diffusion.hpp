@@ -1,12 +1,10 @@
 // One implicit (backward-Euler) diffusion operator on a mesh: geometry and the CSR graph built
 // once, face conductances and boundary coefficients refreshed per step, matrix values assembled
-// in a kernel, and a Jacobi-preconditioned CG on KokkosSparse/KokkosBlas for the SPD system
+// in a kernel, and a Jacobi-preconditioned CG (kernels/diffusion.hpp) for the SPD system
 //   (capacity_i + sum a_f + sum b_f) u_i - sum a_f u_nb = rhs_i + sum b_f u_ext.
 #pragma once
 
 #include <string>
-
-#include <KokkosSparse_CrsMatrix.hpp>
 
 #include "core/mesh.hpp"
 
@@ -24,28 +22,45 @@ struct SolverSettings {
 
 class ImplicitDiffusion {
  public:
-  using Matrix = KokkosSparse::CrsMatrix<Real, Index, ExecSpace, void, Index>;
-
   ImplicitDiffusion() = default;
   ImplicitDiffusion(const Mesh& mesh, std::string field_name, SolverSettings settings = {});
 
+  // Every operation runs on ExecSpace unless given an execution space instance: ExecSpace or
+  // SmallExecSpace (core/types.hpp; the bag model runs small meshes there).
   // Face conductances from the per-cell diffusivity G (W/mK or m^2/s); zero G = impermeable.
-  void set_diffusivity(const ConstScalarField& gamma);
+  void set_diffusivity(const ConstScalarField& gamma) { set_diffusivity(ExecSpace(), gamma); }
+  template <class Exec>
+  void set_diffusivity(const Exec& exec, const ConstScalarField& gamma);
   // Boundary conditions on one patch (call after set_diffusivity: they use the half-cell terms).
-  void set_zero_flux(const Patch& p);
-  void set_fixed_value(const Patch& p, Real value);
-  void set_film(const Patch& p, Real h, Real value);
+  void set_zero_flux(const Patch& p) { set_zero_flux(ExecSpace(), p); }
+  void set_fixed_value(const Patch& p, Real value) { set_fixed_value(ExecSpace(), p, value); }
+  void set_film(const Patch& p, Real h, Real value) { set_film(ExecSpace(), p, h, value); }
+  template <class Exec>
+  void set_zero_flux(const Exec& exec, const Patch& p);
+  template <class Exec>
+  void set_fixed_value(const Exec& exec, const Patch& p, Real value);
+  template <class Exec>
+  void set_film(const Exec& exec, const Patch& p, Real h, Real value);
 
   // Assembles with the given capacity (per cell, e.g. rho c V / dt) and solves for u, using u as
   // the initial guess. `base_rhs` excludes the boundary terms. Throws NumericalError naming the
   // field, the residual and the iteration count when CG does not converge.
-  SolveStats solve(const ConstScalarField& capacity, const ConstScalarField& base_rhs, const ScalarField& u);
+  SolveStats solve(const ConstScalarField& capacity, const ConstScalarField& base_rhs, const ScalarField& u) {
+    return solve(ExecSpace(), capacity, base_rhs, u);
+  }
+  template <class Exec>
+  SolveStats solve(const Exec& exec, const ConstScalarField& capacity, const ConstScalarField& base_rhs,
+                   const ScalarField& u);
 
   // Net diffusive inflow into each cell for u (boundary terms included).
-  void net_inflow(const ConstScalarField& u, const ScalarField& inflow) const;
+  void net_inflow(const ConstScalarField& u, const ScalarField& inflow) const { net_inflow(ExecSpace(), u, inflow); }
+  template <class Exec>
+  void net_inflow(const Exec& exec, const ConstScalarField& u, const ScalarField& inflow) const;
   // Inflow through one patch, or through all boundary faces.
   Real boundary_inflow(const Patch& p, const ConstScalarField& u) const;
-  Real boundary_inflow(const ConstScalarField& u) const;
+  Real boundary_inflow(const ConstScalarField& u) const { return boundary_inflow(ExecSpace(), u); }
+  template <class Exec>
+  Real boundary_inflow(const Exec& exec, const ConstScalarField& u) const;
 
   Index rows() const { return n_cells_; }
   Index nnz() const { return static_cast<Index>(entries_.extent(0)); }
@@ -60,9 +75,9 @@ class ImplicitDiffusion {
   ConstScalarField face_area_;
   Kokkos::View<const Real* [3], Layout, HostMemSpace> cell_x_;  // for messages only
   ScalarField d_own_, d_nb_, cond_, bc_coef_, bc_value_;
-  Matrix::row_map_type::non_const_type row_map_;
-  Matrix::index_type::non_const_type entries_;
-  Matrix::values_type::non_const_type values_;
+  // CSR matrix (diagonal first in each row).
+  Kokkos::View<Index*, Layout, MemSpace> row_map_, entries_;
+  ScalarField values_;
   ScalarField rhs_, r_, z_, p_, ap_, inv_diag_;
 };
 
