@@ -39,8 +39,9 @@ using ConstFaceCellsView = Kokkos::View<const Index* [2], Layout, MemSpace>;
 using CellPolicy = Kokkos::RangePolicy<ExecSpace>;
 
 // Where small problems run. On a host-parallel default backend (OpenMP, Threads, HPX) every
-// kernel launch is a fork/join of the thread pool: ~1-10 us idle, and milliseconds when the
-// machine is busier than it has cores, because the join waits for the thread the OS runs last.
+// kernel launch is a fork/join of the thread pool: ~4 us at best with 2 threads (perf/bench_launch;
+// 0.1 us on Serial) and ~85 us on average when the machine is busier than it has cores, because
+// the join waits for the thread the OS runs last.
 // A mesh of a few thousand cells does less work per kernel than that, so models with many small
 // kernels per step (the bag model's CG) run such meshes on Kokkos::Serial, which reads the same
 // host memory. Elsewhere (a Serial-only build, GPUs) it is ExecSpace.
