@@ -4,9 +4,9 @@
 #include <algorithm>
 #include <cstdint>
 #include <cstdlib>
-#include <cstring>
 #include <numeric>
 
+#include "core/byte_buffer.hpp"
 #include "core/comm.hpp"
 #include "core/error.hpp"
 
@@ -242,60 +242,8 @@ Mesh assemble(LocalPiece&& piece, Decomposition& dec) {
 
 // ---- a piece as bytes (rank 0 -> its rank) ----------------------------------------------------
 
-struct Writer {
-  std::string out;
-  template <class T>
-  void raw(const T& v) {
-    out.append(reinterpret_cast<const char*>(&v), sizeof(T));
-  }
-  template <class T>
-  void vec(const std::vector<T>& v) {
-    raw(static_cast<std::uint64_t>(v.size()));
-    if (!v.empty()) out.append(reinterpret_cast<const char*>(v.data()), v.size() * sizeof(T));
-  }
-  void str(const std::string& s) {
-    raw(static_cast<std::uint64_t>(s.size()));
-    out.append(s);
-  }
-  template <class V>
-  void view(const V& v) {  // host View, contiguous
-    out.append(reinterpret_cast<const char*>(v.data()), v.span() * sizeof(typename V::value_type));
-  }
-};
-
-struct Reader {
-  const std::string& in;
-  std::size_t p = 0;
-  void take(void* dst, std::size_t n) {
-    if (p + n > in.size()) throw Error("distribute_mesh: truncated mesh piece");
-    if (n > 0) std::memcpy(dst, in.data() + p, n);
-    p += n;
-  }
-  template <class T>
-  T raw() {
-    T v;
-    take(&v, sizeof(T));
-    return v;
-  }
-  template <class T>
-  std::vector<T> vec() {
-    std::vector<T> v(static_cast<std::size_t>(raw<std::uint64_t>()));
-    take(v.data(), v.size() * sizeof(T));
-    return v;
-  }
-  std::string str() {
-    std::string s(static_cast<std::size_t>(raw<std::uint64_t>()), '\0');
-    take(s.data(), s.size());
-    return s;
-  }
-  template <class V>
-  void view(const V& v) {
-    take(v.data(), v.span() * sizeof(typename V::value_type));
-  }
-};
-
 std::string pack_piece(const LocalPiece& pc) {
-  Writer w;
+  ByteWriter w;
   const Mesh& m = pc.mesh;
   w.str(m.origin);
   w.raw(m.dim);
@@ -334,7 +282,7 @@ std::string pack_piece(const LocalPiece& pc) {
 }
 
 LocalPiece unpack_piece(const std::string& bytes) {
-  Reader r{bytes};
+  ByteReader r{bytes, "distribute_mesh: mesh piece"};
   LocalPiece pc;
   Mesh& m = pc.mesh;
   m.origin = r.str();
@@ -374,7 +322,7 @@ LocalPiece unpack_piece(const std::string& bytes) {
   d.cell_gid = r.vec<Index>();
   d.face_gid = r.vec<Index>();
   d.cell_rank = r.vec<int>();
-  if (r.p != bytes.size()) throw Error("distribute_mesh: mesh piece has trailing bytes");
+  if (!r.done()) throw Error("distribute_mesh: mesh piece has trailing bytes");
   return pc;
 }
 

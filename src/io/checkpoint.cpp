@@ -17,6 +17,7 @@
 #include <filesystem>
 #include <sstream>
 
+#include "core/byte_buffer.hpp"
 #include "core/comm.hpp"
 #include "core/partition.hpp"
 #include "io/case.hpp"
@@ -428,60 +429,30 @@ std::vector<double> CheckpointState::get_cell_rows(const std::string& key, const
   return comm.scatterv(send, counts);
 }
 
-namespace {
-template <class T>
-void pack_raw(std::string& out, const T& v) {
-  out.append(reinterpret_cast<const char*>(&v), sizeof(T));
-}
-template <class T>
-T unpack_raw(const std::string& in, std::size_t& p) {
-  if (p + sizeof(T) > in.size()) throw Error("checkpoint broadcast: truncated state");
-  T v;
-  std::memcpy(&v, in.data() + p, sizeof(T));
-  p += sizeof(T);
-  return v;
-}
-void pack_bytes(std::string& out, const void* data, std::size_t n) {
-  pack_raw(out, static_cast<std::uint64_t>(n));
-  out.append(static_cast<const char*>(data), n);
-}
-std::string unpack_bytes(const std::string& in, std::size_t& p) {
-  const auto n = static_cast<std::size_t>(unpack_raw<std::uint64_t>(in, p));
-  if (p + n > in.size()) throw Error("checkpoint broadcast: truncated state");
-  std::string s = in.substr(p, n);
-  p += n;
-  return s;
-}
-}  // namespace
-
 std::string CheckpointState::pack_global() const {
-  std::string out;
+  ByteWriter w;
   for (const auto& [key, e] : entries_) {
     if (e.cells) continue;
-    pack_bytes(out, key.data(), key.size());
-    pack_raw(out, static_cast<std::int32_t>(e.type));
-    pack_bytes(out, e.dims.data(), e.dims.size() * sizeof(std::uint64_t));
-    pack_bytes(out, e.f64.data(), e.f64.size() * sizeof(double));
-    pack_bytes(out, e.i64.data(), e.i64.size() * sizeof(std::int64_t));
-    pack_bytes(out, e.text.data(), e.text.size());
+    w.str(key);
+    w.raw(static_cast<std::int32_t>(e.type));
+    w.vec(e.dims);
+    w.vec(e.f64);
+    w.vec(e.i64);
+    w.str(e.text);
   }
-  return out;
+  return std::move(w.out);
 }
 
-void CheckpointState::unpack_global(const std::string& in) {
-  std::size_t p = 0;
-  while (p < in.size()) {
-    const std::string key = unpack_bytes(in, p);
+void CheckpointState::unpack_global(const std::string& bytes) {
+  ByteReader r{bytes, "checkpoint broadcast"};
+  while (!r.done()) {
+    const std::string key = r.str();
     Entry e;
-    e.type = static_cast<Type>(unpack_raw<std::int32_t>(in, p));
-    const std::string dims = unpack_bytes(in, p), f64 = unpack_bytes(in, p), i64 = unpack_bytes(in, p);
-    e.dims.resize(dims.size() / sizeof(std::uint64_t));
-    e.f64.resize(f64.size() / sizeof(double));
-    e.i64.resize(i64.size() / sizeof(std::int64_t));
-    if (!dims.empty()) std::memcpy(e.dims.data(), dims.data(), dims.size());
-    if (!f64.empty()) std::memcpy(e.f64.data(), f64.data(), f64.size());
-    if (!i64.empty()) std::memcpy(e.i64.data(), i64.data(), i64.size());
-    e.text = unpack_bytes(in, p);
+    e.type = static_cast<Type>(r.raw<std::int32_t>());
+    e.dims = r.vec<std::uint64_t>();
+    e.f64 = r.vec<double>();
+    e.i64 = r.vec<std::int64_t>();
+    e.text = r.str();
     entries_[key] = std::move(e);
   }
 }
