@@ -248,6 +248,35 @@ TEST(MpiRestart, ThreeRankCheckpointContinuesBitwiseOnTwoOneAndFourRanks) {
   }
 }
 
+// Restart refusals and fallbacks on several ranks are rank 0's decisions, raised on every rank:
+// a checkpoint of another case exits 2 with one message (no rank left waiting), and a corrupt
+// newest checkpoint is renamed *.corrupt and the run continues from the previous one.
+TEST(MpiRestart, AnotherCaseIsRefusedAndACorruptCheckpointFallsBackOnTwoRanks) {
+  const std::string sets = " --set checkpoint.interval_steps=10";
+  const fs::path out = scratch("restart_refuse");
+  ASSERT_EQ(run_advect(0, out, sets).rc, 0);
+  auto restart = [&](const std::string& more) {
+    return mpitest::launch(2, std::string(GRANFLOW_BINARY) + " run " + GRANFLOW_CASES +
+                                  "/advect_box.yaml --quiet --no-figures --restart --out " + out.string() + kBase +
+                                  sets + more);
+  };
+  const auto other = restart(" --set transport.cfl=0.5");
+  EXPECT_EQ(other.rc, 2) << other.output;
+  const std::string msg = "checkpoint of a different case (transport.cfl";
+  const auto first = other.output.find(msg);
+  ASSERT_NE(first, std::string::npos) << other.output;
+  EXPECT_EQ(other.output.find(msg, first + 1), std::string::npos) << "printed once:\n" << other.output;
+
+  const auto newest = out / "checkpoints" / "checkpoint_000030.h5";
+  ASSERT_TRUE(fs::exists(newest));
+  std::ofstream(newest, std::ios::trunc) << "not a checkpoint";
+  const auto r = restart("");
+  EXPECT_EQ(r.rc, 0) << r.output;
+  EXPECT_NE(r.output.find("restart from " + (out / "checkpoints" / "checkpoint_000020.h5").string()), std::string::npos)
+      << r.output;
+  EXPECT_TRUE(fs::exists(out / "checkpoints" / "checkpoint_000030.h5.corrupt"));
+}
+
 // A numerical failure on several ranks writes one diagnostic dump of the global state (every rank's
 // cells in global order): the test hook puts a NaN into one owned cell per rank after step 5.
 TEST(MpiRestart, NumericalFailureWritesOneGlobalDiagnosticDump) {
