@@ -413,13 +413,6 @@ Mesh build_mesh(const MeshSource& src) {
   // 3. Geometry on the host (once, at load), then copied to the device.
   const Index nf = m.n_faces;
   HostGeometry hg(nf, nc);
-  auto h_area = hg.area;
-  auto h_normal = hg.normal;
-  auto h_fc = hg.face_centroid;
-  auto h_cells = hg.face_cells;
-  auto h_vol = hg.volume;
-  auto h_cc = hg.cell_centroid;
-  auto h_region = hg.region;
 
   // Cell volume and centroid from tetrahedra (node mean, face triangle); the same triangles as
   // the face geometry, so the divergence theorem holds exactly per cell.
@@ -428,7 +421,7 @@ Mesh build_mesh(const MeshSource& src) {
     const Index b = src.cell_node_offsets[c], e = src.cell_node_offsets[c + 1];
     for (Index k = b; k < e; ++k)
       for (int d = 0; d < 3; ++d) cmean[c][d] += src.points[src.cell_nodes[k]][d] / (e - b);
-    h_region(c) = src.cell_region.empty() ? 0 : src.cell_region[c];
+    hg.region(c) = src.cell_region.empty() ? 0 : src.cell_region[c];
   }
   std::vector<Real> vsum(nc, 0.0);
   std::vector<Vec3> csum(nc, Vec3{0, 0, 0});
@@ -460,8 +453,8 @@ Mesh build_mesh(const MeshSource& src) {
          << (vsum[c] < 0 ? " (inverted: node ordering is reversed)" : " (degenerate)");
       throw MeshError(os.str());
     }
-    h_vol(c) = vsum[c];
-    for (int d = 0; d < 3; ++d) h_cc(c, d) = csum[c][d] / vsum[c];
+    hg.volume(c) = vsum[c];
+    for (int d = 0; d < 3; ++d) hg.cell_centroid(c, d) = csum[c][d] / vsum[c];
   }
 
   auto fill_face = [&](Index f, const RawFace& rf) {
@@ -471,13 +464,13 @@ Mesh build_mesh(const MeshSource& src) {
     if (!(a > 0)) {
       throw MeshError(cell_where(src, rf.owner, cmean[rf.owner]) + " has a face of zero area");
     }
-    h_area(f) = a;
+    hg.area(f) = a;
     for (int d = 0; d < 3; ++d) {
-      h_normal(f, d) = g.area_vec[d] / a;
-      h_fc(f, d) = g.centroid[d];
+      hg.normal(f, d) = g.area_vec[d] / a;
+      hg.face_centroid(f, d) = g.centroid[d];
     }
-    h_cells(f, 0) = rf.owner;
-    h_cells(f, 1) = rf.neigh;
+    hg.face_cells(f, 0) = rf.owner;
+    hg.face_cells(f, 1) = rf.neigh;
   };
   for (Index f = 0; f < m.n_interior_faces; ++f) fill_face(f, interior[f]);
   for (Index f = m.n_interior_faces; f < nf; ++f) fill_face(f, boundary[f - m.n_interior_faces]);

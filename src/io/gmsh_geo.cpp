@@ -33,7 +33,8 @@ class TempDir {
     std::error_code ec;
     fs::path base = fs::temp_directory_path(ec);
     if (ec) base = "/tmp";
-    std::string tmpl = (base / "granflow-gmsh-XXXXXX").string();
+    // mkdtemp replaces the six trailing template characters with a unique suffix.
+    std::string tmpl = (base / ("granflow-gmsh-" + std::string(6, 'X'))).string();
     if (!::mkdtemp(tmpl.data()))
       throw MeshError("cannot create a temporary folder under " + base.string() + " for gmsh: " + std::strerror(errno));
     path_ = tmpl;
