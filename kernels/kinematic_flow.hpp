@@ -176,10 +176,10 @@ inline int column_surface(const ExecSpace& exec, const MeshViews& m, const FlowT
 // Free surface of each cell column as the settled material height: e = z_bot(bottom cell) +
 // sum over the column of min(1, phi/phi_flow) h (material falling down the channel or hanging
 // above a gap counts with what it would fill), one thread per column (cells bottom-up in
-// all_cells, columns delimited by all_off). Written to every cell of the column.
+// all_cells, columns delimited by all_off). Written to every cell of the column and to height(k).
 inline void column_height(const ExecSpace& exec, const FlowThresholds th, const ConstIndexView& all_off,
                           const ConstIndexView& all_cells, const ConstScalarField& phi, const ConstScalarField& z_bot,
-                          const ConstScalarField& z_top, const ScalarField& e) {
+                          const ConstScalarField& z_top, const ScalarField& height, const ScalarField& e) {
   const Index ncol = static_cast<Index>(all_off.extent(0)) - 1;
   Kokkos::parallel_for(
       GF_LABEL("kinematic_column_height"), Kokkos::RangePolicy<ExecSpace>(exec, 0, ncol), KOKKOS_LAMBDA(const Index k) {
@@ -191,6 +191,7 @@ inline void column_height(const ExecSpace& exec, const FlowThresholds th, const 
           h += math::min(1.0, phi(c) / th.phi_flow) * (z_top(c) - z_bot(c));
         }
         for (Index i = b; i < t; ++i) e(all_cells(i)) = h;
+        height(k) = h;
       });
 }
 
@@ -200,17 +201,16 @@ inline void column_height(const ExecSpace& exec, const FlowThresholds th, const 
 // axis columns are the roots, env = e). It is the lowest surface that the downstream
 // surface lets column k stand at: material above it avalanches towards the channel. Columns are
 // processed level by level from the roots (lvl_cols sorted by tree depth, level L in
-// lvl_off(L)..lvl_off(L+1)); e is read at each column's bottom cell.
+// lvl_off(L)..lvl_off(L+1)); e(k) = height(k), the column heights of column_height.
 inline void repose_envelope(const ExecSpace& exec, const ConstScalarField& col_tan, const std::vector<Index>& lvl_off,
                             const ConstIndexView& lvl_cols, const ConstIndexView& col_parent,
-                            const ConstScalarField& col_dist, const ConstIndexView& all_off,
-                            const ConstIndexView& all_cells, const ConstScalarField& e, const ScalarField& env) {
+                            const ConstScalarField& col_dist, const ConstScalarField& height, const ScalarField& env) {
   for (std::size_t L = 0; L + 1 < lvl_off.size(); ++L) {
     Kokkos::parallel_for(
         GF_LABEL("kinematic_repose_envelope"), Kokkos::RangePolicy<ExecSpace>(exec, lvl_off[L], lvl_off[L + 1]),
         KOKKOS_LAMBDA(const Index i) {
           const Index k = lvl_cols(i);
-          const Real ek = e(all_cells(all_off(k)));
+          const Real ek = height(k);
           const Index p = col_parent(k);
           env(k) = p < 0 ? ek : math::min(ek, env(p) + col_tan(k) * col_dist(k));
         });
@@ -315,24 +315,26 @@ inline void surface_rates(const ExecSpace& exec, const MeshViews& m, const FlowT
       });
 }
 
-// Per-cell budgets of the surface fluxes for a step dt: each avalanche moves at most vmax(f);
-// lambda(c) scales what c gives (at most
-// theta of its content, theta/2 in a channel cell), mu(c) what it takes (at most its room to
-// phi_flow, half of it in a channel cell); then Js(f) *= lambda(donor) mu(receiver).
-inline void surface_budgets(const ExecSpace& exec, const MeshViews& m, const FlowThresholds th, Real dt, Real theta,
-                            const ConstScalarField& phi, const Kokkos::View<const int*, Layout, MemSpace>& channel_cell,
-                            const ConstScalarField& vmax, const ScalarField& lambda, const ScalarField& mu,
-                            const ScalarField& Js) {
-  auto off = m.cell_face_offsets;
-  auto cf = m.cell_faces;
-  auto sg = m.cell_face_sign;
-  auto fc = m.face_cells;
+// Per-cell budgets of the surface fluxes for a step dt, in four kernels (a decomposed run refreshes
+// the ghosts' lambda and mu between them): each avalanche moves at most vmax(f); lambda(c) scales
+// what c gives (at most theta of its content, theta/2 in a channel cell), mu(c) what it takes (at
+// most its room to phi_flow, half of it in a channel cell); then Js(f) *= lambda(donor) mu(receiver).
+inline void surface_slope_cap(const ExecSpace& exec, const MeshViews& m, Real dt, const ConstScalarField& vmax,
+                              const ScalarField& Js) {
   Kokkos::parallel_for(
       GF_LABEL("kinematic_surface_slope_cap"), Kokkos::RangePolicy<ExecSpace>(exec, 0, m.n_interior_faces),
       KOKKOS_LAMBDA(const Index f) {
         const Real cap = vmax(f) / dt;
         if (math::fabs(Js(f)) > cap) Js(f) = Js(f) > 0 ? cap : -cap;
       });
+}
+
+inline void surface_give_factor(const ExecSpace& exec, const MeshViews& m, Real dt, Real theta, const ConstScalarField& phi,
+                                const Kokkos::View<const int*, Layout, MemSpace>& channel_cell,
+                                const ConstScalarField& Js, const ScalarField& lambda) {
+  auto off = m.cell_face_offsets;
+  auto cf = m.cell_faces;
+  auto sg = m.cell_face_sign;
   Kokkos::parallel_for(
       GF_LABEL("kinematic_surface_lambda"), Kokkos::RangePolicy<ExecSpace>(exec, 0, m.n_local),
       KOKKOS_LAMBDA(const Index c) {
@@ -341,6 +343,15 @@ inline void surface_budgets(const ExecSpace& exec, const MeshViews& m, const Flo
         const Real lim = (channel_cell(c) ? 0.5 : 1.0) * theta * phi(c) * m.cell_volume(c) / dt;
         lambda(c) = out > lim ? lim / out : 1.0;
       });
+}
+
+inline void surface_take_factor(const ExecSpace& exec, const MeshViews& m, const FlowThresholds th, Real dt,
+                                const ConstScalarField& phi, const Kokkos::View<const int*, Layout, MemSpace>& channel_cell,
+                                const ConstScalarField& Js, const ConstScalarField& lambda, const ScalarField& mu) {
+  auto off = m.cell_face_offsets;
+  auto cf = m.cell_faces;
+  auto sg = m.cell_face_sign;
+  auto fc = m.face_cells;
   Kokkos::parallel_for(
       GF_LABEL("kinematic_surface_mu"), Kokkos::RangePolicy<ExecSpace>(exec, 0, m.n_local),
       KOKKOS_LAMBDA(const Index c) {
@@ -356,6 +367,11 @@ inline void surface_budgets(const ExecSpace& exec, const MeshViews& m, const Flo
         const Real room = (channel_cell(c) ? 0.5 : 1.0) * math::max(th.phi_flow - phi(c), 0.0) * m.cell_volume(c) / dt;
         mu(c) = in > room ? room / in : 1.0;
       });
+}
+
+inline void surface_apply_factors(const ExecSpace& exec, const MeshViews& m, const ConstScalarField& lambda,
+                                  const ConstScalarField& mu, const ScalarField& Js) {
+  auto fc = m.face_cells;
   Kokkos::parallel_for(
       GF_LABEL("kinematic_surface_apply"), Kokkos::RangePolicy<ExecSpace>(exec, 0, m.n_interior_faces),
       KOKKOS_LAMBDA(const Index f) {

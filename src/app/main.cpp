@@ -241,7 +241,7 @@ int main(int argc, char** argv) {
         if (comm.parallel() && !l.scene->supports_ranks())
           throw InputError(case_path + ": scene '" + l.scene->name() + "' runs on one MPI rank only (" +
                            std::to_string(comm.size()) +
-                           " ranks started); only 'advect' is domain-decomposed so far: run it without mpirun "
+                           " ranks started); only 'advect' and 'bin_discharge' are domain-decomposed: run it without mpirun "
                            "or with -np 1");
         if (out_dir.empty()) out_dir = (fs::path("out") / fs::path(case_path).stem()).string();
         RunContext ctx;

@@ -115,6 +115,21 @@ std::vector<double> Comm::allgather(const std::vector<double>& v) const {
   return v;
 }
 
+std::vector<double> Comm::allgatherv(const std::vector<double>& v) const {
+#ifdef GRANFLOW_HAVE_MPI
+  if (GF_MPI_ACTIVE) {
+    int n = static_cast<int>(v.size());
+    std::vector<int> counts(static_cast<std::size_t>(size_)), displs(static_cast<std::size_t>(size_), 0);
+    MPI_Allgather(&n, 1, MPI_INT, counts.data(), 1, MPI_INT, MPI_COMM_WORLD);
+    for (int r = 1; r < size_; ++r) displs[r] = displs[r - 1] + counts[r - 1];
+    std::vector<double> all(static_cast<std::size_t>(displs[size_ - 1] + counts[size_ - 1]));
+    MPI_Allgatherv(v.data(), n, MPI_DOUBLE, all.data(), counts.data(), displs.data(), MPI_DOUBLE, MPI_COMM_WORLD);
+    return all;
+  }
+#endif
+  return v;
+}
+
 std::vector<double> Comm::sum_ordered(const std::vector<double>& v) const {
   if (!GF_MPI_ACTIVE) return v;
   const std::vector<double> all = allgather(v);
@@ -183,6 +198,19 @@ std::vector<double> Comm::scatterv(const std::vector<double>& all, const std::ve
   (void)counts;
   (void)root;
   return all;
+}
+
+void Comm::bcast(std::vector<double>& v, int root) const {
+#ifdef GRANFLOW_HAVE_MPI
+  if (GF_MPI_ACTIVE) {
+    int n = static_cast<int>(v.size());
+    MPI_Bcast(&n, 1, MPI_INT, root, MPI_COMM_WORLD);
+    v.resize(static_cast<std::size_t>(n));
+    MPI_Bcast(v.data(), n, MPI_DOUBLE, root, MPI_COMM_WORLD);
+  }
+#endif
+  (void)v;
+  (void)root;
 }
 
 void Comm::bcast(std::vector<int>& v, int root) const {

@@ -31,6 +31,8 @@ class Comm {
   double sum_ordered(double v) const;
   // Every rank's equal-length vector, concatenated in rank order, on every rank.
   std::vector<double> allgather(const std::vector<double>& v) const;
+  // Every rank's vector (lengths may differ), concatenated in rank order, on every rank.
+  std::vector<double> allgatherv(const std::vector<double>& v) const;
   // Variable-length gathers to `root` (concatenated in rank order there; empty elsewhere).
   std::vector<double> gatherv(const std::vector<double>& v, int root = 0) const;
   std::vector<int> gatherv(const std::vector<int>& v, int root = 0) const;
@@ -38,6 +40,7 @@ class Comm {
   // order, `counts` (root only) their lengths; each rank gets its own piece.
   std::vector<double> scatterv(const std::vector<double>& all, const std::vector<int>& counts, int root = 0) const;
   void bcast(std::vector<int>& v, int root = 0) const;
+  void bcast(std::vector<double>& v, int root = 0) const;
   void bcast(std::string& s, int root = 0) const;
   void bcast(int& v, int root = 0) const;
   // Point to point: a byte string of any length (sent in pieces of at most 1 GiB).

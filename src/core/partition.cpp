@@ -85,6 +85,80 @@ std::vector<int> partition_cells(const Mesh& global, int nparts, PartitionMethod
   return part;
 }
 
+std::vector<int> partition_groups(const Mesh& global, const std::vector<Index>& group_of_cell, Index ng, int nparts,
+                                  PartitionMethod method) {
+  const Index nc = global.n_owned;
+  if (static_cast<Index>(group_of_cell.size()) != nc) throw Error("partition_groups: one group per cell is needed");
+  if (nparts < 1) throw InputError("partition: need at least one part, got " + std::to_string(nparts));
+  if (nparts > ng)
+    throw InputError("partition: " + std::to_string(nparts) + " ranks for a mesh of " + std::to_string(ng) +
+                     " cell columns (each stays on one rank); use at most one rank per column");
+  std::vector<Index> size(static_cast<std::size_t>(ng), 0);
+  for (Index g : group_of_cell) {
+    if (g < 0 || g >= ng) throw Error("partition_groups: group id out of range");
+    ++size[g];
+  }
+  std::vector<int> gpart(static_cast<std::size_t>(ng), 0);
+  if (nparts > 1 && method == PartitionMethod::Metis) {
+#ifdef GRANFLOW_HAVE_METIS
+    // Group graph: an edge per pair of groups sharing interior faces, weighted by their number.
+    auto fc = Kokkos::create_mirror_view_and_copy(HostMemSpace(), global.face_cells);
+    std::vector<std::vector<std::pair<Index, idx_t>>> nb(static_cast<std::size_t>(ng));
+    auto link = [&](Index a, Index b) {
+      auto& l = nb[a];
+      for (auto& e : l)
+        if (e.first == b) {
+          ++e.second;
+          return;
+        }
+      l.emplace_back(b, 1);
+    };
+    for (Index f = 0; f < global.n_interior_faces; ++f) {
+      const Index a = group_of_cell[fc(f, 0)], b = group_of_cell[fc(f, 1)];
+      if (a == b) continue;
+      link(a, b);
+      link(b, a);
+    }
+    std::vector<idx_t> xadj{0}, adjncy, adjwgt, vwgt(size.begin(), size.end());
+    for (Index g = 0; g < ng; ++g) {
+      for (const auto& e : nb[g]) {
+        adjncy.push_back(static_cast<idx_t>(e.first));
+        adjwgt.push_back(e.second);
+      }
+      xadj.push_back(static_cast<idx_t>(adjncy.size()));
+    }
+    idx_t nvtxs = ng, ncon = 1, np = nparts, objval = 0;
+    idx_t options[METIS_NOPTIONS];
+    METIS_SetDefaultOptions(options);
+    options[METIS_OPTION_SEED] = 20240607;
+    options[METIS_OPTION_NUMBERING] = 0;
+    std::vector<idx_t> mpart(static_cast<std::size_t>(ng), 0);
+    const int rc = METIS_PartGraphKway(&nvtxs, &ncon, xadj.data(), adjncy.data(), vwgt.data(), nullptr, adjwgt.data(),
+                                       &np, nullptr, nullptr, options, &objval, mpart.data());
+    if (rc != METIS_OK) throw Error("partition: METIS_PartGraphKway failed with status " + std::to_string(rc));
+    for (Index g = 0; g < ng; ++g) gpart[g] = static_cast<int>(mpart[g]);
+#else
+    throw InputError("partition: this build has no METIS; use the block partition");
+#endif
+  } else if (nparts > 1) {
+    // Blocks of consecutive groups holding ~nc / nparts cells each.
+    long long seen = 0;
+    for (Index g = 0; g < ng; ++g) {
+      gpart[g] = static_cast<int>(std::min<long long>(nparts - 1, (2 * seen + size[g]) * nparts / (2LL * nc)));
+      seen += size[g];
+    }
+  }
+  std::vector<int> part(static_cast<std::size_t>(nc));
+  for (Index c = 0; c < nc; ++c) part[c] = gpart[group_of_cell[c]];
+  std::vector<Index> count(static_cast<std::size_t>(nparts), 0);
+  for (int p : part) ++count[p];
+  for (int p = 0; p < nparts; ++p)
+    if (count[p] == 0)
+      throw InputError("partition: rank " + std::to_string(p) + " got no cells of the " + std::to_string(nc) +
+                       "-cell mesh (" + std::to_string(ng) + " cell columns); use fewer ranks");
+  return part;
+}
+
 PartitionMethod partition_method_from_env() {
   const char* e = std::getenv("GRANFLOW_PARTITION");
   if (!e || !*e) return default_partition_method();
@@ -332,13 +406,15 @@ Mesh extract_local_mesh(const Mesh& g, const std::vector<int>& part, int rank, D
   return assemble(cut_piece(g, GlobalHost(g), part, rank), dec);
 }
 
-Mesh distribute_mesh(const Mesh* global, const Comm& comm, Decomposition& dec) {
+Mesh distribute_mesh(const Mesh* global, const Comm& comm, Decomposition& dec, const Partitioner& partitioner) {
   if (comm.root() && !global) throw Error("distribute_mesh: rank 0 needs the global mesh");
   std::vector<int> part;
   std::string err;
   if (comm.root()) {
     try {
-      part = partition_cells(*global, comm.size(), partition_method_from_env());
+      const PartitionMethod method = partition_method_from_env();
+      part = partitioner ? partitioner(*global, comm.size(), method) : partition_cells(*global, comm.size(), method);
+      if (static_cast<Index>(part.size()) != global->n_owned) throw Error("partition: one part per cell is needed");
     } catch (const Error& e) {
       err = e.what();
       if (err.empty()) err = "partition failed";
@@ -353,20 +429,25 @@ Mesh distribute_mesh(const Mesh* global, const Comm& comm, Decomposition& dec) {
   return assemble(cut_piece(*global, gh, part, 0), dec);
 }
 
-std::unique_ptr<Mesh> build_on_root(const Comm& comm, const std::function<Mesh()>& build) {
-  if (!comm.parallel()) return std::make_unique<Mesh>(build());
+void run_on_root(const Comm& comm, const std::function<void()>& work) {
+  if (!comm.parallel()) {
+    work();
+    return;
+  }
   // Rank 0's case and mesh errors are raised on every rank alike (kind 1: input, 2: mesh).
   int kind = 0;
   std::string what;
-  std::unique_ptr<Mesh> m;
   if (comm.root()) {
     try {
-      m = std::make_unique<Mesh>(build());
+      work();
     } catch (const InputError& e) {
       kind = 1;
       what = e.what();
     } catch (const MeshError& e) {
       kind = 2;
+      what = e.what();
+    } catch (const Error& e) {
+      kind = 3;
       what = e.what();
     }
   }
@@ -374,6 +455,12 @@ std::unique_ptr<Mesh> build_on_root(const Comm& comm, const std::function<Mesh()
   comm.bcast(what);
   if (kind == 1) throw InputError(what);
   if (kind == 2) throw MeshError(what);
+  if (kind == 3) throw Error(what);
+}
+
+std::unique_ptr<Mesh> build_on_root(const Comm& comm, const std::function<Mesh()>& build) {
+  std::unique_ptr<Mesh> m;
+  run_on_root(comm, [&] { m = std::make_unique<Mesh>(build()); });
   return m;
 }
 

@@ -35,6 +35,14 @@ std::string partition_method_name(PartitionMethod m);
 // Throws InputError when nparts exceeds the cell count or a part comes out empty.
 std::vector<int> partition_cells(const Mesh& global, int nparts, PartitionMethod method);
 
+// A cell partition that keeps groups of cells whole (e.g. the vertical cell columns of a bin,
+// whose column sums must stay on one rank): group_of_cell[c] in [0, n_groups) for every global
+// cell. METIS k-way on the group graph (vertex weight: cells in the group; edge weight: faces
+// between two groups), or contiguous blocks of groups in group order balanced by cell count.
+// Same errors as partition_cells, counted in groups.
+std::vector<int> partition_groups(const Mesh& global, const std::vector<Index>& group_of_cell, Index n_groups,
+                                  int nparts, PartitionMethod method);
+
 struct Decomposition {
   int rank = 0;
   int nranks = 1;
@@ -57,9 +65,14 @@ class Comm;
 // InputError; rank 0 then cuts each rank's local mesh and sends it (host arrays only, one piece
 // at a time) and every rank uploads its own piece. Method: `GRANFLOW_PARTITION=block|metis` in
 // the environment, else the default.
-Mesh distribute_mesh(const Mesh* global, const Comm& comm, Decomposition& dec);
-// Runs `build` on rank 0 only (every rank on one rank); its InputError or MeshError is raised on
-// every rank alike. Returns nullptr on the other ranks.
+// `partitioner` (rank 0 only), when given, replaces partition_cells: it returns the part of
+// every global cell for comm.size() parts.
+using Partitioner = std::function<std::vector<int>(const Mesh& global, int nparts, PartitionMethod method)>;
+Mesh distribute_mesh(const Mesh* global, const Comm& comm, Decomposition& dec, const Partitioner& partitioner = {});
+// Runs `work` on rank 0 only (on every rank of a 1-rank run); an InputError or MeshError it
+// throws is raised on every rank alike, so no rank waits for a rank that stopped.
+void run_on_root(const Comm& comm, const std::function<void()>& work);
+// run_on_root for a mesh build. Returns nullptr on the other ranks.
 std::unique_ptr<Mesh> build_on_root(const Comm& comm, const std::function<Mesh()>& build);
 PartitionMethod partition_method_from_env();
 

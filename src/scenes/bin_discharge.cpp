@@ -16,7 +16,10 @@
 #include <stdexcept>
 #include <unordered_map>
 
+#include "core/comm.hpp"
 #include "core/error.hpp"
+#include "core/halo.hpp"
+#include "core/partition.hpp"
 #include "io/field_writer.hpp"
 #include "io/mesh_case.hpp"
 #include "io/progress.hpp"
@@ -101,10 +104,27 @@ class BinDischargeScene : public Scene {
       geo_.r_o = 0.5 * mnode.number("orifice_diameter_m", 0.075, Range::positive());
     }
     const std::size_t bytes_per_cell = sizeof(Real) * (40 + 8 * nk) + 64;
-    mesh_ = std::make_unique<Mesh>(build_mesh_from_case(mnode, bytes_per_cell));
-    geo_.sector = mesh_->total_volume() / (kPi * geo_.R * geo_.R * geo_.H);
+    // Under MPI rank 0 builds the whole mesh and does everything that reads it (fill fit, outlet
+    // and wall checks, column topology, partition); its errors reach every rank alike, its
+    // results are broadcast, and each rank keeps only its local piece.
+    const Comm& comm = Comm::world();
+    mesh_ = build_on_root(comm, [&] { return build_mesh_from_case(mnode, bytes_per_cell); });
+    if (!comm.root()) mnode.accept_all();  // read and checked on rank 0
 
-    read_fill(root.child("fill"), nk);
+    const CaseNode fnode = root.child("fill");
+    read_fill(fnode, nk);
+    run_on_root(comm, [&] {
+      geo_.sector = mesh_->total_volume() / (kPi * geo_.R * geo_.R * geo_.H);
+      fit_fill(fnode);
+    });
+    {
+      std::vector<double> v{geo_.sector, fill_.exponent};
+      v.insert(v.end(), fill_mean_.begin(), fill_mean_.end());
+      comm.bcast(v);
+      geo_.sector = v[0];
+      fill_.exponent = v[1];
+      fill_mean_.assign(v.begin() + 2, v.end());
+    }
 
     // Outflow rate (packed bulk, full bin).
     const CaseNode bf = root.section("bulk_flow");
@@ -132,59 +152,50 @@ class BinDischargeScene : public Scene {
       }
     }
     kopt_ = read_kinematic_options(bf, d_mean_, repose_deg_);
-    const Patch* op = mesh_->find_patch(kopt_.outlet_patch);
-    if (!op) bf.fail("outlet_patch", "the mesh has no patch '" + kopt_.outlet_patch + "'");
-    {
-      // The orifice is in the floor: its faces must point down (gravity is along -z).
-      auto fa = Kokkos::create_mirror_view_and_copy(HostMemSpace(), mesh_->face_area);
-      auto fn = Kokkos::create_mirror_view_and_copy(HostMemSpace(), mesh_->face_normal);
-      double a = 0, an = 0;
-      for (Index f = op->face_begin; f < op->face_end; ++f) {
-        a += fa(f);
-        an += fa(f) * fn(f, 2);
-      }
-      if (!(a > 0) || an / a > -0.5) {
-        std::ostringstream os;
-        os << "patch '" << kopt_.outlet_patch << "' does not face downwards (area-weighted outward normal z = "
-           << (a > 0 ? an / a : 0.0) << ", must be < -0.5): the orifice must be in the bin's floor";
-        bf.fail("outlet_patch", os.str());
-      }
-      // A Gmsh mesh may be any bin shape (a hopper's volume is not pi R^2 H), so the share of the
-      // full bin it covers is its outlet area against the full orifice circle. The generators
-      // keep the volume ratio above (the same share for their exact polyhedra, and their results
-      // stay bitwise as they were).
-      if (mtype == "gmsh") {
-        geo_.sector = a / (kPi * geo_.r_o * geo_.r_o);
-        if (!(geo_.sector <= 1.02)) {
-          std::ostringstream os;
-          os << "the mesh's outlet patch '" << kopt_.outlet_patch << "' has an area of " << a << " m^2, that of a circle "
-             << 2 * std::sqrt(a / kPi) << " m across: it does not fit orifice_diameter_m = " << 2 * geo_.r_o << " m";
-          mnode.fail("orifice_diameter_m", os.str());
-        }
-      }
-      // Converging walls: the largest angle to the vertical of a downward-facing boundary face
-      // outside the outlet (90 deg for a flat floor, the cone's half-angle for a conical hopper).
-      double worst = 0;
-      for (Index f = mesh_->n_interior_faces; f < mesh_->n_faces; ++f) {
-        if (f >= op->face_begin && f < op->face_end) continue;
-        if (fn(f, 2) < -1e-3) worst = std::max(worst, std::asin(std::min(1.0, -fn(f, 2))) * 180.0 / kPi);
-      }
-      wall_half_angle_deg_ = worst;
-      flat_floor_ = worst > 89.0;
-    }
-    // Jenike's mass-flow boundary for a conical hopper, when the material's friction angles are
-    // given: the kinematic model makes every column above the outlet flow, which a real hopper
-    // does only with walls steeper than this.
-    if (mat.has("wall_friction_angle_deg") || mat.has("effective_friction_angle_deg")) {
-      const double phi_w = mat.number("wall_friction_angle_deg", Range{0.0, 60.0, true, true});
-      const double delta = mat.number("effective_friction_angle_deg", Range{20.0, 70.0, false, false});
+    // Jenike's mass-flow boundary for a conical hopper, when the material's friction angles are given.
+    double phi_w = 0, delta = 0;
+    const bool jenike = mat.has("wall_friction_angle_deg") || mat.has("effective_friction_angle_deg");
+    if (jenike) {
+      phi_w = mat.number("wall_friction_angle_deg", Range{0.0, 60.0, true, true});
+      delta = mat.number("effective_friction_angle_deg", Range{20.0, 70.0, false, false});
       mass_flow_limit_deg_ = jenike_conical_mass_flow_limit_deg(delta, phi_w);
-      if (!flat_floor_ && wall_half_angle_deg_ > mass_flow_limit_deg_)
+    }
+    ColumnTopology topo;
+    run_on_root(comm, [&] {
+      check_outlet_and_walls(bf, mnode, mtype == "gmsh");
+      // The kinematic model makes every column above the outlet flow, which a real hopper does
+      // only with walls steeper than Jenike's limit.
+      if (jenike && !flat_floor_ && wall_half_angle_deg_ > mass_flow_limit_deg_)
         spdlog::warn("bin_discharge: the hopper wall is {:.1f} deg from the vertical, flatter than Jenike's mass-flow "
                      "limit of {:.1f} deg for wall friction {} deg and effective friction {} deg: a real hopper would "
                      "funnel-flow, while the kinematic model lets every column above the outlet flow",
                      wall_half_angle_deg_, mass_flow_limit_deg_, phi_w, delta);
+      topo = build_column_topology(*mesh_, kopt_, geo_.sector);
+    });
+    {
+      std::vector<double> v{geo_.sector, wall_half_angle_deg_, flat_floor_ ? 1.0 : 0.0};
+      comm.bcast(v);
+      geo_.sector = v[0];
+      wall_half_angle_deg_ = v[1];
+      flat_floor_ = v[2] != 0.0;
     }
+    if (comm.parallel()) {
+      std::string bytes = comm.root() ? topo.pack() : std::string();
+      comm.bcast(bytes);
+      if (!comm.root()) topo = ColumnTopology::unpack(bytes);
+      // Every column stays whole on one rank (its height is a sum up the column).
+      auto local = std::make_unique<Mesh>(distribute_mesh(
+          mesh_.get(), comm, dec_,
+          [&topo](const Mesh& g, int n, PartitionMethod pm) { return column_partition(g, topo, n, pm); }));
+      global_mesh_ = std::move(mesh_);  // rank 0: for the output files; null elsewhere
+      mesh_ = std::move(local);
+      halo_ = Halo(*mesh_, dec_);
+      if (const char* g = std::getenv("GRANFLOW_GPU_AWARE_MPI")) halo_.set_gpu_aware(std::string(g) == "1");
+    } else {
+      dec_ = serial_decomposition(*mesh_);
+    }
+    topo.column_of_cell = {};
+    topo_ = std::move(topo);
 
     sopt_ = read_segregation_options(root.section("segregation"));
 
@@ -211,12 +222,14 @@ class BinDischargeScene : public Scene {
   }
 
   std::string name() const override { return "bin_discharge"; }
+  bool supports_ranks() const override { return true; }
   std::size_t estimated_bytes() const override { return mesh_->device_bytes(); }
   std::string figure_script() const override { return "plot_bin.py"; }
 
   Json run(const RunContext& ctx) override {
     const int nk = static_cast<int>(classes_.size());
     const Mesh& m = *mesh_;
+    const Comm& comm = Comm::world();
     std::vector<PatchBC> bcs(m.patches.size());
     const std::size_t outlet = static_cast<std::size_t>(m.find_patch(kopt_.outlet_patch) - m.patches.data());
     bcs[outlet].kind = BCKind::Outflow;
@@ -224,8 +237,15 @@ class BinDischargeScene : public Scene {
     for (const auto& c : classes_) diam.push_back(c.diameter_m);
     Segregation seg(m, diam, sopt_);
     Transport tr(m, nk, topt_, bcs, seg.active());
-    KinematicFlow flow(m, kopt_, phi_flow_, Q_full_, geo_.sector);
+    if (comm.parallel()) tr.set_parallel(&comm, &halo_, &dec_);
+    KinematicFlow flow(m, kopt_, phi_flow_, Q_full_, geo_.sector, topo_, FlowParallel{&comm, &halo_, &dec_});
+
     CellField q(GF_LABEL("fractions"), m.n_local, nk);
+    // The flow model reads the fractions at ghost cells; the transport's last stage wrote owned cells only.
+    auto flow_update = [&]() {
+      if (comm.parallel()) halo_.exchange(q);
+      return flow.update(q);
+    };
     const double mean_achieved = set_fill(q);
     spdlog::info("bin_discharge: fill profile exponent n = {:.4g}; achieved mean composition {}", fill_.exponent,
                  format_vec(fill_mean_));
@@ -241,25 +261,29 @@ class BinDischargeScene : public Scene {
     {
       auto h = Kokkos::create_mirror_view(w_axis);
       double rmin = 1e300;
-      for (Index c = 0; c < m.n_local; ++c) rmin = std::min(rmin, radius(c));
+      for (Index c = 0; c < m.n_owned; ++c) rmin = std::min(rmin, radius(c));
+      rmin = comm.min(rmin);
       const double rcut = std::max(0.5 * geo_.r_o, rmin * 1.0001);
       for (Index c = 0; c < m.n_local; ++c) {
         h(c) = radius(c) <= rcut ? m.cell_volume_host(c) : 0.0;
-        axis_area += h(c);
+        if (c < m.n_owned) axis_area += h(c);
       }
-      axis_area /= geo_.H;
+      axis_area = comm.sum_ordered(axis_area) / geo_.H;
       Kokkos::deep_copy(w_axis, h);
     }
-    auto axis_level = [&]() { return weighted_fill(q, w_axis, phi_flow_, m.n_owned) / axis_area; };
+    auto axis_level = [&]() { return comm.sum_ordered(weighted_fill(q, w_axis, phi_flow_, m.n_owned)) / axis_area; };
     const double axis0 = axis_level();
 
-    FieldWriter fw(ctx.out_dir, m, ctx.resolved_case);
+    // Output: owned cells gathered to rank 0 in global order and written there on the whole mesh,
+    // so the files are those of a 1-rank run whatever the rank count.
+    FieldWriter fw;
+    if (comm.root()) fw = FieldWriter(ctx.out_dir, global_mesh_ ? *global_mesh_ : m, ctx.resolved_case);
     std::vector<std::string> cols{"time_s", "discharged_mass_kg", "outlet_mass_rate_kg_s"};
     for (const auto& c : classes_) cols.push_back("outlet_mass_fraction_" + c.name);
     for (const auto& c : classes_) cols.push_back("discharged_mass_" + c.name + "_kg");
     cols.insert(cols.end(), {"bin_volume_m3", "axis_surface_m", "flowing_cells", "mass_balance_rel_error", "dt_s",
                              "cg_iterations", "max_divergence"});
-    MonitorTable mon(join_path(ctx.out_dir, "monitors.csv"), cols);
+    MonitorTable mon(comm.root() ? join_path(ctx.out_dir, "monitors.csv") : std::string(), cols);
 
     std::vector<double> v0 = tr.class_volumes(q);
     double v0_total = 0;
@@ -326,7 +350,7 @@ class BinDischargeScene : public Scene {
     // boundary sums and every loop variable that later steps or outputs read.
     Checkpointer ck(checkpoint_setup(ctx));
     auto save = [&](CheckpointState& s) {
-      s.put_view("fractions", q);
+      s.put_cells("fractions", q, dec_, comm);
       flow.save(s, "flow.");
       tr.save(s, "transport.");
       s.put("initial_class_volumes", v0);
@@ -347,14 +371,16 @@ class BinDischargeScene : public Scene {
       s.put("no_flow_since", no_flow_since);
       s.put("min_fraction_seen", seen.min_fraction);
       s.put("max_packing_seen", seen.max_packing);
-      save_monitors(s, mon);
-      save_field_history(s, fw);
+      if (comm.root()) {
+        save_monitors(s, mon);
+        save_field_history(s, fw);
+      }
     };
     if (auto c = ck.restore()) {
       const CheckpointState& cs = c->state;
       step = c->step;
       t = c->time;
-      cs.get_view("fractions", q);
+      cs.get_cells("fractions", q, dec_, comm);
       flow.restore(cs, "flow.");
       tr.restore(cs, "transport.");
       v0 = cs.reals("initial_class_volumes");
@@ -378,10 +404,12 @@ class BinDischargeScene : public Scene {
       no_flow_since = cs.real("no_flow_since");
       seen.min_fraction = cs.real("min_fraction_seen");
       seen.max_packing = cs.real("max_packing_seen");
-      restore_monitors(cs, mon);
-      restore_field_history(cs, fw);
+      if (comm.root()) {
+        restore_monitors(cs, mon);
+        restore_field_history(cs, fw);
+      }
     } else {
-      fs = flow.update(q);
+      fs = flow_update();
       seg.set_shear_rate(flow.shear_rate());
       record(0.0, 0.0);
       write_fields_impl(fw, q, flow, 0.0);
@@ -393,14 +421,14 @@ class BinDischargeScene : public Scene {
         if (step >= max_steps_) throw NumericalError("bin_discharge: time.max_steps reached before the end");
         {
           // Every step: the step's fluxes are budgeted on the current content (bounds by construction).
-          fs = flow.update(q);
+          fs = flow_update();
           max_cg = std::max(max_cg, fs.cg_iterations);
           max_div = std::max(max_div, fs.max_divergence);
           seg.set_shear_rate(flow.shear_rate());
           if (debug_) debug_check(flow);
           const double rb = flow.bulk_rate();
           dt_bulk = rb > 0 ? cfl / rb : 1e300;
-          dt_seg = seg.stable_dt(q, kExchangeShare);
+          dt_seg = comm.min(seg.stable_dt(q, kExchangeShare));
         }
         double stop = std::min(next_out, t_end_);
         if (next_field < ftimes.size()) stop = std::min(stop, ftimes[next_field]);
@@ -488,11 +516,11 @@ class BinDischargeScene : public Scene {
     if (hist_t.back() > last_mon_t) record(t, dt);
     // Field times after the end of the flow: the state no longer changes, so write it there.
     for (; next_field < ftimes.size(); ++next_field) {
-      fs = flow.update(q);
+      fs = flow_update();
       write_fields_impl(fw, q, flow, ftimes[next_field]);
     }
     balance();
-    if (debug_) {
+    if (debug_ && !comm.parallel()) {
       // Debug aid: the final state per cell.
       flow.update(q);
       auto hp = Kokkos::create_mirror_view_and_copy(HostMemSpace(), flow.phi());
@@ -551,7 +579,7 @@ class BinDischargeScene : public Scene {
     const double angle = surface_angle(q, join_path(ctx.out_dir, "final_surface_profile.csv"));
 
     Json s;
-    s["cells"] = m.n_owned;
+    s["cells"] = dec_.n_global_cells;
     s["steps"] = step;
     s["mass_balance_rel_error"] = worst_balance;
     s["discharge_time_s"] = t_discharge;
@@ -617,9 +645,9 @@ class BinDischargeScene : public Scene {
     s["max_packing_seen"] = seen.max_packing;
     s["phi_max"] = topt_.phi_max;
     s["final_time_s"] = t;
-    s["memory_bytes_per_cell"] =
+    s["memory_bytes_per_cell"] = comm.max(
         static_cast<double>(m.device_bytes() + tr.device_bytes() + flow.device_bytes() + q.span() * sizeof(Real)) /
-        m.n_owned;
+        m.n_owned);  // the largest over the ranks
     return s;
   }
 
@@ -635,6 +663,7 @@ class BinDischargeScene : public Scene {
 
   void write_fields_impl(FieldWriter& fw, const CellField& q, const KinematicFlow& flow, double t) const {
     const Mesh& m = *mesh_;
+    const Comm& comm = Comm::world();
     auto fields = to_host("f", q, m.n_owned, class_names(classes_));
     fields.push_back(to_host("phi", flow.phi(), m.n_owned));
     auto u = Kokkos::create_mirror_view_and_copy(HostMemSpace(), flow.cell_velocity());
@@ -647,21 +676,19 @@ class BinDischargeScene : public Scene {
     fields.push_back(to_host("gamma_dot", flow.shear_rate(), m.n_owned));
     fields.push_back(to_host("surface_height", flow.column_surface(), m.n_owned));
     auto st = Kokkos::create_mirror_view_and_copy(HostMemSpace(), flow.state());
-    auto av = Kokkos::create_mirror_view_and_copy(HostMemSpace(), flow.surface_flux());
-    auto fc = Kokkos::create_mirror_view_and_copy(HostMemSpace(), m.face_cells);
     HostField fl{"flowing", std::vector<double>(m.n_owned)}, sc{"flow_state", std::vector<double>(m.n_owned)};
     HostField cr{"cell_r", std::vector<double>(m.n_owned)}, cz{"cell_z", std::vector<double>(m.n_owned)};
+    // Flowing: moved by the channel or a surface flux (state > 0), which includes every donor of
+    // an avalanche or settling flux (a surface flux leaves only a non-empty cell, whose state is 2).
     for (Index c = 0; c < m.n_owned; ++c) {
       sc.values[c] = st(c);
       fl.values[c] = st(c) > 0 ? 1.0 : 0.0;
       cr.values[c] = radius(c);
       cz.values[c] = m.cell_centroid_host(c, 2);
     }
-    // Material carried by an avalanche or settling flux is flowing too (the donor cell).
-    for (Index f = 0; f < m.n_interior_faces; ++f)
-      if (av(f) != 0.0) fl.values[av(f) > 0 ? fc(f, 0) : fc(f, 1)] = 1.0;
     fields.insert(fields.end(), {fl, sc, cr, cz});
-    fw.write(t, fields);
+    fields = gather_to_root(fields, dec_, comm);
+    if (comm.root()) fw.write(t, fields);
   }
 
   void debug_check(const KinematicFlow& flow) const {
@@ -714,11 +741,60 @@ class BinDischargeScene : public Scene {
         }
       }
       if (best <= 0) f.fail("mean", "axis and wall compositions are equal, so there is no profile to fit");
-      fit_exponent(f);
     } else {
       fill_.exponent = f.number("exponent", 2.0, Range::positive());
-      fill_mean_ = mean_composition_for(fill_.exponent);
     }
+  }
+
+  // The profile exponent fitted to the requested mean (or the given exponent's mean) on the whole mesh.
+  void fit_fill(const CaseNode& f) {
+    if (!fill_.mean.empty())
+      fit_exponent(f);
+    else
+      fill_mean_ = mean_composition_for(fill_.exponent);
+  }
+
+  // On the whole mesh: the outlet patch must face downwards (in the floor); a Gmsh mesh's share of
+  // the full bin from its outlet area; the steepest converging wall.
+  void check_outlet_and_walls(const CaseNode& bf, const CaseNode& mnode, bool gmsh) {
+    const Patch* op = mesh_->find_patch(kopt_.outlet_patch);
+    if (!op) bf.fail("outlet_patch", "the mesh has no patch '" + kopt_.outlet_patch + "'");
+    // The orifice is in the floor: its faces must point down (gravity is along -z).
+    auto fa = Kokkos::create_mirror_view_and_copy(HostMemSpace(), mesh_->face_area);
+    auto fn = Kokkos::create_mirror_view_and_copy(HostMemSpace(), mesh_->face_normal);
+    double a = 0, an = 0;
+    for (Index f = op->face_begin; f < op->face_end; ++f) {
+      a += fa(f);
+      an += fa(f) * fn(f, 2);
+    }
+    if (!(a > 0) || an / a > -0.5) {
+      std::ostringstream os;
+      os << "patch '" << kopt_.outlet_patch << "' does not face downwards (area-weighted outward normal z = "
+         << (a > 0 ? an / a : 0.0) << ", must be < -0.5): the orifice must be in the bin's floor";
+      bf.fail("outlet_patch", os.str());
+    }
+    // A Gmsh mesh may be any bin shape (a hopper's volume is not pi R^2 H), so the share of the
+    // full bin it covers is its outlet area against the full orifice circle. The generators
+    // keep the volume ratio (the same share for their exact polyhedra, and their results
+    // stay bitwise as they were).
+    if (gmsh) {
+      geo_.sector = a / (kPi * geo_.r_o * geo_.r_o);
+      if (!(geo_.sector <= 1.02)) {
+        std::ostringstream os;
+        os << "the mesh's outlet patch '" << kopt_.outlet_patch << "' has an area of " << a << " m^2, that of a circle "
+           << 2 * std::sqrt(a / kPi) << " m across: it does not fit orifice_diameter_m = " << 2 * geo_.r_o << " m";
+        mnode.fail("orifice_diameter_m", os.str());
+      }
+    }
+    // Converging walls: the largest angle to the vertical of a downward-facing boundary face
+    // outside the outlet (90 deg for a flat floor, the cone's half-angle for a conical hopper).
+    double worst = 0;
+    for (Index f = mesh_->n_interior_faces; f < mesh_->n_faces; ++f) {
+      if (f >= op->face_begin && f < op->face_end) continue;
+      if (fn(f, 2) < -1e-3) worst = std::max(worst, std::asin(std::min(1.0, -fn(f, 2))) * 180.0 / kPi);
+    }
+    wall_half_angle_deg_ = worst;
+    flat_floor_ = worst > 89.0;
   }
 
   std::vector<double> composition(double r, double z, double n) const {
@@ -833,11 +909,15 @@ class BinDischargeScene : public Scene {
       const auto cc = composition(radius(c), zc, fill_.exponent);
       for (int k = 0; k < nk; ++k) {
         h(c, k) = phi_flow_ * cc[k];
-        s[k] += mesh_->cell_volume_host(c) * cc[k];
+        if (c < mesh_->n_owned) s[k] += mesh_->cell_volume_host(c) * cc[k];
       }
-      w += mesh_->cell_volume_host(c);
+      if (c < mesh_->n_owned) w += mesh_->cell_volume_host(c);
     }
     Kokkos::deep_copy(q, h);
+    s.push_back(w);
+    s = Comm::world().sum_ordered(s);
+    w = s.back();
+    s.pop_back();
     for (auto& x : s) x /= w;
     fill_mean_ = s;
     return fill_.fit_class >= 0 ? s[fill_.fit_class] : s[0];
@@ -861,8 +941,17 @@ class BinDischargeScene : public Scene {
       mat[b] += v * phi / phi_flow_;
       rr[b] += v * r;
     }
+    if (Comm::world().parallel()) {
+      std::vector<double> all(vol);
+      all.insert(all.end(), mat.begin(), mat.end());
+      all.insert(all.end(), rr.begin(), rr.end());
+      all = Comm::world().sum_ordered(all);
+      vol.assign(all.begin(), all.begin() + nb);
+      mat.assign(all.begin() + nb, all.begin() + 2 * nb);
+      rr.assign(all.begin() + 2 * nb, all.end());
+    }
     const double r0 = geo_.r_o + 0.15 * (geo_.R - geo_.r_o), r1 = geo_.R - 0.1 * (geo_.R - geo_.r_o);
-    if (!csv.empty()) {
+    if (!csv.empty() && Comm::world().root()) {
       // Final material height per ring next to the 32-degree cone from the orifice edge.
       std::ofstream os(csv);
       os << "r_m,height_m,repose_cone_height_m\n";
@@ -895,7 +984,11 @@ class BinDischargeScene : public Scene {
   double rho_b_ = 1000, repose_deg_ = 32, d_mean_ = 0, Q_full_ = 0, phi_flow_ = 0.64;
   TransportOptions topt_;
   Geometry geo_;
-  std::unique_ptr<Mesh> mesh_;
+  std::unique_ptr<Mesh> mesh_;         // this rank's mesh (the whole one on one rank)
+  std::unique_ptr<Mesh> global_mesh_;  // rank 0 of a multi-rank run: for the output files
+  Decomposition dec_;
+  Halo halo_;
+  ColumnTopology topo_;
   FillSpec fill_;
   std::vector<double> fill_mean_;
   KinematicOptions kopt_;

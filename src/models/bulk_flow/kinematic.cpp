@@ -2,6 +2,7 @@
 // the per-step pipeline phi -> free surface -> surface rates -> budgets -> channel flux.
 #include "models/bulk_flow/kinematic.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <map>
 #include <sstream>
@@ -9,6 +10,7 @@
 #include <type_traits>
 #include <vector>
 
+#include "core/byte_buffer.hpp"
 #include "core/error.hpp"
 
 namespace granflow {
@@ -49,16 +51,196 @@ namespace {
 ScalarField zeros(const char* label, Index n) { return ScalarField(std::string("granflow::kinematic::") + label, n); }
 }  // namespace
 
+ColumnTopology build_column_topology(const Mesh& mesh, const KinematicOptions& opt, Real sector) {
+  ColumnTopology topo;
+  const Index nc = mesh.n_owned, nf = mesh.n_faces;
+  if (mesh.n_local != nc) throw Error("build_column_topology: needs the whole mesh, not a rank's piece");
+  const Patch* out = mesh.find_patch(opt.outlet_patch);
+  if (!out || out->size() == 0)
+    throw InputError("bulk_flow.outlet_patch: the mesh has no (non-empty) patch '" + opt.outlet_patch + "'");
+  ScalarField z_bot("granflow::kinematic::topo_z_bot", nc), z_top("granflow::kinematic::topo_z_top", nc);
+  IndexView up("granflow::kinematic::topo_up", nc), down("granflow::kinematic::topo_down", nc);
+  kernels::column_geometry(ExecSpace(), mesh.views(), z_bot, z_top, up, down);
+
+  // Channel columns: from each outlet face's cell up the column via `up`.
+  auto hfa = Kokkos::create_mirror_view_and_copy(HostMemSpace(), mesh.face_area);
+  auto hfx = Kokkos::create_mirror_view_and_copy(HostMemSpace(), mesh.face_centroid);
+  const Real r_o2 = [&] {
+    Real area = 0;
+    for (Index f = out->face_begin; f < out->face_end; ++f) area += hfa(f);
+    return area / (M_PI * sector);
+  }();
+  auto hup = Kokkos::create_mirror_view_and_copy(HostMemSpace(), up);
+  auto hdown = Kokkos::create_mirror_view_and_copy(HostMemSpace(), down);
+  auto hfc = Kokkos::create_mirror_view_and_copy(HostMemSpace(), mesh.face_cells);
+  auto hoff = Kokkos::create_mirror_view_and_copy(HostMemSpace(), mesh.cell_face_offsets);
+  auto hcf = Kokkos::create_mirror_view_and_copy(HostMemSpace(), mesh.cell_faces);
+  std::vector<int> ccell(nc, 0);
+  for (Index f = out->face_begin; f < out->face_end; ++f) {
+    Index c = hfc(f, 0);
+    if (ccell[c]) throw InputError("bulk_flow: cell " + std::to_string(c) + " has more than one outlet face");
+    const Real x = hfx(f, 0), y = hfx(f, 1);
+    const Real wf = hfa(f) * (opt.nt_profile ? std::exp(-(x * x + y * y) / r_o2) : 1.0);
+    topo.outlet_faces.push_back(f);
+    topo.outlet_weight.push_back(wf);
+    topo.weight_sum += wf;
+    for (; c >= 0; c = hup(c)) {
+      if (ccell[c]) throw InputError("bulk_flow: the channel columns above the orifice overlap at cell " + std::to_string(c));
+      ccell[c] = 1;
+    }
+  }
+  // All columns (for the free surface): from every cell without a cell below, upwards.
+  std::vector<Index> aoff{0}, acells;
+  std::vector<Index>& col_of = topo.column_of_cell;
+  col_of.assign(nc, -1);
+  for (Index c0 = 0; c0 < nc; ++c0) {
+    if (hdown(c0) >= 0) continue;
+    const Index k = static_cast<Index>(topo.bottom_cell.size());
+    topo.bottom_cell.push_back(c0);
+    for (Index c = c0; c >= 0 && col_of[c] < 0; c = hup(c)) {
+      col_of[c] = k;
+      acells.push_back(c);
+    }
+    aoff.push_back(static_cast<Index>(acells.size()));
+  }
+  for (Index c = 0; c < nc; ++c)
+    if (col_of[c] < 0) throw InputError("bulk_flow: the bin mesh is not layered (cell " + std::to_string(c) +
+                                        " belongs to no vertical column of cells)");
+  // Column tree for the repose envelope: each column's parent is its side neighbour column
+  // nearest the channel (horizontal distance from the bottom cells' centroids to the nearest
+  // channel column), provided that is nearer than itself; inside the channel the parent is the
+  // neighbour channel column nearest the axis, and the axis columns are the roots.
+  const Index na = topo.columns();
+  auto hcc = Kokkos::create_mirror_view_and_copy(HostMemSpace(), mesh.cell_centroid);
+  auto hfn = Kokkos::create_mirror_view_and_copy(HostMemSpace(), mesh.face_normal);
+  std::vector<Real> cx(na), cy(na), dch(na, 1e300);
+  std::vector<int> is_ch(na, 0);
+  for (Index k = 0; k < na; ++k) {
+    const Index b = acells[aoff[k]];
+    cx[k] = hcc(b, 0);
+    cy[k] = hcc(b, 1);
+    for (Index i = aoff[k]; i < aoff[k + 1]; ++i)
+      if (ccell[acells[i]]) is_ch[k] = 1;
+  }
+  std::vector<Index> chans;
+  for (Index k = 0; k < na; ++k)
+    if (is_ch[k]) chans.push_back(k);
+  for (Index k = 0; k < na; ++k) {
+    if (is_ch[k]) {
+      dch[k] = 0;
+      continue;
+    }
+    for (Index j : chans) dch[k] = std::min(dch[k], std::hypot(cx[k] - cx[j], cy[k] - cy[j]));
+  }
+  // Inside the channel the tree continues towards the axis (key -1/(1 + r) < 0 < d outside),
+  // with a zero slope: flowing material has no angle of repose, so a channel column fed from
+  // the crater passes what stands above its inner neighbour on to it.
+  std::vector<Real> key(na);
+  for (Index k = 0; k < na; ++k) key[k] = is_ch[k] ? -1.0 / (1.0 + std::hypot(cx[k], cy[k])) : dch[k];
+  std::vector<Index>& col_parent = topo.parent;
+  col_parent.assign(na, -1);
+  for (Index c = 0; c < nc; ++c) {
+    const Index k = col_of[c];
+    for (Index j = hoff(c); j < hoff(c + 1); ++j) {
+      const Index f = hcf(j);
+      if (std::fabs(hfn(f, 2)) >= opt.surface.lateral_nz) continue;
+      const Index nb = hfc(f, 0) == c ? hfc(f, 1) : hfc(f, 0);
+      if (nb < 0) continue;
+      const Index kn = col_of[nb];
+      if (kn == k || !(key[kn] < key[k] - 1e-12) || (is_ch[k] && !is_ch[kn])) continue;
+      const Index p = col_parent[k];
+      if (p < 0 || key[kn] < key[p] || (key[kn] == key[p] && kn < p)) col_parent[k] = kn;
+    }
+  }
+  topo.parent_slope.assign(na, opt.surface.tan_repose);
+  for (Index k = 0; k < na; ++k)
+    if (is_ch[k]) topo.parent_slope[k] = 0.0;
+  std::vector<Index> depth(na, -1);
+  Index maxd = 0;
+  for (Index k = 0; k < na; ++k) {
+    std::vector<Index> path;
+    Index x = k;
+    while (x >= 0 && depth[x] < 0) {
+      path.push_back(x);
+      x = col_parent[x];
+    }
+    Index d = x >= 0 ? depth[x] : -1;
+    for (auto it = path.rbegin(); it != path.rend(); ++it) depth[*it] = ++d;
+    maxd = std::max(maxd, d);
+  }
+  topo.level_offsets.push_back(0);
+  for (Index L = 0; L <= maxd; ++L) {
+    for (Index k = 0; k < na; ++k)
+      if (depth[k] == L) topo.level_columns.push_back(k);
+    topo.level_offsets.push_back(static_cast<Index>(topo.level_columns.size()));
+  }
+  topo.parent_distance.assign(na, 0.0);
+  for (Index k = 0; k < na; ++k)
+    if (col_parent[k] >= 0)
+      topo.parent_distance[k] = std::hypot(cx[k] - cx[col_parent[k]], cy[k] - cy[col_parent[k]]);
+  (void)nf;
+  return topo;
+}
+
+std::string ColumnTopology::pack() const {
+  ByteWriter w;
+  w.vec(bottom_cell);
+  w.vec(parent);
+  w.vec(parent_distance);
+  w.vec(parent_slope);
+  w.vec(level_offsets);
+  w.vec(level_columns);
+  w.vec(outlet_faces);
+  w.vec(outlet_weight);
+  w.raw(weight_sum);
+  return w.out;
+}
+
+ColumnTopology ColumnTopology::unpack(const std::string& bytes) {
+  ByteReader r{bytes, "column topology"};
+  ColumnTopology t;
+  t.bottom_cell = r.vec<Index>();
+  t.parent = r.vec<Index>();
+  t.parent_distance = r.vec<Real>();
+  t.parent_slope = r.vec<Real>();
+  t.level_offsets = r.vec<Index>();
+  t.level_columns = r.vec<Index>();
+  t.outlet_faces = r.vec<Index>();
+  t.outlet_weight = r.vec<Real>();
+  t.weight_sum = r.raw<Real>();
+  if (!r.done()) throw Error("column topology: trailing bytes");
+  return t;
+}
+
+std::vector<int> column_partition(const Mesh& whole, const ColumnTopology& topo, int nparts, PartitionMethod method) {
+  return partition_groups(whole, topo.column_of_cell, topo.columns(), nparts, method);
+}
+
 KinematicFlow::KinematicFlow(const Mesh& mesh, KinematicOptions opt, Real phi_flow, Real Q_full, Real sector)
     : mesh_(mesh), mv_(mesh.views()), opt_(std::move(opt)) {
+  Q_mesh_ = Q_full * sector;
+  setup(build_column_topology(mesh, opt_, sector), phi_flow, sector);
+}
+
+KinematicFlow::KinematicFlow(const Mesh& mesh, KinematicOptions opt, Real phi_flow, Real Q_full, Real sector,
+                             const ColumnTopology& topo, FlowParallel par)
+    : mesh_(mesh), mv_(mesh.views()), par_(par), opt_(std::move(opt)) {
+  if (parallel() && (!par_.halo || !par_.dec)) throw Error("KinematicFlow: a decomposed run needs its halo and decomposition");
+  Q_mesh_ = Q_full * sector;
+  setup(topo, phi_flow, sector);
+}
+
+void KinematicFlow::setup(const ColumnTopology& topo, Real phi_flow, Real sector) {
+  (void)sector;
   th_.phi_flow = phi_flow;
   th_.phi_full = phi_flow * (1.0 - 1e-6);
   th_.phi_min = 1e-9 * phi_flow;
-  const Index nc = mesh.n_local, nf = mesh.n_faces;
+  const Mesh& mesh = mesh_;
+  const Index nc = mesh.n_local, no = mesh.n_owned, nf = mesh.n_faces;
   const Patch* out = mesh.find_patch(opt_.outlet_patch);
-  if (!out || out->size() == 0)
-    throw InputError("bulk_flow.outlet_patch: the mesh has no (non-empty) patch '" + opt_.outlet_patch + "'");
-  Q_mesh_ = Q_full * sector;
+  if (!out) throw InputError("bulk_flow.outlet_patch: the mesh has no patch '" + opt_.outlet_patch + "'");
+  auto gid_cell = [&](Index c) { return par_.dec ? par_.dec->cell_gid[c] : c; };
+  auto gid_face = [&](Index f) { return par_.dec ? par_.dec->face_gid[f] : f; };
 
   ExecSpace exec;
   Js_ = zeros("surface_rate", nf);
@@ -70,6 +252,7 @@ KinematicFlow::KinematicFlow(const Mesh& mesh, KinematicOptions opt, Real phi_fl
   UT_ = zeros("transport_flux", nf);
   phi_ = zeros("phi", nc);
   gdot_ = zeros("shear_rate", nc);
+  gdot_next_ = zeros("shear_rate_next", nc);
   e_ = zeros("column_surface", nc);
   z_bot_ = zeros("z_bot", nc);
   z_top_ = zeros("z_top", nc);
@@ -83,39 +266,40 @@ KinematicFlow::KinematicFlow(const Mesh& mesh, KinematicOptions opt, Real phi_fl
   ptr_ = IndexView("granflow::kinematic::ptr", nc);
   tmp_ = IndexView("granflow::kinematic::tmp", nc);
   u_ = VecField("granflow::kinematic::cell_velocity", nc);
+  u_next_ = VecField("granflow::kinematic::cell_velocity_next", nc);
   state_ = Kokkos::View<int*, Layout, MemSpace>("granflow::kinematic::state", nc);
   chan_cell_ = Kokkos::View<int*, Layout, MemSpace>("granflow::kinematic::channel_cell", nc);
   chan_face_ = Kokkos::View<int*, Layout, MemSpace>("granflow::kinematic::channel_face", nf);
+  // A ghost holds only its faces shared with owned cells: its vertical extent comes from its owner.
   kernels::column_geometry(exec, mv_, z_bot_, z_top_, up_, down_);
+  refresh(z_bot_);
+  refresh(z_top_);
 
-  // Channel columns (host set-up, once): from each outlet face's cell up the column via `up`.
-  auto hfa = Kokkos::create_mirror_view_and_copy(HostMemSpace(), mesh.face_area);
-  auto hfx = Kokkos::create_mirror_view_and_copy(HostMemSpace(), mesh.face_centroid);
-  const Real r_o2 = [&] {
-    Real area = 0;
-    for (Index f = out->face_begin; f < out->face_end; ++f) area += hfa(f);
-    return area / (M_PI * sector);
-  }();
+  // This rank's channel columns: from each of its outlet faces' cell up the column via `up`
+  // (owned throughout: the partition keeps columns whole), with the face's share of the rate.
   auto hup = Kokkos::create_mirror_view_and_copy(HostMemSpace(), up_);
+  auto hdown = Kokkos::create_mirror_view_and_copy(HostMemSpace(), down_);
   auto hfc = Kokkos::create_mirror_view_and_copy(HostMemSpace(), mesh.face_cells);
   auto hoff = Kokkos::create_mirror_view_and_copy(HostMemSpace(), mesh.cell_face_offsets);
   auto hcf = Kokkos::create_mirror_view_and_copy(HostMemSpace(), mesh.cell_faces);
   std::vector<Index> off{0}, cells, faces;
-  std::vector<Real> w;
+  std::vector<Real> qcol;
   std::vector<int> ccell(nc, 0), cface(nf, 0);
   std::vector<Real> crate(nc, 0.0);
-  Real wsum = 0;
   for (Index f = out->face_begin; f < out->face_end; ++f) {
+    const Index g = gid_face(f);
+    const auto it = std::lower_bound(topo.outlet_faces.begin(), topo.outlet_faces.end(), g);
+    if (it == topo.outlet_faces.end() || *it != g) throw Error("KinematicFlow: outlet face not in the column topology");
+    const Real wf = topo.outlet_weight[static_cast<std::size_t>(it - topo.outlet_faces.begin())];
+    const Real q = Q_mesh_ * phi_flow * wf / topo.weight_sum;
+    qcol.push_back(q);
     Index c = hfc(f, 0);
-    if (ccell[c]) throw InputError("bulk_flow: cell " + std::to_string(c) + " has more than one outlet face");
-    const Real x = hfx(f, 0), y = hfx(f, 1);
-    const Real wf = hfa(f) * (opt_.nt_profile ? std::exp(-(x * x + y * y) / r_o2) : 1.0);
-    w.push_back(wf);
-    wsum += wf;
     Index face = f;
     while (c >= 0) {
-      if (ccell[c]) throw InputError("bulk_flow: the channel columns above the orifice overlap at cell " + std::to_string(c));
+      if (c >= no) throw Error("KinematicFlow: a channel column crosses ranks (the partition must keep columns whole)");
+      if (ccell[c]) throw InputError("bulk_flow: the channel columns above the orifice overlap at cell " + std::to_string(gid_cell(c)));
       ccell[c] = 1;
+      crate[c] = q;
       cells.push_back(c);
       faces.push_back(face);
       cface[face] = 1;
@@ -123,114 +307,57 @@ KinematicFlow::KinematicFlow(const Mesh& mesh, KinematicOptions opt, Real phi_fl
       face = -1;
       if (u >= 0)
         for (Index j = hoff(c); j < hoff(c + 1); ++j) {
-          const Index g = hcf(j);
-          if ((hfc(g, 0) == c && hfc(g, 1) == u) || (hfc(g, 1) == c && hfc(g, 0) == u)) face = g;
+          const Index gf = hcf(j);
+          if ((hfc(gf, 0) == c && hfc(gf, 1) == u) || (hfc(gf, 1) == c && hfc(gf, 0) == u)) face = gf;
         }
       c = u;
     }
     off.push_back(static_cast<Index>(cells.size()));
   }
-  // All columns (for the free surface): from every cell without a cell below, upwards.
+  // This rank's columns, walked as on the whole mesh (a walk stops at a cell of an earlier
+  // column, which on a piece may be a ghost), numbered by their bottom cell in the topology.
   std::vector<Index> aoff{0}, acells;
-  {
-    auto hdown = Kokkos::create_mirror_view_and_copy(HostMemSpace(), down_);
-    std::vector<int> seen(nc, 0);
-    for (Index c0 = 0; c0 < nc; ++c0) {
-      if (hdown(c0) >= 0) continue;
-      for (Index c = c0; c >= 0 && !seen[c]; c = hup(c)) {
-        seen[c] = 1;
-        acells.push_back(c);
-      }
-      aoff.push_back(static_cast<Index>(acells.size()));
+  std::vector<double> col_of(nc, -1.0);
+  col_gid_host_.clear();
+  for (Index c0 = 0; c0 < no; ++c0) {
+    if (hdown(c0) >= 0) continue;
+    const Index g = gid_cell(c0);
+    const auto it = std::lower_bound(topo.bottom_cell.begin(), topo.bottom_cell.end(), g);
+    if (it == topo.bottom_cell.end() || *it != g) throw Error("KinematicFlow: a bottom cell is not in the column topology");
+    const Index k = static_cast<Index>(it - topo.bottom_cell.begin());
+    col_gid_host_.push_back(k);
+    for (Index c = c0; c >= 0 && c < no && col_of[c] < 0; c = hup(c)) {
+      col_of[c] = static_cast<double>(k);
+      acells.push_back(c);
     }
-    for (Index c = 0; c < nc; ++c)
-      if (!seen[c]) throw InputError("bulk_flow: the bin mesh is not layered (cell " + std::to_string(c) +
-                                     " belongs to no vertical column of cells)");
+    aoff.push_back(static_cast<Index>(acells.size()));
   }
-  // Column tree for the repose envelope: each column's parent is its side neighbour column
-  // nearest the channel (horizontal distance from the bottom cells' centroids to the nearest
-  // channel column), provided that is nearer than itself; inside the channel the parent is the
-  // neighbour channel column nearest the axis, and the axis columns are the roots.
-  std::vector<Index> col_parent, lvl_off{0}, lvl_cols;
-  std::vector<Real> col_dist, col_tan;
-  std::vector<Index> col_of(nc, -1);
+  for (Index c = 0; c < no; ++c)
+    if (col_of[c] < 0) throw InputError("bulk_flow: the bin mesh is not layered (cell " + std::to_string(gid_cell(c)) +
+                                        " belongs to no vertical column of cells)");
+  // Ghosts' columns and channel flags from their owners.
   {
-    const Index na = static_cast<Index>(aoff.size()) - 1;
-    auto hcc = Kokkos::create_mirror_view_and_copy(HostMemSpace(), mesh.cell_centroid);
-    auto hfn = Kokkos::create_mirror_view_and_copy(HostMemSpace(), mesh.face_normal);
-    std::vector<Real> cx(na), cy(na), dch(na, 1e300);
-    std::vector<int> is_ch(na, 0);
-    for (Index k = 0; k < na; ++k) {
-      const Index b = acells[aoff[k]];
-      cx[k] = hcc(b, 0);
-      cy[k] = hcc(b, 1);
-      for (Index i = aoff[k]; i < aoff[k + 1]; ++i) {
-        col_of[acells[i]] = k;
-        if (ccell[acells[i]]) is_ch[k] = 1;
-      }
-    }
-    std::vector<Index> chans;
-    for (Index k = 0; k < na; ++k)
-      if (is_ch[k]) chans.push_back(k);
-    for (Index k = 0; k < na; ++k) {
-      if (is_ch[k]) {
-        dch[k] = 0;
-        continue;
-      }
-      for (Index j : chans) dch[k] = std::min(dch[k], std::hypot(cx[k] - cx[j], cy[k] - cy[j]));
-    }
-    // Inside the channel the tree continues towards the axis (key -1/(1 + r) < 0 < d outside),
-    // with a zero slope: flowing material has no angle of repose, so a channel column fed from
-    // the crater passes what stands above its inner neighbour on to it.
-    std::vector<Real> key(na);
-    for (Index k = 0; k < na; ++k) key[k] = is_ch[k] ? -1.0 / (1.0 + std::hypot(cx[k], cy[k])) : dch[k];
-    col_parent.assign(na, -1);
-    col_dist.assign(na, 0.0);
+    ScalarField a = zeros("exchange_column", nc), b = zeros("exchange_channel", nc);
+    auto ha = Kokkos::create_mirror_view(a);
+    auto hb = Kokkos::create_mirror_view(b);
     for (Index c = 0; c < nc; ++c) {
-      const Index k = col_of[c];
-      for (Index j = hoff(c); j < hoff(c + 1); ++j) {
-        const Index f = hcf(j);
-        if (std::fabs(hfn(f, 2)) >= opt_.surface.lateral_nz) continue;
-        const Index nb = hfc(f, 0) == c ? hfc(f, 1) : hfc(f, 0);
-        if (nb < 0) continue;
-        const Index kn = col_of[nb];
-        if (kn == k || !(key[kn] < key[k] - 1e-12) || (is_ch[k] && !is_ch[kn])) continue;
-        const Index p = col_parent[k];
-        if (p < 0 || key[kn] < key[p] || (key[kn] == key[p] && kn < p)) col_parent[k] = kn;
-      }
+      ha(c) = col_of[c];
+      hb(c) = ccell[c];
     }
-    col_tan.assign(na, opt_.surface.tan_repose);
-    for (Index k = 0; k < na; ++k)
-      if (is_ch[k]) col_tan[k] = 0.0;
-    std::vector<Index> depth(na, -1);
-    Index maxd = 0;
-    for (Index k = 0; k < na; ++k) {
-      std::vector<Index> path;
-      Index x = k;
-      while (x >= 0 && depth[x] < 0) {
-        path.push_back(x);
-        x = col_parent[x];
-      }
-      Index d = x >= 0 ? depth[x] : -1;
-      for (auto it = path.rbegin(); it != path.rend(); ++it) depth[*it] = ++d;
-      maxd = std::max(maxd, d);
+    Kokkos::deep_copy(a, ha);
+    Kokkos::deep_copy(b, hb);
+    refresh(a);
+    refresh(b);
+    Kokkos::deep_copy(ha, a);
+    Kokkos::deep_copy(hb, b);
+    for (Index c = no; c < nc; ++c) {
+      col_of[c] = ha(c);
+      ccell[c] = hb(c) != 0.0 ? 1 : 0;
     }
-    for (Index L = 0; L <= maxd; ++L) {
-      for (Index k = 0; k < na; ++k)
-        if (depth[k] == L) lvl_cols.push_back(k);
-      lvl_off.push_back(static_cast<Index>(lvl_cols.size()));
-    }
-    for (Index k = 0; k < na; ++k)
-      if (col_parent[k] >= 0)
-        col_dist[k] = std::hypot(cx[k] - cx[col_parent[k]], cy[k] - cy[col_parent[k]]);
   }
-  const Index ncol = static_cast<Index>(w.size());
-  last_.channel_columns = ncol;
-  std::vector<Real> qcol(ncol);
-  for (Index k = 0; k < ncol; ++k) {
-    qcol[k] = Q_mesh_ * phi_flow * w[k] / wsum;
-    for (Index i = off[k]; i < off[k + 1]; ++i) crate[cells[i]] = qcol[k];
-  }
+  const Index ncol = static_cast<Index>(qcol.size());
+  last_.channel_columns = static_cast<Index>(topo.outlet_faces.size());
+  (void)ncol;
   // Host vector -> new device View of the same element type (Index or Real).
   auto to_device = [](const char* l, const auto& v) {
     using T = typename std::decay_t<decltype(v)>::value_type;
@@ -240,19 +367,35 @@ KinematicFlow::KinematicFlow(const Mesh& mesh, KinematicOptions opt, Real phi_fl
     Kokkos::deep_copy(d, h);
     return d;
   };
+  std::vector<Index> col_of_i(nc);
+  for (Index c = 0; c < nc; ++c) col_of_i[c] = static_cast<Index>(col_of[c]);
   col_off_ = to_device("col_off", off);
   all_off_ = to_device("all_col_off", aoff);
   all_cells_ = to_device("all_col_cells", acells);
   col_cells_ = to_device("col_cells", cells);
   col_face_ = to_device("col_face", faces);
-  col_of_cell_ = to_device("col_of_cell", col_of);
-  col_parent_ = to_device("col_parent", col_parent);
-  lvl_cols_ = to_device("level_columns", lvl_cols);
-  lvl_off_ = lvl_off;
+  col_gid_ = to_device("col_gid", col_gid_host_);
+  col_of_cell_ = to_device("col_of_cell", col_of_i);
+  col_parent_ = to_device("col_parent", topo.parent);
+  lvl_cols_ = to_device("level_columns", topo.level_columns);
+  lvl_off_ = topo.level_offsets;
   col_rate_ = to_device("col_rate", qcol);
-  col_dist_ = to_device("col_parent_distance", col_dist);
-  col_tan_ = to_device("col_parent_slope", col_tan);
-  env_ = zeros("repose_envelope", col_dist.size());
+  col_dist_ = to_device("col_parent_distance", topo.parent_distance);
+  col_tan_ = to_device("col_parent_slope", topo.parent_slope);
+  env_ = zeros("repose_envelope", topo.parent.size());
+  col_height_ = zeros("column_height", topo.parent.size());
+  // Under MPI the own columns' heights go to every rank in rank order; gather_order_ says where.
+  if (parallel()) {
+    own_height_ = zeros("own_column_height", col_gid_host_.size());
+    std::vector<double> mine(col_gid_host_.begin(), col_gid_host_.end());
+    const std::vector<double> all = par_.comm->allgatherv(mine);
+    if (all.size() != topo.bottom_cell.size()) throw Error("KinematicFlow: the ranks' columns do not cover the mesh");
+    gather_order_.assign(all.size(), 0);
+    for (std::size_t i = 0; i < all.size(); ++i) gather_order_[i] = static_cast<Index>(all[i]);
+  } else {
+    if (col_gid_host_.size() != topo.bottom_cell.size()) throw Error("KinematicFlow: the columns do not cover the mesh");
+    own_height_ = col_height_;
+  }
   {
     auto hc = Kokkos::create_mirror_view(chan_cell_);
     auto hr = Kokkos::create_mirror_view(cell_rate_);
@@ -269,48 +412,104 @@ KinematicFlow::KinematicFlow(const Mesh& mesh, KinematicOptions opt, Real phi_fl
 }
 
 std::size_t KinematicFlow::device_bytes() const {
-  return sizeof(Real) * (Js_.span() * 6 + phi_.span() * 10 + u_.span() + col_dist_.span() * 3) +
+  return sizeof(Real) * (Js_.span() * 7 + phi_.span() * 11 + u_.span() * 2 + col_dist_.span() * 4 +
+                         (parallel() ? own_height_.span() : 0)) +
          sizeof(Index) * (up_.span() * 4 + col_cells_.span() * 2 + col_of_cell_.span() + col_parent_.span() +
-                          lvl_cols_.span() + all_cells_.span()) +
+                          lvl_cols_.span() + all_cells_.span() + col_gid_.span()) +
          sizeof(int) * (2 * state_.span() + chan_face_.span());
 }
 
+namespace {
+// The flow state as a floating cell field (checkpoints carry cell fields as doubles), and back.
+ScalarField state_as_real(const Kokkos::View<int*, Layout, MemSpace>& st) {
+  ScalarField r(Kokkos::view_alloc(std::string("granflow::kinematic::state_real"), Kokkos::WithoutInitializing),
+                st.extent(0));
+  Kokkos::parallel_for(
+      GF_LABEL("kinematic_state_to_real"), CellPolicy(0, static_cast<Index>(st.extent(0))),
+      KOKKOS_LAMBDA(const Index c) { r(c) = static_cast<Real>(st(c)); });
+  return r;
+}
+void state_from_real(const ScalarField& r, const Kokkos::View<int*, Layout, MemSpace>& st) {
+  Kokkos::parallel_for(
+      GF_LABEL("kinematic_state_from_real"), CellPolicy(0, static_cast<Index>(st.extent(0))),
+      KOKKOS_LAMBDA(const Index c) { st(c) = static_cast<int>(r(c)); });
+}
+// Ghost cells' free surface from their columns' heights (owned cells have it from column_height).
+void ghost_surface(const Index begin, const Index end, const ConstIndexView& col_of_cell, const ConstScalarField& h,
+                   const ScalarField& e) {
+  Kokkos::parallel_for(
+      GF_LABEL("kinematic_ghost_surface"), CellPolicy(begin, end),
+      KOKKOS_LAMBDA(const Index c) { e(c) = h(col_of_cell(c)); });
+}
+}  // namespace
+
 void KinematicFlow::save(CheckpointState& s, const std::string& prefix) const {
   s.put(prefix + "dt_prev", dt_prev_);
-  s.put_view(prefix + "packed_flux", Ub_);
-  s.put_view(prefix + "surface_flux", Uav_);
-  s.put_view(prefix + "passed_on", pass_);
-  s.put_view(prefix + "state", state_);
+  auto cells = [&](const std::string& key, const auto& v) {
+    if (par_.comm && par_.dec)
+      s.put_cells(prefix + key, v, *par_.dec, *par_.comm);
+    else
+      s.put_view(prefix + key, v);
+  };
+  cells("velocity", u_next_);
+  cells("shear_rate", gdot_next_);
+  cells("passed_on", pass_);
+  cells("state", state_as_real(state_));
 }
 
 void KinematicFlow::restore(const CheckpointState& s, const std::string& prefix) {
   dt_prev_ = s.real(prefix + "dt_prev");
-  s.get_view(prefix + "packed_flux", Ub_);
-  s.get_view(prefix + "surface_flux", Uav_);
-  s.get_view(prefix + "passed_on", pass_);
-  s.get_view(prefix + "state", state_);
+  auto cells = [&](const std::string& key, const auto& v) {
+    if (par_.comm && par_.dec)
+      s.get_cells(prefix + key, v, *par_.dec, *par_.comm);
+    else
+      s.get_view(prefix + key, v);
+  };
+  cells("velocity", u_next_);
+  cells("shear_rate", gdot_next_);
+  cells("passed_on", pass_);
+  ScalarField st = zeros("state_restore", state_.extent(0));
+  cells("state", st);
+  state_from_real(st, state_);
 }
 
 FlowStats KinematicFlow::update(const ConstCellField& q) {
   ExecSpace exec;
   kernels::cell_phi_field(exec, mesh_.n_local, q, phi_);
-  kernels::column_height(exec, th_, all_off_, all_cells_, phi_, z_bot_, z_top_, e_);
-  kernels::repose_envelope(exec, col_tan_, lvl_off_, lvl_cols_, col_parent_, col_dist_, all_off_,
-                           all_cells_, e_, env_);
+  kernels::column_height(exec, th_, all_off_, all_cells_, phi_, z_bot_, z_top_, own_height_, e_);
+  if (parallel()) {
+    // Every rank needs every column's height for the envelope (tree paths cross ranks): one
+    // allgather of the own columns' heights, placed by the global column order.
+    auto h = Kokkos::create_mirror_view_and_copy(HostMemSpace(), own_height_);
+    const std::vector<double> all = par_.comm->allgatherv(std::vector<double>(h.data(), h.data() + h.extent(0)));
+    auto hc = Kokkos::create_mirror_view(col_height_);
+    for (std::size_t i = 0; i < all.size(); ++i) hc(gather_order_[i]) = all[i];
+    Kokkos::deep_copy(col_height_, hc);
+    ghost_surface(mesh_.n_owned, mesh_.n_local, col_of_cell_, col_height_, e_);
+  }
+  kernels::repose_envelope(exec, col_tan_, lvl_off_, lvl_cols_, col_parent_, col_dist_, col_height_, env_);
   kernels::surface_rates(exec, mv_, th_, opt_.surface, phi_, e_, z_bot_, z_top_, up_, chan_face_, chan_cell_, pass_,
                           dt_prev_, col_of_cell_, col_parent_, env_, Js_, vmax_);
   rate_max_ = kernels::desired_rate_max(exec, mv_, th_, Js_, cell_rate_, opt_.surface.lateral_nz);
-  // Velocity and shear rate of the material as it moved in the last step.
-  kernels::cell_velocity(exec, mv_, Ub_, state_, u_);
-  kernels::shear_rate(exec, mv_, u_, Uav_, opt_.surface.lateral_nz, gdot_);
+  if (parallel()) rate_max_ = par_.comm->max(rate_max_);
+  // Velocity and shear rate of the material as it moved in the last step (made at its end).
+  Kokkos::deep_copy(exec, u_, u_next_);
+  Kokkos::deep_copy(exec, gdot_, gdot_next_);
   return last_;
 }
 
 void KinematicFlow::build_step_flux(Real dt, Real theta) {
   ExecSpace exec;
-  kernels::surface_budgets(exec, mv_, th_, dt, theta, phi_, chan_cell_, vmax_, lambda_, mu_, Js_);
+  // Budgets: a ghost's give and take factors come from its owner (they sum over all its faces).
+  kernels::surface_slope_cap(exec, mv_, dt, vmax_, Js_);
+  kernels::surface_give_factor(exec, mv_, dt, theta, phi_, chan_cell_, Js_, lambda_);
+  refresh(lambda_);
+  kernels::surface_take_factor(exec, mv_, th_, dt, phi_, chan_cell_, Js_, lambda_, mu_);
+  refresh(mu_);
+  kernels::surface_apply_factors(exec, mv_, lambda_, mu_, Js_);
   kernels::channel_flux(exec, mv_, th_, dt, theta, col_off_, col_cells_, col_face_, col_rate_, phi_, Js_, Jc_, jdown_);
   kernels::combine_flux(exec, mv_, th_, phi_, Js_, Jc_, jdown_, chan_cell_, UT_, Ub_, Ukin_, Uav_, state_, pass_);
+  refresh(pass_);
   dt_prev_ = dt;
   last_.max_divergence = kernels::max_full_divergence(exec, mv_, th_, Ub_, phi_, chan_cell_, up_);
   auto s = state_;
@@ -322,8 +521,19 @@ void KinematicFlow::build_step_flux(Real dt, Real theta) {
         b += s(c) == 2 ? 1 : 0;
       },
       nfl, ns);
+  if (parallel()) {
+    last_.max_divergence = par_.comm->max(last_.max_divergence);
+    const auto n = par_.comm->sum_ordered(std::vector<double>{static_cast<double>(nfl), static_cast<double>(ns)});
+    nfl = static_cast<Index>(n[0]);
+    ns = static_cast<Index>(n[1]);
+  }
   last_.flowing_cells = nfl;
   last_.surface_cells = ns;
+  // Velocity and shear rate of this step's fluxes, for the next update() (ghosts from owners).
+  kernels::cell_velocity(exec, mv_, Ub_, state_, u_next_);
+  refresh(u_next_);
+  kernels::shear_rate(exec, mv_, u_next_, Uav_, opt_.surface.lateral_nz, gdot_next_);
+  refresh(gdot_next_);
 }
 
 }  // namespace granflow

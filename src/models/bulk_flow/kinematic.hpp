@@ -17,7 +17,10 @@
 #include <string>
 #include <vector>
 
+#include "core/comm.hpp"
+#include "core/halo.hpp"
 #include "core/mesh.hpp"
+#include "core/partition.hpp"
 #include "io/case.hpp"
 #include "io/checkpoint.hpp"
 #include "kernels/kinematic_flow.hpp"
@@ -51,6 +54,38 @@ Real jenike_conical_mass_flow_limit_deg(Real delta_deg, Real phi_w_deg);
 // Reads `bulk_flow:` keys other than the outflow rate (see cases/paper_bin.yaml for the list).
 KinematicOptions read_kinematic_options(const CaseNode& bulk_flow, Real d_mean, Real repose_deg);
 
+// The cell columns of a whole (undecomposed) bin mesh and what the model needs of them globally:
+// every cell's column (the chain of cells upwards from a cell with none below, columns numbered
+// by their bottom cell's id), the tree of columns for the repose envelope (parent, horizontal
+// distance and slope, columns by tree level) and the Nedderman–Tüzün weight of every outlet face.
+// Built once on the whole mesh (rank 0 under MPI) and broadcast; a rank's KinematicFlow keeps its
+// own columns whole (see column_partition) and reads the tree for all columns.
+struct ColumnTopology {
+  std::vector<Index> bottom_cell;              // per column: the global id of its bottom cell (ascending)
+  std::vector<Index> parent;                   // per column: parent column or -1 (a root)
+  std::vector<Real> parent_distance, parent_slope;
+  std::vector<Index> level_offsets, level_columns;
+  std::vector<Index> outlet_faces;             // global ids of the outlet patch's faces (ascending)
+  std::vector<Real> outlet_weight;             // per outlet face: A_f exp(-r^2 / r_o^2) (or A_f)
+  Real weight_sum = 0;                         // sum of outlet_weight in face order
+  std::vector<Index> column_of_cell;           // per cell of the whole mesh (not broadcast)
+  Index columns() const { return static_cast<Index>(bottom_cell.size()); }
+  std::string pack() const;                    // without column_of_cell
+  static ColumnTopology unpack(const std::string& bytes);
+};
+// InputError when the mesh is not layered, a cell has two outlet faces or channel columns overlap.
+ColumnTopology build_column_topology(const Mesh& whole, const KinematicOptions& opt, Real sector);
+// A partition of the whole mesh that keeps every column on one rank (partition_groups).
+std::vector<int> column_partition(const Mesh& whole, const ColumnTopology& topo, int nparts, PartitionMethod method);
+
+// A rank's share of a decomposed run (core/partition.hpp): every cell of an owned column is
+// owned, ghosts are the side neighbours in other ranks' columns.
+struct FlowParallel {
+  const Comm* comm = nullptr;
+  const Halo* halo = nullptr;
+  const Decomposition* dec = nullptr;
+};
+
 struct FlowStats {
   int cg_iterations = 0;    // kept for the monitors: the channel model needs no solve
   Real max_divergence = 0;  // |sum J| / sum |J| over full channel cells below full cells (last step)
@@ -62,8 +97,14 @@ struct FlowStats {
 class KinematicFlow {
  public:
   // Q_full: volume rate of packed bulk for the full bin [m^3/s]; `sector` = mesh volume / full
-  // bin volume (sin(a)/(2 pi) for a wedge of angle a, ~1 for a 3D mesh).
+  // bin volume (sin(a)/(2 pi) for a wedge of angle a, ~1 for a 3D mesh). A whole mesh on one rank.
   KinematicFlow(const Mesh& mesh, KinematicOptions opt, Real phi_flow, Real Q_full, Real sector);
+  // A rank's local mesh of a run decomposed by column_partition, with the whole mesh's topology.
+  // Under MPI the ghost values every kernel reads are exchanged where they are made, the column
+  // heights are shared by one allgather per update and the reductions are global, so every owned
+  // value is bitwise the one of the 1-rank run. update() needs the fractions' ghosts current.
+  KinematicFlow(const Mesh& mesh, KinematicOptions opt, Real phi_flow, Real Q_full, Real sector,
+                const ColumnTopology& topo, FlowParallel par);
 
   // From the fractions q: phi, the free surface per column, the desired surface rates (for the
   // CFL), and the velocity and shear rate of the last step's fluxes.
@@ -91,14 +132,23 @@ class KinematicFlow {
   const KinematicOptions& options() const { return opt_; }
   const kernels::FlowThresholds& thresholds() const { return th_; }
   std::size_t device_bytes() const;
-  // What the next update() reads from the last step (fluxes, pass-on rates, state, dt), for a
-  // bitwise restart; everything else is recomputed from the fractions.
+  // What the next update() reads from the last step (velocity and shear rate of its fluxes,
+  // pass-on rates, state, dt), all cell fields (so a decomposed run's checkpoint is the 1-rank
+  // one), for a bitwise restart; everything else is recomputed from the fractions.
   void save(CheckpointState& s, const std::string& prefix) const;
   void restore(const CheckpointState& s, const std::string& prefix);
 
  private:
+  void setup(const ColumnTopology& topo, Real phi_flow, Real sector);
+  bool parallel() const { return par_.comm && par_.comm->parallel(); }
+  template <class V>
+  void refresh(const V& v) const {
+    if (parallel()) par_.halo->exchange(v);
+  }
+
   const Mesh& mesh_;
   MeshViews mv_;
+  FlowParallel par_;
   KinematicOptions opt_;
   kernels::FlowThresholds th_;
   Real Q_mesh_ = 0, rate_max_ = 0, dt_prev_ = 0;
@@ -107,10 +157,12 @@ class KinematicFlow {
   ScalarField phi_, gdot_, e_, z_bot_, z_top_, lambda_, mu_, jdown_, pass_, cell_rate_, col_rate_;
   IndexView up_, down_, ptr_, tmp_, col_off_, col_cells_, col_face_, all_off_, all_cells_;
   // Repose envelope on the tree of all columns (roots: the channel columns).
-  IndexView col_of_cell_, col_parent_, lvl_cols_;
+  IndexView col_of_cell_, col_parent_, lvl_cols_, col_gid_;
   std::vector<Index> lvl_off_;
-  ScalarField col_dist_, col_tan_, env_;
-  VecField u_;
+  std::vector<Index> col_gid_host_, gather_order_;  // own columns' global ids; every rank's, in rank order
+  ScalarField col_dist_, col_tan_, env_, col_height_, own_height_;
+  VecField u_, u_next_;
+  ScalarField gdot_next_;
   Kokkos::View<int*, Layout, MemSpace> state_, chan_cell_, chan_face_;
 };
 

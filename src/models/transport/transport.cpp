@@ -104,7 +104,6 @@ Transport::Transport(const Mesh& mesh, int n_classes, TransportOptions opt, std:
 
 void Transport::set_parallel(const Comm* comm, const Halo* halo, const Decomposition* dec) {
   if (!comm || !halo || !dec) throw Error("Transport::set_parallel: communicator, halo and decomposition are needed");
-  if (G_.extent(0) > 0) throw Error("Transport: the exchange flux (segregation drift) does not run across ranks yet");
   if (static_cast<Index>(dec->cell_gid.size()) != mesh_.n_local)
     throw Error("Transport::set_parallel: the decomposition is not the one of this mesh");
   comm_ = comm;

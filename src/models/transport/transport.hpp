@@ -53,7 +53,9 @@ class Transport {
   // the ranks, the guard reports the cell (global id) any rank found, and class volumes and
   // boundary outflows are summed over the ranks in rank order. Every owned cell's update is then
   // bitwise the one of the 1-rank run (see core/partition.hpp for the numbering that makes this
-  // hold). Not available with an exchange hook (G) yet. The objects must outlive the Transport.
+  // hold). An exchange hook must read only current ghosts (the stage state's are; any other cell
+  // field it reads, such as a shear rate, is the caller's to refresh). The objects must outlive
+  // the Transport.
   void set_parallel(const Comm* comm, const Halo* halo, const Decomposition* dec);
 
   // Largest dt with the configured CFL on the bulk flux U.
