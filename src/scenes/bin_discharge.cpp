@@ -7,6 +7,7 @@
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cstdint>
 #include <cstdlib>
 #include <cstring>
@@ -170,7 +171,11 @@ class BinDischargeScene : public Scene {
                      "limit of {:.1f} deg for wall friction {} deg and effective friction {} deg: a real hopper would "
                      "funnel-flow, while the kinematic model lets every column above the outlet flow",
                      wall_half_angle_deg_, mass_flow_limit_deg_, phi_w, delta);
-      topo = build_column_topology(*mesh_, kopt_, geo_.sector);
+      try {
+        topo = build_column_topology(*mesh_, kopt_, geo_.sector);
+      } catch (const InputError& e) {
+        mnode.fail(mtype == "gmsh" ? "file" : "type", e.what());  // names the case file and the mesh
+      }
     });
     {
       std::vector<double> v{geo_.sector, wall_half_angle_deg_, flat_floor_ ? 1.0 : 0.0};
@@ -416,6 +421,10 @@ class BinDischargeScene : public Scene {
     }
 
     Progress prog("bin_discharge", t_end_, ctx.progress);
+    // Time-loop wall time (for perf/mpi_scaling.py): from a barrier to the slowest rank's end.
+    comm.barrier();
+    const auto loop_t0 = std::chrono::steady_clock::now();
+    const long loop_step0 = step;
     try {
       while (t < t_end_ * (1 - 1e-12)) {
         if (step >= max_steps_) throw NumericalError("bin_discharge: time.max_steps reached before the end");
@@ -513,6 +522,8 @@ class BinDischargeScene : public Scene {
       throw;
     }
     prog.finish();
+    const double loop_wall_s =
+        comm.max(std::chrono::duration<double>(std::chrono::steady_clock::now() - loop_t0).count());
     if (hist_t.back() > last_mon_t) record(t, dt);
     // Field times after the end of the flow: the state no longer changes, so write it there.
     for (; next_field < ftimes.size(); ++next_field) {
@@ -645,6 +656,11 @@ class BinDischargeScene : public Scene {
     s["max_packing_seen"] = seen.max_packing;
     s["phi_max"] = topt_.phi_max;
     s["final_time_s"] = t;
+    // Time loop only (no mesh build, partition or initial output; outputs inside the loop count).
+    s["time_loop_wall_s"] = loop_wall_s;
+    s["cell_steps_per_s"] = loop_wall_s > 0 ? static_cast<double>(dec_.n_global_cells) *
+                                                  static_cast<double>(step - loop_step0) / loop_wall_s
+                                            : 0.0;
     s["memory_bytes_per_cell"] = comm.max(
         static_cast<double>(m.device_bytes() + tr.device_bytes() + flow.device_bytes() + q.span() * sizeof(Real)) /
         m.n_owned);  // the largest over the ranks

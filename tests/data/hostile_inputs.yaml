@@ -59,7 +59,10 @@ bases:
       classes:
         - {name: fine, diameter_m: 2.6e-3}
         - {name: coarse, diameter_m: 5.2e-3}
-      mesh: {type: gmsh, file: @DATA@/bin_cylinder_tets.msh, diameter_m: 0.55, height_m: 0.77,
+      # A layered hopper (the kinematic model needs columns of cells), meshed once by
+      #   gmsh -3 -format msh41 cases/meshes/conical_hopper.geo -o tests/data/bin_hopper_layers.msh -nt 1
+      #     -setnumber n_core 2 -setnumber n_ring 2 -setnumber n_cone 4 -setnumber n_cyl 2
+      mesh: {type: gmsh, file: @DATA@/bin_hopper_layers.msh, diameter_m: 0.55, height_m: 1.2,
              orifice_diameter_m: 0.075}
       fill: {axis: [0.62, 0.38], wall: [0.32, 0.68]}
       bulk_flow: {outflow: {type: prescribed, volume_rate_m3_s: 2.8e-3}}
@@ -151,6 +154,7 @@ cases:
   - {id: bin_orifice_wider_than_bin, category: geometry, base: bin, set: [mesh.orifice_diameter_m=0.6], expect: [mesh.orifice_diameter_m, must be smaller than the bin diameter]}
   - {id: bin_orifice_equal_to_bin, category: geometry, base: bin, set: [mesh.orifice_diameter_m=0.55], expect: [mesh.orifice_diameter_m]}
   - {id: bin_gmsh_orifice_wider_than_bin, category: geometry, base: bin_gmsh, set: [mesh.orifice_diameter_m=0.6], expect: [mesh.orifice_diameter_m, smaller than the bin]}
+  - {id: bin_gmsh_tetrahedra_not_layered, category: mesh_file, base: bin_gmsh, set: ["mesh.file=@DATA@/bin_cylinder_tets.msh"], expect: [bulk_flow, "layered bin mesh"]}
   - {id: bin_gmsh_without_geometry, category: unknown_key, base: bin_gmsh, set: [mesh.height_m=null], expect: [mesh.height_m, required]}
   - {id: bin_fill_not_summing_to_1, category: fractions, base: bin, set: ["fill.axis=[0.5, 0.4]"], expect: [fill.axis, "must sum to 1", "0.9"]}
   - {id: bin_fill_mean_unreachable, category: fractions, base: bin, set: ["fill.mean=[0.9, 0.1]"], expect: [fill.mean, cannot be reached]}

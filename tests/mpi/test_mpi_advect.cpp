@@ -4,7 +4,8 @@
 // gradients, SSP-RK2), plus a MUSCL/superbee variant near the packing limit where the
 // bound-preserving limiter acts. Monitors (class volumes, boundary outflows, L1 error) agree to
 // 1e-13 relative: they are sums over cells whose order depends on the rank count.
-// Other scenes refuse to run on more than one rank (input error, exit 2, naming the scene).
+// Scenes that are not decomposed refuse to run on more than one rank (input error, exit 2,
+// naming the scene); tests/mpi/test_mpi_bin.cpp covers bin_discharge.
 #include <gtest/gtest.h>
 #include <hdf5.h>
 #include <unistd.h>
@@ -19,77 +20,13 @@
 #include <vector>
 
 #include "mpi_launch.hpp"
+#include "mpi_outputs.hpp"
 
 namespace fs = std::filesystem;
 
 namespace {
 
-fs::path scratch(const std::string& name) {
-  const fs::path p = fs::temp_directory_path() / ("granflow_mpi_" + std::to_string(::getpid())) / name;
-  fs::remove_all(p);
-  fs::create_directories(p.parent_path());
-  return p;
-}
-
-// Raw bytes of every dataset in an HDF5 file, by path (recursing into groups).
-std::map<std::string, std::vector<char>> datasets(const fs::path& file) {
-  std::map<std::string, std::vector<char>> out;
-  const hid_t f = H5Fopen(file.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
-  if (f < 0) return out;
-  struct Ctx {
-    std::map<std::string, std::vector<char>>* out;
-  } ctx{&out};
-  H5Ovisit(
-      f, H5_INDEX_NAME, H5_ITER_INC,
-      [](hid_t root, const char* name, const H5O_info_t* info, void* op) -> herr_t {
-        if (info->type != H5O_TYPE_DATASET) return 0;
-        const hid_t d = H5Dopen2(root, name, H5P_DEFAULT);
-        const hid_t t = H5Dget_type(d);
-        const hid_t nt = H5Tget_native_type(t, H5T_DIR_ASCEND);
-        const hid_t s = H5Dget_space(d);
-        std::vector<char> bytes(static_cast<std::size_t>(H5Sget_simple_extent_npoints(s)) * H5Tget_size(nt));
-        H5Dread(d, nt, H5S_ALL, H5S_ALL, H5P_DEFAULT, bytes.data());
-        (*static_cast<Ctx*>(op)->out)[name] = std::move(bytes);
-        H5Sclose(s);
-        H5Tclose(nt);
-        H5Tclose(t);
-        H5Dclose(d);
-        return 0;
-      },
-      &ctx
-#if H5_VERSION_GE(1, 12, 0)
-      ,
-      H5O_INFO_BASIC
-#endif
-  );
-  H5Fclose(f);
-  return out;
-}
-
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
-nlohmann::json summary(const fs::path& dir) { return nlohmann::json::parse(slurp(dir / "summary.json")); }
-
-std::vector<std::vector<double>> monitor_rows(const fs::path& dir) {
-  std::ifstream in(dir / "monitors.csv");
-  std::string line;
-  std::getline(in, line);  // header
-  std::vector<std::vector<double>> rows;
-  while (std::getline(in, line)) {
-    std::vector<double> r;
-    std::stringstream ss(line);
-    for (std::string c; std::getline(ss, c, ',');) r.push_back(std::stod(c));
-    rows.push_back(r);
-  }
-  return rows;
-}
-
-bool close_rel(double a, double b, double tol) { return std::fabs(a - b) <= tol * std::max(std::fabs(a), std::fabs(b)); }
+using namespace mpitest;
 
 struct Variant {
   std::string name;
@@ -188,9 +125,9 @@ TEST(MpiAdvect, MusclWithActiveLimiterBitwiseIdenticalOn1To4Ranks) {
 TEST(MpiScenes, OtherScenesRefuseMoreThanOneRank) {
   const fs::path out = scratch("refuse");
   const auto r = mpitest::launch(2, std::string(GRANFLOW_BINARY) + " run " + GRANFLOW_CASES +
-                                        "/paper_bin.yaml --quiet --no-figures --out " + out.string());
+                                        "/paper_bag.yaml --quiet --no-figures --out " + out.string());
   EXPECT_EQ(r.rc, 2) << r.output;
-  EXPECT_NE(r.output.find("scene 'bin_discharge' runs on one MPI rank only"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("scene 'bag_storage' runs on one MPI rank only"), std::string::npos) << r.output;
   EXPECT_FALSE(fs::exists(out / "summary.json"));
 }
 

@@ -85,7 +85,10 @@ ColumnTopology build_column_topology(const Mesh& mesh, const KinematicOptions& o
     topo.outlet_weight.push_back(wf);
     topo.weight_sum += wf;
     for (; c >= 0; c = hup(c)) {
-      if (ccell[c]) throw InputError("bulk_flow: the channel columns above the orifice overlap at cell " + std::to_string(c));
+      if (ccell[c])
+        throw InputError("bulk_flow: the channel columns above the orifice overlap at cell " + std::to_string(c) +
+                         ": the kinematic model needs a layered bin mesh (cells stacked in columns along z, as the "
+                         "generators and an extruded or transfinite Gmsh mesh make them), not tetrahedra");
       ccell[c] = 1;
     }
   }
@@ -104,7 +107,7 @@ ColumnTopology build_column_topology(const Mesh& mesh, const KinematicOptions& o
     aoff.push_back(static_cast<Index>(acells.size()));
   }
   for (Index c = 0; c < nc; ++c)
-    if (col_of[c] < 0) throw InputError("bulk_flow: the bin mesh is not layered (cell " + std::to_string(c) +
+    if (col_of[c] < 0) throw InputError("bulk_flow: the bin mesh is not a layered bin mesh (cell " + std::to_string(c) +
                                         " belongs to no vertical column of cells)");
   // Column tree for the repose envelope: each column's parent is its side neighbour column
   // nearest the channel (horizontal distance from the bottom cells' centroids to the nearest
