@@ -1,11 +1,18 @@
 #!/usr/bin/env python3
-"""Strong and weak MPI scaling of the domain-decomposed transport (issue 7), measured on this
-machine with the real binary: `granflow run cases/advect_box.yaml` made 3D (a box of NX*NY*NZ
-cells, solid-body rotation about z, MUSCL/van Leer, SSP-RK2, two size classes) under
-`mpiexec -n R`, for a fixed number of steps and no output inside the time loop.
+"""Strong and weak MPI scaling of the domain-decomposed scenes (issue 7), measured on this
+machine with the real binary under `mpiexec -n R`, with no output inside the time loop:
+
+  * --scene advect (default): `granflow run cases/advect_box.yaml` made 3D (a box of NX*NY*NZ
+    cells, solid-body rotation about z, MUSCL/van Leer, SSP-RK2, two size classes) for a fixed
+    number of steps;
+  * --scene bin: `granflow run cases/hopper3d_large.yaml` (the paper's bin as a 3D O-grid of
+    2,022,400 cells by default: kinematic flow, avalanches, segregation, upwind transport) over
+    the first --bin-end-s seconds; weak scaling stacks R times the layers (--bin-mesh NZ) in the
+    same bin, so the step count changes and the rows compare rates per rank.
 
     python3 perf/mpi_scaling.py --build build/release                 # 128^3 = 2.1 M cells, 1 -> 2 ranks
     python3 perf/mpi_scaling.py --build build/release --cells 64 64 64 --ranks 1 2 4
+    python3 perf/mpi_scaling.py --build build/release --scene bin --repeat 1
 
 Figures are read from each run's summary.json: `time_loop_wall_s` (barrier to the slowest rank's
 end of the loop; mesh build, partition and the initial output are outside it) and
@@ -33,16 +40,24 @@ import tempfile
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 CASE = os.path.join(HERE, "..", "cases", "advect_box.yaml")
+BIN_CASE = os.path.join(HERE, "..", "cases", "hopper3d_large.yaml")
 
 
 def run_once(args, ranks, cells, zmax, out):
     nx, ny, nz = cells
-    dt_est = 0.8 * (1.0 / max(nx, ny)) / (0.5 * 2 ** 0.5 * 6.283185307179586)  # CFL step of the corners
-    end = dt_est * args.steps
-    sets = [f"mesh.cells=[{nx},{ny},{nz}]", f"mesh.upper=[1,1,{zmax}]", f"time.end_s={end}",
-            f"time.output_interval_s={end}", "boundaries.zmin.type=wall", "boundaries.zmax.type=wall",
-            f"checkpoint.interval_wall_s=0"]
-    cmd = [os.path.join(args.build, "granflow"), "--log-level", "warn", "run", CASE, "--quiet", "--no-figures",
+    if args.scene == "bin":
+        case = BIN_CASE
+        end = args.bin_end_s
+        sets = [f"mesh.n_core={nx}", f"mesh.n_ring={ny}", f"mesh.nz={nz}", f"time.end_s={end}",
+                f"time.output_interval_s={end}", "time.field_times_s=[]", "checkpoint.interval_wall_s=0"]
+    else:
+        case = CASE
+        dt_est = 0.8 * (1.0 / max(nx, ny)) / (0.5 * 2 ** 0.5 * 6.283185307179586)  # CFL step of the corners
+        end = dt_est * args.steps
+        sets = [f"mesh.cells=[{nx},{ny},{nz}]", f"mesh.upper=[1,1,{zmax}]", f"time.end_s={end}",
+                f"time.output_interval_s={end}", "boundaries.zmin.type=wall", "boundaries.zmax.type=wall",
+                f"checkpoint.interval_wall_s=0"]
+    cmd = [os.path.join(args.build, "granflow"), "--log-level", "warn", "run", case, "--quiet", "--no-figures",
            "--overwrite", "--out", out]
     for s in sets:
         cmd += ["--set", s]
@@ -83,8 +98,13 @@ def best(args, ranks, cells, zmax, tmp):
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--build", default=os.path.join(HERE, "..", "build", "release"), help="granflow build folder")
+    ap.add_argument("--scene", choices=["advect", "bin"], default="advect")
     ap.add_argument("--cells", type=int, nargs=3, default=[128, 128, 128], metavar=("NX", "NY", "NZ"),
-                    help="strong-scaling mesh (default 128 128 128)")
+                    help="advect: strong-scaling mesh (default 128 128 128)")
+    ap.add_argument("--bin-mesh", type=int, nargs=3, default=[32, 64, 200], metavar=("N_CORE", "N_RING", "NZ"),
+                    help="bin: cylinder_bin resolution (default 32 64 200 = 2,022,400 cells)")
+    ap.add_argument("--bin-end-s", type=float, default=0.0005,
+                    help="bin: simulated seconds per run (default 0.0005, ~25 steps at the default mesh)")
     ap.add_argument("--weak-nz", type=int, default=0, help="cells in z per rank for weak scaling (default NZ/2)")
     ap.add_argument("--ranks", type=int, nargs="+", default=[1, 2])
     ap.add_argument("--steps", type=int, default=10, help="time steps per run (default 10)")
@@ -99,8 +119,9 @@ def main():
 
     tmp = tempfile.mkdtemp(prefix="granflow_scaling_")
     try:
-        print(f"granflow MPI scaling, build {os.path.abspath(args.build)}, {os.cpu_count()} cores, "
-              f"{args.threads} thread(s) per rank, {args.steps} steps, best of {args.repeat}")
+        what = f"{args.steps} steps" if args.scene == "advect" else f"bin over {args.bin_end_s} s"
+        print(f"granflow MPI scaling ({args.scene}), build {os.path.abspath(args.build)}, {os.cpu_count()} cores, "
+              f"{args.threads} thread(s) per rank, {what}, best of {args.repeat}")
         if os.path.exists(os.path.join(args.build, "perf", "bench_transport")):
             s1 = stream_aggregate(args, 1)
             line = f"STREAM triad, 1 process: {s1:.2f} GB/s"
@@ -112,14 +133,16 @@ def main():
         hdr = f"{'mode':<7} {'ranks':>5} {'cells':>10} {'loop s':>9} {'Mcell-steps/s':>14} {'efficiency':>10} {'load':>5} {'B/cell':>7}"
         print(hdr)
         print("-" * len(hdr))
-        nx, ny, nz = args.cells
+        cells = args.cells if args.scene == "advect" else args.bin_mesh
+        nx, ny, nz = cells
         ref = None
         for r in sorted(args.ranks):
             load = os.getloadavg()[0]
-            s = best(args, r, args.cells, 1.0, tmp)
+            s = best(args, r, cells, 1.0, tmp)
+            # Per-rank rate over the 1-rank rate: T(1) / (R T(R)) for the same steps.
             if r == 1:
-                ref = s["time_loop_wall_s"]
-            eff = ref / (r * s["time_loop_wall_s"])
+                ref = s["cell_steps_per_s"]
+            eff = s["cell_steps_per_s"] / (r * ref)
             print(f"{'strong':<7} {r:>5} {s['cells']:>10} {s['time_loop_wall_s']:>9.3f} {s['cell_steps_per_s'] / 1e6:>14.3f} "
                   f"{eff:>10.3f} {load:>5.1f} {s['memory_bytes_per_cell']:>7.0f}")
         if not args.no_weak:
@@ -128,9 +151,10 @@ def main():
             for r in sorted(args.ranks):
                 load = os.getloadavg()[0]
                 s = best(args, r, [nx, ny, wnz * r], float(wnz * r) / nz, tmp)
+                # Rate per rank against the 1-rank rate (T(1) / T(R) for equal steps).
                 if r == 1:
-                    ref = s["time_loop_wall_s"]
-                eff = ref / s["time_loop_wall_s"]
+                    ref = s["cell_steps_per_s"]
+                eff = s["cell_steps_per_s"] / (r * ref)
                 print(f"{'weak':<7} {r:>5} {s['cells']:>10} {s['time_loop_wall_s']:>9.3f} {s['cell_steps_per_s'] / 1e6:>14.3f} "
                       f"{eff:>10.3f} {load:>5.1f} {s['memory_bytes_per_cell']:>7.0f}")
     finally:

@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "core/comm.hpp"
+#include "core/compensated_sum.hpp"
 #include "core/error.hpp"
 #include "core/halo.hpp"
 #include "core/partition.hpp"
@@ -244,12 +245,13 @@ class AdvectScene : public Scene {
     set_initial(exact, t);
     auto hq = Kokkos::create_mirror_view_and_copy(HostMemSpace(), q);
     auto he = Kokkos::create_mirror_view_and_copy(HostMemSpace(), exact);
-    double l1 = 0, l1_ref = 0;
+    CompensatedSum l1_acc, ref_acc;
     for (Index c = 0; c < m.n_owned; ++c)
       for (int k = 0; k < nk; ++k) {
-        l1 += std::fabs(hq(c, k) - he(c, k)) * m.cell_volume_host(c);
-        l1_ref += std::fabs(he(c, k)) * m.cell_volume_host(c);
+        l1_acc.add(std::fabs(hq(c, k) - he(c, k)) * m.cell_volume_host(c));
+        ref_acc.add(std::fabs(he(c, k)) * m.cell_volume_host(c));
       }
+    double l1 = l1_acc.value(), l1_ref = ref_acc.value();
     if (comm.parallel()) {
       const auto sums = comm.sum_ordered(std::vector<double>{l1, l1_ref});
       l1 = sums[0];

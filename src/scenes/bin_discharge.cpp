@@ -18,6 +18,7 @@
 #include <unordered_map>
 
 #include "core/comm.hpp"
+#include "core/compensated_sum.hpp"
 #include "core/error.hpp"
 #include "core/halo.hpp"
 #include "core/partition.hpp"
@@ -58,16 +59,16 @@ struct Geometry {
 // Weighted packed fill sum_c w(c) phi(c) / phi_max (kernels stay out of member functions).
 double weighted_fill(const ConstCellField& q, const ConstScalarField& w, Real phi_max, Index n) {
   const Index nk = static_cast<Index>(q.extent(1));
-  double s = 0;
+  CompensatedSum s;
   Kokkos::parallel_reduce(
       GF_LABEL("bin_weighted_fill"), CellPolicy(0, n),
-      KOKKOS_LAMBDA(const Index c, double& a) {
+      KOKKOS_LAMBDA(const Index c, CompensatedSum& a) {
         Real phi = 0;
         for (Index k = 0; k < nk; ++k) phi += q(c, k);
-        a += w(c) * phi / phi_max;
+        a.add(w(c) * phi / phi_max);
       },
-      s);
-  return s;
+      NeumaierSum<>(s));
+  return s.value();
 }
 
 class BinDischargeScene : public Scene {
@@ -269,11 +270,12 @@ class BinDischargeScene : public Scene {
       for (Index c = 0; c < m.n_owned; ++c) rmin = std::min(rmin, radius(c));
       rmin = comm.min(rmin);
       const double rcut = std::max(0.5 * geo_.r_o, rmin * 1.0001);
+      CompensatedSum area;
       for (Index c = 0; c < m.n_local; ++c) {
         h(c) = radius(c) <= rcut ? m.cell_volume_host(c) : 0.0;
-        if (c < m.n_owned) axis_area += h(c);
+        if (c < m.n_owned) area.add(h(c));
       }
-      axis_area = comm.sum_ordered(axis_area) / geo_.H;
+      axis_area = comm.sum_ordered(area.value()) / geo_.H;
       Kokkos::deep_copy(w_axis, h);
     }
     auto axis_level = [&]() { return comm.sum_ordered(weighted_fill(q, w_axis, phi_flow_, m.n_owned)) / axis_area; };
@@ -916,8 +918,7 @@ class BinDischargeScene : public Scene {
   double set_fill(const CellField& q) {
     const int nk = static_cast<int>(classes_.size());
     auto h = Kokkos::create_mirror_view(q);
-    std::vector<double> s(nk, 0.0);
-    double w = 0;
+    std::vector<CompensatedSum> acc(nk + 1);  // per class, then the volume
     for (Index c = 0; c < mesh_->n_local; ++c) {
       const double zc = mesh_->cell_centroid_host(c, 2);
       for (int k = 0; k < nk; ++k) h(c, k) = 0.0;
@@ -925,14 +926,15 @@ class BinDischargeScene : public Scene {
       const auto cc = composition(radius(c), zc, fill_.exponent);
       for (int k = 0; k < nk; ++k) {
         h(c, k) = phi_flow_ * cc[k];
-        if (c < mesh_->n_owned) s[k] += mesh_->cell_volume_host(c) * cc[k];
+        if (c < mesh_->n_owned) acc[k].add(mesh_->cell_volume_host(c) * cc[k]);
       }
-      if (c < mesh_->n_owned) w += mesh_->cell_volume_host(c);
+      if (c < mesh_->n_owned) acc[nk].add(mesh_->cell_volume_host(c));
     }
     Kokkos::deep_copy(q, h);
-    s.push_back(w);
+    std::vector<double> s(nk + 1);
+    for (int k = 0; k <= nk; ++k) s[k] = acc[k].value();
     s = Comm::world().sum_ordered(s);
-    w = s.back();
+    const double w = s.back();
     s.pop_back();
     for (auto& x : s) x /= w;
     fill_mean_ = s;
@@ -946,26 +948,22 @@ class BinDischargeScene : public Scene {
     const int nk = static_cast<int>(classes_.size());
     auto h = Kokkos::create_mirror_view_and_copy(HostMemSpace(), q);
     const int nb = 24;
-    std::vector<double> vol(nb, 0.0), mat(nb, 0.0), rr(nb, 0.0);
+    std::vector<CompensatedSum> acc(3 * nb);  // per ring: volume, material, volume x radius
     for (Index c = 0; c < mesh_->n_owned; ++c) {
       const double r = radius(c);
       const int b = std::min(nb - 1, static_cast<int>(r / geo_.R * nb));
       double phi = 0;
       for (int k = 0; k < nk; ++k) phi += h(c, k);
       const double v = mesh_->cell_volume_host(c);
-      vol[b] += v;
-      mat[b] += v * phi / phi_flow_;
-      rr[b] += v * r;
+      acc[b].add(v);
+      acc[nb + b].add(v * phi / phi_flow_);
+      acc[2 * nb + b].add(v * r);
     }
-    if (Comm::world().parallel()) {
-      std::vector<double> all(vol);
-      all.insert(all.end(), mat.begin(), mat.end());
-      all.insert(all.end(), rr.begin(), rr.end());
-      all = Comm::world().sum_ordered(all);
-      vol.assign(all.begin(), all.begin() + nb);
-      mat.assign(all.begin() + nb, all.begin() + 2 * nb);
-      rr.assign(all.begin() + 2 * nb, all.end());
-    }
+    std::vector<double> all(3 * nb);
+    for (int i = 0; i < 3 * nb; ++i) all[i] = acc[i].value();
+    all = Comm::world().sum_ordered(all);
+    const std::vector<double> vol(all.begin(), all.begin() + nb), mat(all.begin() + nb, all.begin() + 2 * nb),
+        rr(all.begin() + 2 * nb, all.end());
     const double r0 = geo_.r_o + 0.15 * (geo_.R - geo_.r_o), r1 = geo_.R - 0.1 * (geo_.R - geo_.r_o);
     if (!csv.empty() && Comm::world().root()) {
       // Final material height per ring next to the 32-degree cone from the orifice edge.

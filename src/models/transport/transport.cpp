@@ -4,6 +4,7 @@
 #include <sstream>
 
 #include "core/comm.hpp"
+#include "core/compensated_sum.hpp"
 #include "core/error.hpp"
 #include "core/halo.hpp"
 #include "core/partition.hpp"
@@ -16,12 +17,13 @@ namespace granflow {
 namespace transport_detail {
 // Sum of F(f, k) over faces [begin, end). A free function: nvcc rejects device lambdas in private
 // member functions such as Transport::stage.
+// Compensated, so the patch sums of a decomposed run match the 1-rank ones to ~1e-16.
 Real face_range_sum(const ExecSpace& exec, const FaceField& F, int k, Index begin, Index end) {
-  Real s = 0;
+  CompensatedSum s;
   Kokkos::parallel_reduce(
       GF_LABEL("boundary_flux_sum"), CellPolicy(exec, begin, end),
-      KOKKOS_LAMBDA(const Index f, Real& acc) { acc += F(f, k); }, s);
-  return s;
+      KOKKOS_LAMBDA(const Index f, CompensatedSum& acc) { acc.add(F(f, k)); }, NeumaierSum<>(s));
+  return s.value();
 }
 }  // namespace transport_detail
 
@@ -338,14 +340,14 @@ std::vector<double> Transport::class_volumes(const ConstCellField& q) const {
   std::vector<double> v(ncls_, 0.0);
   auto vol = mv_.cell_volume;
   for (int k = 0; k < ncls_; ++k) {
-    Real s = 0;
+    CompensatedSum s;
     Kokkos::parallel_reduce(
         GF_LABEL("class_volume"), CellPolicy(exec_, 0, mv_.n_owned),
-        KOKKOS_LAMBDA(const Index c, Real& acc) { acc += q(c, k) * vol(c); }, s);
-    v[k] = s;
+        KOKKOS_LAMBDA(const Index c, CompensatedSum& acc) { acc.add(q(c, k) * vol(c)); }, NeumaierSum<>(s));
+    v[k] = s.value();
   }
-  // Across ranks: the per-rank sums added in rank order (reproducible for a rank count; equal to
-  // the 1-rank sum up to summation order, ~1e-16 relative per added term).
+  // Across ranks: the per-rank compensated sums added in rank order (reproducible for a rank
+  // count; equal to the 1-rank sum to a few roundings, whatever the cell count).
   if (parallel()) v = comm_->sum_ordered(v);
   return v;
 }
