@@ -1,6 +1,6 @@
 # The paper's bin (same physics as cases/bin3d.yaml) as a large full 3D O-grid: 2,022,400 hexes
 # (n_core 32 -> 128 cells around, 7 inner + 64 ring cells radially, 200 layers; cells 3.7 mm
-# radially, 1.8-13.5 mm around, 3.85 mm high), ~760 bytes per cell on the device. A true full
+# radially, 1.8-13.5 mm around, 3.85 mm high), ~820 bytes per cell on the device. A true full
 # discharge (~58 s of bin time), meant for a GPU build (README, "Building against another Kokkos").
 #
 # Time step: the bulk flow allows 1.9e-3 s, but once the free surface moves the segregation
@@ -10,10 +10,11 @@
 #   --set segregation.percolation.enabled=false --set segregation.shear_induced.enabled=false
 #   --set segregation.diffusion.enabled=false
 #
-# On one CPU core a step takes ~1.4 s (plus ~20 s of set-up), so run a short slice there, e.g.
-# the first 0.004 s (~190 steps, ~5 min):
-#   build/release/granflow run cases/hopper3d_large.yaml --set time.end_s=0.004 \
-#       --set time.output_interval_s=0.004 --set "time.field_times_s=[]" --no-figures \
+# On one CPU core a step takes ~1 s (plus ~30 s of set-up), so run a short slice there, e.g.
+# the first 0.0028 s (54 steps, ~1.5 min), or on two ranks (the bin is domain-decomposed by
+# columns; `mpiexec -n 2 build/release/granflow run ...`, same files bitwise):
+#   build/release/granflow run cases/hopper3d_large.yaml --set time.end_s=0.0028 \
+#       --set time.output_interval_s=0.0028 --set "time.field_times_s=[]" --no-figures \
 #       --out out/hopper3d_slice
 # and read summary.json (cells, steps, wall_time_s, memory_bytes_per_cell). A full run writes
 # ~16 MB per field per field time: keep field_times_s short.

@@ -103,8 +103,8 @@ def main():
                     help="advect: strong-scaling mesh (default 128 128 128)")
     ap.add_argument("--bin-mesh", type=int, nargs=3, default=[32, 64, 200], metavar=("N_CORE", "N_RING", "NZ"),
                     help="bin: cylinder_bin resolution (default 32 64 200 = 2,022,400 cells)")
-    ap.add_argument("--bin-end-s", type=float, default=0.0005,
-                    help="bin: simulated seconds per run (default 0.0005, ~25 steps at the default mesh)")
+    ap.add_argument("--bin-end-s", type=float, default=0.0026,
+                    help="bin: simulated seconds per run (default 0.0026: ~30 steps at the default mesh; dt drops to ~2e-5 s once the surface moves)")
     ap.add_argument("--weak-nz", type=int, default=0, help="cells in z per rank for weak scaling (default NZ/2)")
     ap.add_argument("--ranks", type=int, nargs="+", default=[1, 2])
     ap.add_argument("--steps", type=int, default=10, help="time steps per run (default 10)")

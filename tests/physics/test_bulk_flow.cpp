@@ -8,6 +8,8 @@
 #include <cmath>
 
 #include "core/bin_mesh.hpp"
+#include "core/error.hpp"
+#include "core/partition.hpp"
 #include "models/bulk_flow/kinematic.hpp"
 
 using namespace granflow;
@@ -111,6 +113,58 @@ TEST(BulkFlow, ChannelDivergenceFreeCylinder) {
   c.nz = 12;
   Mesh m = build_mesh(cylinder_bin_source(c));
   check_channel(m, m.total_volume() / (M_PI * 0.275 * 0.275 * 0.77));
+}
+
+// The column topology of a 3D bin: every cell in exactly one column of nz cells, the tree's roots
+// on the axis and every path ending at a root; the column partition keeps each column on one rank
+// (its height is a sum up the column) and balances the cells within METIS's 3 % (block: one column).
+TEST(BulkFlow, ColumnPartitionKeepsColumnsWholeAndBalanced) {
+  CylinderBinSpec c;
+  c.n_core = 4;
+  c.n_ring = 8;
+  c.nz = 12;
+  Mesh m = build_mesh(cylinder_bin_source(c));
+  KinematicOptions o;
+  const ColumnTopology topo = build_column_topology(m, o, m.total_volume() / (M_PI * 0.275 * 0.275 * 0.77));
+  const Index ncol = topo.columns();
+  ASSERT_EQ(static_cast<Index>(topo.column_of_cell.size()), m.n_owned);
+  EXPECT_EQ(ncol * c.nz, m.n_owned);
+  std::vector<Index> per(ncol, 0);
+  for (Index k : topo.column_of_cell) ++per[k];
+  for (Index k = 0; k < ncol; ++k) EXPECT_EQ(per[k], c.nz) << "column " << k;
+  EXPECT_EQ(topo.level_columns.size(), static_cast<std::size_t>(ncol));
+  for (Index k = 0; k < ncol; ++k) {
+    Index x = k, hops = 0;
+    while (topo.parent[x] >= 0 && hops <= ncol) x = topo.parent[x], ++hops;
+    EXPECT_LE(hops, ncol) << "column " << k << " is on a cycle";
+  }
+  // The round trip through the broadcast bytes keeps everything but the per-cell map.
+  const ColumnTopology back = ColumnTopology::unpack(topo.pack());
+  EXPECT_EQ(back.parent, topo.parent);
+  EXPECT_EQ(back.parent_distance, topo.parent_distance);
+  EXPECT_EQ(back.outlet_weight, topo.outlet_weight);
+  EXPECT_EQ(back.weight_sum, topo.weight_sum);
+  for (PartitionMethod pm : {PartitionMethod::Metis, PartitionMethod::Block}) {
+    if (pm == PartitionMethod::Metis && !metis_compiled()) continue;
+    for (int parts : {2, 3, 4}) {
+      SCOPED_TRACE(partition_method_name(pm) + " into " + std::to_string(parts));
+      const std::vector<int> part = column_partition(m, topo, parts, pm);
+      std::vector<int> col_part(ncol, -1);
+      std::vector<Index> cells(parts, 0);
+      for (Index cc = 0; cc < m.n_owned; ++cc) {
+        const Index k = topo.column_of_cell[cc];
+        if (col_part[k] < 0) col_part[k] = part[cc];
+        EXPECT_EQ(part[cc], col_part[k]) << "column " << k << " is split";
+        ++cells[part[cc]];
+      }
+      const double ideal = static_cast<double>(m.n_owned) / parts;
+      for (int p = 0; p < parts; ++p) {
+        EXPECT_GT(cells[p], 0);
+        EXPECT_LE(cells[p], pm == PartitionMethod::Metis ? 1.03 * ideal + c.nz : ideal + c.nz) << "part " << p;
+      }
+    }
+  }
+  EXPECT_THROW(column_partition(m, topo, ncol + 1, PartitionMethod::Block), InputError);
 }
 
 TEST(BulkFlow, BeverlooClosedForm) {

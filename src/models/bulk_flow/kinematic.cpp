@@ -53,7 +53,7 @@ ScalarField zeros(const char* label, Index n) { return ScalarField(std::string("
 
 ColumnTopology build_column_topology(const Mesh& mesh, const KinematicOptions& opt, Real sector) {
   ColumnTopology topo;
-  const Index nc = mesh.n_owned, nf = mesh.n_faces;
+  const Index nc = mesh.n_owned;
   if (mesh.n_local != nc) throw Error("build_column_topology: needs the whole mesh, not a rank's piece");
   const Patch* out = mesh.find_patch(opt.outlet_patch);
   if (!out || out->size() == 0)
@@ -181,7 +181,6 @@ ColumnTopology build_column_topology(const Mesh& mesh, const KinematicOptions& o
   for (Index k = 0; k < na; ++k)
     if (col_parent[k] >= 0)
       topo.parent_distance[k] = std::hypot(cx[k] - cx[col_parent[k]], cy[k] - cy[col_parent[k]]);
-  (void)nf;
   return topo;
 }
 
@@ -222,7 +221,7 @@ std::vector<int> column_partition(const Mesh& whole, const ColumnTopology& topo,
 KinematicFlow::KinematicFlow(const Mesh& mesh, KinematicOptions opt, Real phi_flow, Real Q_full, Real sector)
     : mesh_(mesh), mv_(mesh.views()), opt_(std::move(opt)) {
   Q_mesh_ = Q_full * sector;
-  setup(build_column_topology(mesh, opt_, sector), phi_flow, sector);
+  setup(build_column_topology(mesh, opt_, sector), phi_flow);
 }
 
 KinematicFlow::KinematicFlow(const Mesh& mesh, KinematicOptions opt, Real phi_flow, Real Q_full, Real sector,
@@ -230,11 +229,10 @@ KinematicFlow::KinematicFlow(const Mesh& mesh, KinematicOptions opt, Real phi_fl
     : mesh_(mesh), mv_(mesh.views()), par_(par), opt_(std::move(opt)) {
   if (parallel() && (!par_.halo || !par_.dec)) throw Error("KinematicFlow: a decomposed run needs its halo and decomposition");
   Q_mesh_ = Q_full * sector;
-  setup(topo, phi_flow, sector);
+  setup(topo, phi_flow);
 }
 
-void KinematicFlow::setup(const ColumnTopology& topo, Real phi_flow, Real sector) {
-  (void)sector;
+void KinematicFlow::setup(const ColumnTopology& topo, Real phi_flow) {
   th_.phi_flow = phi_flow;
   th_.phi_full = phi_flow * (1.0 - 1e-6);
   th_.phi_min = 1e-9 * phi_flow;
@@ -358,9 +356,7 @@ void KinematicFlow::setup(const ColumnTopology& topo, Real phi_flow, Real sector
       ccell[c] = hb(c) != 0.0 ? 1 : 0;
     }
   }
-  const Index ncol = static_cast<Index>(qcol.size());
-  last_.channel_columns = static_cast<Index>(topo.outlet_faces.size());
-  (void)ncol;
+  last_.channel_columns = static_cast<Index>(topo.outlet_faces.size());  // over all ranks
   // Host vector -> new device View of the same element type (Index or Real).
   auto to_device = [](const char* l, const auto& v) {
     using T = typename std::decay_t<decltype(v)>::value_type;

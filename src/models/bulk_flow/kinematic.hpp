@@ -139,7 +139,7 @@ class KinematicFlow {
   void restore(const CheckpointState& s, const std::string& prefix);
 
  private:
-  void setup(const ColumnTopology& topo, Real phi_flow, Real sector);
+  void setup(const ColumnTopology& topo, Real phi_flow);
   bool parallel() const { return par_.comm && par_.comm->parallel(); }
   template <class V>
   void refresh(const V& v) const {
