@@ -43,7 +43,7 @@ CASE = os.path.join(HERE, "..", "cases", "advect_box.yaml")
 BIN_CASE = os.path.join(HERE, "..", "cases", "hopper3d_large.yaml")
 
 
-def run_once(args, ranks, cells, zmax, out):
+def command(args, ranks, cells, zmax, out):
     nx, ny, nz = cells
     if args.scene == "bin":
         case = BIN_CASE
@@ -65,12 +65,36 @@ def run_once(args, ranks, cells, zmax, out):
                OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1", OMPI_MCA_btl_vader_single_copy_mechanism="none")
     if ranks > 1 or args.launcher_for_one:
         cmd = [args.mpiexec, "-n", str(ranks), "--oversubscribe", "--bind-to", "core" if ranks <= os.cpu_count() else "none"] + cmd
-    p = subprocess.run(cmd, env=env, capture_output=True, text=True)
-    if p.returncode != 0:
-        sys.exit(f"mpi_scaling: {' '.join(cmd)} failed (exit {p.returncode}):\n{p.stdout[-1500:]}{p.stderr[-1500:]}")
+    return cmd, env
+
+
+def finish(cmd, rc, stdout, stderr, out):
+    if rc != 0:
+        sys.exit(f"mpi_scaling: {' '.join(cmd)} failed (exit {rc}):\n{stdout[-1500:]}{stderr[-1500:]}")
     with open(os.path.join(out, "summary.json")) as f:
-        s = json.load(f)
-    return s
+        return json.load(f)
+
+
+def run_once(args, ranks, cells, zmax, out):
+    cmd, env = command(args, ranks, cells, zmax, out)
+    p = subprocess.run(cmd, env=env, capture_output=True, text=True)
+    return finish(cmd, p.returncode, p.stdout, p.stderr, out)
+
+
+def run_copies(args, copies, cells, zmax, tmp, tag):
+    """`copies` independent 1-rank runs of the same job at once, one pinned to each core: the
+    throughput this machine gives `copies` cores doing this work with no communication at all."""
+    procs = []
+    for i in range(copies):
+        out = os.path.join(tmp, f"{tag}_copy{i}")
+        cmd, env = command(args, 1, cells, zmax, out)
+        cmd = ["taskset", "-c", str(i % os.cpu_count())] + cmd
+        procs.append((cmd, out, subprocess.Popen(cmd, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)))
+    runs = []
+    for cmd, out, p in procs:
+        so, se = p.communicate()
+        runs.append(finish(cmd, p.returncode, so, se, out))
+    return runs
 
 
 def stream_aggregate(args, procs):
@@ -113,6 +137,8 @@ def main():
     ap.add_argument("--mpiexec", default=shutil.which("mpiexec") or "mpiexec")
     ap.add_argument("--launcher-for-one", action="store_true", help="run R = 1 under mpiexec too")
     ap.add_argument("--no-weak", action="store_true")
+    ap.add_argument("--no-copies", action="store_true",
+                    help="skip the machine-limit rows (R independent 1-rank copies at once)")
     args = ap.parse_args()
     if 1 not in args.ranks:
         sys.exit("mpi_scaling: --ranks must include 1 (the reference)")
@@ -145,6 +171,23 @@ def main():
             eff = s["cell_steps_per_s"] / (r * ref)
             print(f"{'strong':<7} {r:>5} {s['cells']:>10} {s['time_loop_wall_s']:>9.3f} {s['cell_steps_per_s'] / 1e6:>14.3f} "
                   f"{eff:>10.3f} {load:>5.1f} {s['memory_bytes_per_cell']:>7.0f}")
+        # The machine's own limit for R busy cores: R copies of the 1-rank job at once (no
+        # communication); their mean rate over the rank-1 rate is the best efficiency R ranks
+        # can reach here, whatever the decomposition does.
+        if not args.no_copies and shutil.which("taskset"):
+            for r in sorted(args.ranks):
+                if r == 1 or r > os.cpu_count():
+                    continue
+                load = os.getloadavg()[0]
+                best_copies = None
+                for i in range(args.repeat):
+                    runs = run_copies(args, r, cells, 1.0, tmp, f"c{r}_{i}")
+                    rate = sum(x["cell_steps_per_s"] for x in runs) / r
+                    if best_copies is None or rate > best_copies[0]:
+                        best_copies = (rate, max(x["time_loop_wall_s"] for x in runs))
+                rate, wall = best_copies
+                print(f"{'copies':<7} {r:>5} {runs[0]['cells']:>10} {wall:>9.3f} {r * rate / 1e6:>14.3f} "
+                      f"{rate / ref:>10.3f} {load:>5.1f} {'':>7}")
         if not args.no_weak:
             wnz = args.weak_nz or max(1, nz // 2)
             ref = None

@@ -450,7 +450,7 @@ class BinDischargeScene : public Scene {
         fs = flow.stats();
         Kokkos::View<Real**, Layout, HostMemSpace> qold;
         if (debug_) qold = Kokkos::create_mirror_view_and_copy(HostMemSpace(), q);
-        tr.step(q, flow.transport_flux(), dt, seg.hook());
+        tr.step(q, flow.transport_flux(), dt, seg.hook(), /*ghosts_current=*/true);  // flow_update refreshed them
         if (debug_) {
           auto hq = Kokkos::create_mirror_view_and_copy(HostMemSpace(), q);
           auto UT = Kokkos::create_mirror_view_and_copy(HostMemSpace(), flow.transport_flux());

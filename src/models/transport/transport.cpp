@@ -231,11 +231,14 @@ void Transport::stage(const ConstCellField& q_base, const ConstCellField& q_in, 
   kernels::gather_update(exec_, mv_, q_base, q_in, F_, G_, dt, a, b, q_out);
 }
 
-void Transport::step(const CellField& q, const ConstScalarField& U, Real dt, const ExchangeHook& hook) {
+void Transport::step(const CellField& q, const ConstScalarField& U, Real dt, const ExchangeHook& hook,
+                     bool ghosts_current) {
   if (!(dt > 0)) throw NumericalError("transport: time step must be > 0, got " + std::to_string(dt));
   // Each stage's input has current ghosts (the gather writes owned cells only).
+  bool skip = ghosts_current;
   auto fresh = [&](const CellField& v) {
-    if (parallel()) halo_->exchange(v);
+    if (parallel() && !skip) halo_->exchange(v);  // the first call is for q itself
+    skip = false;
   };
   switch (opt_.rk_order) {
     case 1:

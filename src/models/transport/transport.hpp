@@ -61,7 +61,9 @@ class Transport {
   // Largest dt with the configured CFL on the bulk flux U.
   Real stable_dt(const ConstScalarField& U) const;
   // Advances q by dt. Throws NumericalError if the guard finds NaN, f < 0 or sum f > phi_max.
-  void step(const CellField& q, const ConstScalarField& U, Real dt, const ExchangeHook& hook = nullptr);
+  // ghosts_current: the caller refreshed q's ghosts since q last changed (skips that exchange).
+  void step(const CellField& q, const ConstScalarField& U, Real dt, const ExchangeHook& hook = nullptr,
+            bool ghosts_current = false);
   // Throws NumericalError naming field, cell, class, position and time; otherwise returns the
   // smallest fraction and the largest packing (sum over classes) it found.
   struct Bounds {
