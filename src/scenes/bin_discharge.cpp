@@ -697,7 +697,7 @@ class BinDischargeScene : public Scene {
     HostField fl{"flowing", std::vector<double>(m.n_owned)}, sc{"flow_state", std::vector<double>(m.n_owned)};
     HostField cr{"cell_r", std::vector<double>(m.n_owned)}, cz{"cell_z", std::vector<double>(m.n_owned)};
     // Flowing: moved by the channel or a surface flux (state > 0), which includes every donor of
-    // an avalanche or settling flux (a surface flux leaves only a non-empty cell, whose state is 2).
+    // an avalanche or settling flux (a surface flux leaves only a non-empty cell, whose state is 1 or 2).
     for (Index c = 0; c < m.n_owned; ++c) {
       sc.values[c] = st(c);
       fl.values[c] = st(c) > 0 ? 1.0 : 0.0;
