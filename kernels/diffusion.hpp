@@ -209,7 +209,7 @@ inline Real boundary_inflow(const Exec& exec, Index begin, Index end, const Cons
 // bits; the extra elementwise work (z after the last iteration) is harmless.
 struct CgSums {
   Real a = 0, b = 0;
-  KOKKOS_INLINE_FUNCTION CgSums() = default;
+  CgSums() = default;  // defaulted: host and device already (nvcc warns on an annotation here)
   KOKKOS_INLINE_FUNCTION void add(const CgSums& o) {
     a += o.a;
     b += o.b;
