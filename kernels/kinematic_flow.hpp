@@ -423,12 +423,13 @@ inline void channel_flux(const ExecSpace& exec, const MeshViews& m, const FlowTh
 }
 
 // Transport flux U_T = J / phi_donor (so the solids rate is J with the donor's composition) and
-// the packed-bulk rate Ub = J / phi_flow; J = Js + Jc. Flow state per cell: 1 channel cell
+// the packed-bulk rate Ub = J / phi_flow; J = Js + Jc (its channel and surface parts in packed
+// bulk are Jc / phi_flow and Js / phi_flow, made on demand). Flow state per cell: 1 channel cell
 // passing material on, 2 moved by a surface flux, 0 stagnant or empty.
 inline void combine_flux(const ExecSpace& exec, const MeshViews& m, const FlowThresholds th,
                          const ConstScalarField& phi, const ConstScalarField& Js, const ConstScalarField& Jc,
                          const ConstScalarField& jdown, const Kokkos::View<const int*, Layout, MemSpace>& channel_cell,
-                         const ScalarField& UT, const ScalarField& Ub, const ScalarField& Ukin, const ScalarField& Uav,
+                         const ScalarField& UT, const ScalarField& Ub,
                          const Kokkos::View<int*, Layout, MemSpace>& state, const ScalarField& pass_on) {
   auto sg = m.cell_face_sign;
   auto fc = m.face_cells;
@@ -442,8 +443,6 @@ inline void combine_flux(const ExecSpace& exec, const MeshViews& m, const FlowTh
         const Real pd = phi(d);
         UT(f) = (pd > th.phi_min && u != 0.0) ? u / pd : 0.0;
         Ub(f) = u / th.phi_flow;
-        Ukin(f) = Jc(f) / th.phi_flow;
-        Uav(f) = Js(f) / th.phi_flow;
       });
   Kokkos::parallel_for(
       GF_LABEL("kinematic_flow_state"), Kokkos::RangePolicy<ExecSpace>(exec, 0, m.n_local), KOKKOS_LAMBDA(const Index c) {
@@ -530,9 +529,10 @@ inline void cell_velocity(const ExecSpace& exec, const MeshViews& m, const Const
 
 // gdot = sqrt(2 D:D) from a Green–Gauss gradient of the cell velocity (face value: the mean of
 // the two cells; boundary faces: the owner's tangential velocity, i.e. slip walls and symmetry),
-// then max with the surface-flow shear rate sum_side |Uav| / (2 V) (one-cell-thick surface layer).
-inline void shear_rate(const ExecSpace& exec, const MeshViews& m, const ConstVecField& u, const ConstScalarField& Uav,
-                       Real lateral_nz, const ScalarField& gdot) {
+// then max with the surface-flow shear rate sum_side |Uav| / (2 V) (one-cell-thick surface layer),
+// Uav = Js / phi_flow the surface flux in packed bulk.
+inline void shear_rate(const ExecSpace& exec, const MeshViews& m, const ConstVecField& u, const ConstScalarField& Js,
+                       Real phi_flow, Real lateral_nz, const ScalarField& gdot) {
   auto off = m.cell_face_offsets;
   auto cf = m.cell_faces;
   auto sg = m.cell_face_sign;
@@ -548,7 +548,7 @@ inline void shear_rate(const ExecSpace& exec, const MeshViews& m, const ConstVec
           for (int d = 0; d < 3; ++d) n[d] = sg(j) * m.face_normal(f, d);
           if (nb >= 0) {
             for (int d = 0; d < 3; ++d) uf[d] = 0.5 * (u(c, d) + u(nb, d));
-            if (math::fabs(n[2]) < lateral_nz) av += math::fabs(Uav(f));
+            if (math::fabs(n[2]) < lateral_nz) av += math::fabs(Js(f) / phi_flow);
           } else {
             const Real un = u(c, 0) * n[0] + u(c, 1) * n[1] + u(c, 2) * n[2];
             for (int d = 0; d < 3; ++d) uf[d] = u(c, d) - un * n[d];

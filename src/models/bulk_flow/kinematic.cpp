@@ -247,8 +247,6 @@ void KinematicFlow::setup(const ColumnTopology& topo, Real phi_flow) {
   Js_ = zeros("surface_rate", nf);
   Jc_ = zeros("channel_rate", nf);
   vmax_ = zeros("avalanche_volume_cap", nf);
-  Ukin_ = zeros("kinematic_flux", nf);
-  Uav_ = zeros("surface_flux", nf);
   Ub_ = zeros("packed_flux", nf);
   UT_ = zeros("transport_flux", nf);
   phi_ = zeros("phi", nc);
@@ -411,7 +409,7 @@ void KinematicFlow::setup(const ColumnTopology& topo, Real phi_flow) {
 }
 
 std::size_t KinematicFlow::device_bytes() const {
-  return sizeof(Real) * (Js_.span() * 7 + phi_.span() * 11 + u_.span() * 2 + col_dist_.span() * 4 +
+  return sizeof(Real) * (Js_.span() * 5 + phi_.span() * 11 + u_.span() * 2 + col_dist_.span() * 4 +
                          (parallel() ? own_height_.span() : 0)) +
          sizeof(Index) * (up_.span() * 4 + col_cells_.span() * 2 + col_of_cell_.span() + col_parent_.span() +
                           lvl_cols_.span() + all_cells_.span() + col_gid_.span()) +
@@ -433,6 +431,15 @@ void state_from_real(const ScalarField& r, const Kokkos::View<int*, Layout, MemS
       GF_LABEL("kinematic_state_from_real"), CellPolicy(0, static_cast<Index>(st.extent(0))),
       KOKKOS_LAMBDA(const Index c) { st(c) = static_cast<int>(r(c)); });
 }
+// rate / phi_flow on every face (a new View).
+ScalarField packed(const char* label, const ConstScalarField& rate, const Real phi_flow) {
+  ScalarField r(Kokkos::view_alloc(std::string("granflow::kinematic::") + label, Kokkos::WithoutInitializing),
+                rate.extent(0));
+  Kokkos::parallel_for(
+      GF_LABEL("kinematic_packed_rate"), CellPolicy(0, static_cast<Index>(rate.extent(0))),
+      KOKKOS_LAMBDA(const Index f) { r(f) = rate(f) / phi_flow; });
+  return r;
+}
 // Ghost cells' free surface from their columns' heights (owned cells have it from column_height).
 void ghost_surface(const Index begin, const Index end, const ConstIndexView& col_of_cell, const ConstScalarField& h,
                    const ScalarField& e) {
@@ -441,6 +448,9 @@ void ghost_surface(const Index begin, const Index end, const ConstIndexView& col
       KOKKOS_LAMBDA(const Index c) { e(c) = h(col_of_cell(c)); });
 }
 }  // namespace
+
+ScalarField KinematicFlow::kinematic_flux() const { return packed("kinematic_flux", Jc_, th_.phi_flow); }
+ScalarField KinematicFlow::surface_flux() const { return packed("surface_flux", Js_, th_.phi_flow); }
 
 void KinematicFlow::save(CheckpointState& s, const std::string& prefix) const {
   s.put(prefix + "dt_prev", dt_prev_);
@@ -507,7 +517,7 @@ void KinematicFlow::build_step_flux(Real dt, Real theta) {
   refresh(mu_);
   kernels::surface_apply_factors(exec, mv_, lambda_, mu_, Js_);
   kernels::channel_flux(exec, mv_, th_, dt, theta, col_off_, col_cells_, col_face_, col_rate_, phi_, Js_, Jc_, jdown_);
-  kernels::combine_flux(exec, mv_, th_, phi_, Js_, Jc_, jdown_, chan_cell_, UT_, Ub_, Ukin_, Uav_, state_, pass_);
+  kernels::combine_flux(exec, mv_, th_, phi_, Js_, Jc_, jdown_, chan_cell_, UT_, Ub_, state_, pass_);
   refresh(pass_);
   dt_prev_ = dt;
   last_.max_divergence = kernels::max_full_divergence(exec, mv_, th_, Ub_, phi_, chan_cell_, up_);
@@ -531,7 +541,7 @@ void KinematicFlow::build_step_flux(Real dt, Real theta) {
   // Velocity and shear rate of this step's fluxes, for the next update() (ghosts from owners).
   kernels::cell_velocity(exec, mv_, Ub_, state_, u_next_);
   refresh(u_next_);
-  kernels::shear_rate(exec, mv_, u_next_, Uav_, opt_.surface.lateral_nz, gdot_next_);
+  kernels::shear_rate(exec, mv_, u_next_, Js_, th_.phi_flow, opt_.surface.lateral_nz, gdot_next_);
   refresh(gdot_next_);
 }
 

@@ -117,8 +117,9 @@ class KinematicFlow {
   // Transport face flux [m^3/s] for granflow::Transport (solids rate / phi_donor).
   const ScalarField& transport_flux() const { return UT_; }
   // Packed-bulk volume rates [m^3/s] of the last step: channel part and surface part.
-  const ScalarField& kinematic_flux() const { return Ukin_; }
-  const ScalarField& surface_flux() const { return Uav_; }
+  // (Made on demand from the step's solids rates: new Views, for checks and debugging.)
+  ScalarField kinematic_flux() const;
+  ScalarField surface_flux() const;
   const ScalarField& shear_rate() const { return gdot_; }
   const VecField& cell_velocity() const { return u_; }
   const ScalarField& phi() const { return phi_; }
@@ -153,7 +154,7 @@ class KinematicFlow {
   kernels::FlowThresholds th_;
   Real Q_mesh_ = 0, rate_max_ = 0, dt_prev_ = 0;
   FlowStats last_;
-  ScalarField Js_, Jc_, vmax_, Ukin_, Uav_, Ub_, UT_;
+  ScalarField Js_, Jc_, vmax_, Ub_, UT_;
   ScalarField phi_, gdot_, e_, z_bot_, z_top_, lambda_, mu_, jdown_, pass_, cell_rate_, col_rate_;
   IndexView up_, down_, ptr_, tmp_, col_off_, col_cells_, col_face_, all_off_, all_cells_;
   // Repose envelope on the tree of all columns (roots: the channel columns).
