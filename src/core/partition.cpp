@@ -35,64 +35,19 @@ Index Decomposition::n_owned() const {
   return n;
 }
 
-std::vector<int> partition_cells(const Mesh& global, int nparts, PartitionMethod method) {
-  const Index nc = global.n_owned;
-  if (nparts < 1) throw InputError("partition: need at least one part, got " + std::to_string(nparts));
-  if (nparts > nc)
-    throw InputError("partition: " + std::to_string(nparts) + " ranks for a mesh of " + std::to_string(nc) +
-                     " cells; use at most one rank per cell");
-  std::vector<int> part(static_cast<std::size_t>(nc), 0);
-  if (nparts == 1) return part;
-  if (method == PartitionMethod::Metis) {
-#ifdef GRANFLOW_HAVE_METIS
-    // Cell graph through interior faces (CSR), neighbours of each cell in ascending face order.
-    auto fc = Kokkos::create_mirror_view_and_copy(HostMemSpace(), global.face_cells);
-    std::vector<idx_t> xadj(static_cast<std::size_t>(nc) + 1, 0);
-    for (Index f = 0; f < global.n_interior_faces; ++f) {
-      ++xadj[fc(f, 0) + 1];
-      ++xadj[fc(f, 1) + 1];
-    }
-    for (Index c = 0; c < nc; ++c) xadj[c + 1] += xadj[c];
-    std::vector<idx_t> adjncy(static_cast<std::size_t>(xadj[nc]));
-    std::vector<idx_t> fill(xadj.begin(), xadj.end() - 1);
-    for (Index f = 0; f < global.n_interior_faces; ++f) {
-      adjncy[fill[fc(f, 0)]++] = fc(f, 1);
-      adjncy[fill[fc(f, 1)]++] = fc(f, 0);
-    }
-    idx_t nvtxs = nc, ncon = 1, np = nparts, objval = 0;
-    idx_t options[METIS_NOPTIONS];
-    METIS_SetDefaultOptions(options);
-    options[METIS_OPTION_SEED] = 20240607;  // fixed: the same partition on every run and rank
-    options[METIS_OPTION_NUMBERING] = 0;
-    std::vector<idx_t> mpart(static_cast<std::size_t>(nc), 0);
-    const int rc = METIS_PartGraphKway(&nvtxs, &ncon, xadj.data(), adjncy.data(), nullptr, nullptr, nullptr, &np,
-                                       nullptr, nullptr, options, &objval, mpart.data());
-    if (rc != METIS_OK) throw Error("partition: METIS_PartGraphKway failed with status " + std::to_string(rc));
-    for (Index c = 0; c < nc; ++c) part[c] = static_cast<int>(mpart[c]);
-#else
-    throw InputError("partition: this build has no METIS; use the block partition");
-#endif
-  } else {
-    for (Index c = 0; c < nc; ++c)
-      part[c] = static_cast<int>(static_cast<long long>(c) * nparts / nc);
-  }
-  std::vector<Index> count(static_cast<std::size_t>(nparts), 0);
-  for (int p : part) ++count[p];
-  for (int p = 0; p < nparts; ++p)
-    if (count[p] == 0)
-      throw InputError("partition: rank " + std::to_string(p) + " got no cells of the " + std::to_string(nc) +
-                       "-cell mesh; use fewer ranks");
-  return part;
-}
+namespace {
 
-std::vector<int> partition_groups(const Mesh& global, const std::vector<Index>& group_of_cell, Index ng, int nparts,
-                                  PartitionMethod method) {
+// METIS k-way on the graph of groups (vertex weight: cells, edge weight: shared faces) or blocks
+// of consecutive groups; `what` names a group in the errors ("cells", "cell columns").
+std::vector<int> partition_impl(const Mesh& global, const std::vector<Index>& group_of_cell, Index ng, int nparts,
+                                PartitionMethod method, const std::string& what) {
   const Index nc = global.n_owned;
   if (static_cast<Index>(group_of_cell.size()) != nc) throw Error("partition_groups: one group per cell is needed");
   if (nparts < 1) throw InputError("partition: need at least one part, got " + std::to_string(nparts));
   if (nparts > ng)
-    throw InputError("partition: " + std::to_string(nparts) + " ranks for a mesh of " + std::to_string(ng) +
-                     " cell columns (each stays on one rank); use at most one rank per column");
+    throw InputError("partition: " + std::to_string(nparts) + " ranks for a mesh of " + std::to_string(ng) + " " +
+                     what + "; use at most one rank per " + (what == "cells" ? "cell" : "column") +
+                     (what == "cells" ? "" : " (each column stays on one rank)"));
   std::vector<Index> size(static_cast<std::size_t>(ng), 0);
   for (Index g : group_of_cell) {
     if (g < 0 || g >= ng) throw Error("partition_groups: group id out of range");
@@ -155,8 +110,21 @@ std::vector<int> partition_groups(const Mesh& global, const std::vector<Index>& 
   for (int p = 0; p < nparts; ++p)
     if (count[p] == 0)
       throw InputError("partition: rank " + std::to_string(p) + " got no cells of the " + std::to_string(nc) +
-                       "-cell mesh (" + std::to_string(ng) + " cell columns); use fewer ranks");
+                       "-cell mesh (" + std::to_string(ng) + " " + what + "); use fewer ranks");
   return part;
+}
+
+}  // namespace
+
+std::vector<int> partition_cells(const Mesh& global, int nparts, PartitionMethod method) {
+  std::vector<Index> self(static_cast<std::size_t>(global.n_owned));
+  std::iota(self.begin(), self.end(), 0);
+  return partition_impl(global, self, global.n_owned, nparts, method, "cells");
+}
+
+std::vector<int> partition_groups(const Mesh& global, const std::vector<Index>& group_of_cell, Index ng, int nparts,
+                                  PartitionMethod method) {
+  return partition_impl(global, group_of_cell, ng, nparts, method, "cell columns");
 }
 
 PartitionMethod partition_method_from_env() {

@@ -39,7 +39,7 @@ std::vector<int> partition_cells(const Mesh& global, int nparts, PartitionMethod
 // whose column sums must stay on one rank): group_of_cell[c] in [0, n_groups) for every global
 // cell. METIS k-way on the group graph (vertex weight: cells in the group; edge weight: faces
 // between two groups), or contiguous blocks of groups in group order balanced by cell count.
-// Same errors as partition_cells, counted in groups.
+// Same errors as partition_cells, counted in cell columns.
 std::vector<int> partition_groups(const Mesh& global, const std::vector<Index>& group_of_cell, Index n_groups,
                                   int nparts, PartitionMethod method);
 
