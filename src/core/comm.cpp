@@ -1,6 +1,8 @@
 // World communicator wrapper; MPI calls only when compiled in and initialised.
 #include "core/comm.hpp"
 
+#include "core/compensated_sum.hpp"
+
 #include "core/error.hpp"
 
 #include <algorithm>
@@ -133,9 +135,12 @@ std::vector<double> Comm::allgatherv(const std::vector<double>& v) const {
 std::vector<double> Comm::sum_ordered(const std::vector<double>& v) const {
   if (!GF_MPI_ACTIVE) return v;
   const std::vector<double> all = allgather(v);
-  std::vector<double> s(v.size(), 0.0);
+  // Compensated over the ranks too, so R partial sums add to the 1-rank value to ~one rounding.
+  std::vector<CompensatedSum> acc(v.size());
   for (int r = 0; r < size_; ++r)
-    for (std::size_t i = 0; i < v.size(); ++i) s[i] += all[static_cast<std::size_t>(r) * v.size() + i];
+    for (std::size_t i = 0; i < v.size(); ++i) acc[i].add(all[static_cast<std::size_t>(r) * v.size() + i]);
+  std::vector<double> s(v.size());
+  for (std::size_t i = 0; i < v.size(); ++i) s[i] = acc[i].value();
   return s;
 }
 

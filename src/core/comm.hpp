@@ -3,8 +3,9 @@
 // every operation is the identity. No MPI header leaks from here: callers stay MPI-agnostic.
 //
 // Reductions that sum floating-point values go through sum_ordered: the per-rank partial sums are
-// gathered and added in rank order on every rank, so the result is the same on all ranks and from
-// run to run for a given rank count (it differs from the 1-rank sum only by summation order).
+// gathered and added in rank order on every rank, with compensation (core/compensated_sum.hpp), so
+// the result is the same on all ranks and from run to run for a given rank count, and R partial
+// sums add to within about one rounding of their exact total.
 #pragma once
 
 #include <string>
