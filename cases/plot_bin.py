@@ -8,6 +8,7 @@ import sys
 
 import h5py
 import matplotlib
+import numpy as np
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt
@@ -32,22 +33,28 @@ def main(out):
     fig.tight_layout()
     fig.savefig(os.path.join(figs, "outlet_composition.png"), dpi=120)
 
-    files = sorted(glob.glob(os.path.join(out, "fields_*.h5")))
+    # One file per output (fields_NNNNNN.h5), or per-rank pieces (fields_NNNNNN.r<k>of<R>.h5)
+    # whose cells together are the mesh's: the scatter plots need no cell order, so pieces are
+    # concatenated.
+    outputs = {}
+    for f in sorted(glob.glob(os.path.join(out, "fields_*.h5"))):
+        outputs.setdefault(os.path.basename(f)[len("fields_"):][:6], []).append(f)
     snaps = {}
-    for f in files:
-        with h5py.File(f, "r") as h:
-            snaps[float(h["time"][0])] = f
+    for files in outputs.values():
+        with h5py.File(files[0], "r") as h:
+            snaps[float(h["time"][0])] = files
     want = [2.0, 30.0, 60.0]
     fig, axes = plt.subplots(2, len(want), figsize=(4 * len(want), 7), squeeze=False)
     for j, tw in enumerate(want):
         if not snaps:
             break
         tt = min(snaps, key=lambda x: abs(x - tw))
-        with h5py.File(snaps[tt], "r") as h:
-            r = h["fields/cell_r"][:]
-            z = h["fields/cell_z"][:]
-            phi = h["fields/phi"][:]
-            flow = h["fields/flowing"][:]
+        cols = {"cell_r": [], "cell_z": [], "phi": [], "flowing": []}
+        for f in snaps[tt]:
+            with h5py.File(f, "r") as h:
+                for k in cols:
+                    cols[k].append(h["fields/" + k][:])
+        r, z, phi, flow = (np.concatenate(cols[k]) for k in ("cell_r", "cell_z", "phi", "flowing"))
         for i, (val, title, cmap) in enumerate(((phi / max(phi.max(), 1e-30), "material (red) / air (blue)", "coolwarm"),
                                                  (flow, "flowing (1) / stagnant (0)", "viridis"))):
             ax = axes[i][j]

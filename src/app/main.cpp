@@ -197,6 +197,11 @@ int main(int argc, char** argv) {
         ->excludes(overwrite_flag);
     run->add_flag("--no-figures", no_figures, "do not run the figure script");
     run->add_flag("--quiet", quiet, "no progress line");
+    std::string field_files = "gathered";
+    run->add_option("--field-files", field_files,
+                    "cell fields of a multi-rank run: 'gathered' to rank 0 into one file per output (the files of a "
+                    "1-rank run), or 'per-rank' pieces (no gather) joined by fields.xdmf")
+        ->check(CLI::IsMember({"gathered", "per-rank"}));
 
     auto* check = app.add_subcommand("check", "validate a case without running it");
     check->add_option("case", case_path, "case file (YAML)")->required();
@@ -250,6 +255,10 @@ int main(int argc, char** argv) {
         ctx.progress = !quiet && comm.root();
         ctx.restart = restart;
         ctx.handle_signals = true;
+        ctx.field_files = field_files == "per-rank" ? FieldFiles::PerRank : FieldFiles::Gathered;
+        if (ctx.field_files == FieldFiles::PerRank && !l.scene->supports_ranks())
+          spdlog::warn("--field-files per-rank: scene {} runs on one rank and writes one file per output",
+                       l.scene->name());
         on_root(comm, [&] {
           prepare_output_dir(out_dir, overwrite, restart);
           write_text_atomic(join_path(out_dir, "case.resolved.yaml"), ctx.resolved_case);

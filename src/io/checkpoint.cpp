@@ -804,6 +804,7 @@ void save_field_history(CheckpointState& s, const FieldWriter& fw, const std::st
   }
   s.put(key + ".times", fw.times());
   s.put(key + ".names", names);
+  s.put(key + ".pieces", std::vector<long>(fw.pieces().begin(), fw.pieces().end()));
 }
 
 void restore_field_history(const CheckpointState& s, FieldWriter& fw, const std::string& key) {
@@ -817,7 +818,10 @@ void restore_field_history(const CheckpointState& s, FieldWriter& fw, const std:
     names.push_back(out);
   }
   if (names.size() != times.size()) throw Error("checkpoint: field history is inconsistent");
-  fw.restore_history(times, names);
+  std::vector<int> pieces;  // absent in checkpoints from before per-rank pieces: all single files
+  if (s.has(key + ".pieces"))
+    for (long p : s.integers(key + ".pieces")) pieces.push_back(static_cast<int>(p));
+  fw.restore_history(times, names, pieces);
 }
 
 }  // namespace granflow

@@ -1,10 +1,12 @@
 // HDF5 cell fields + one XDMF file that ParaView opens as a time series on the unstructured
 // mesh. The mesh goes once into mesh.h5; each output time is fields_NNNNNN.h5 holding every
-// field, the simulated time and the resolved case. All files are written atomically.
+// field, the simulated time and the resolved case (or, for a decomposed run that asks for it,
+// per-rank pieces of both: see FieldFiles). All files are written atomically.
 #pragma once
 
 #include <cstdint>
 #include <functional>
+#include <map>
 #include <string>
 #include <utility>
 #include <vector>
@@ -40,29 +42,72 @@ std::vector<HostField> gather_to_root(const std::vector<HostField>& local, const
 // On any failure the temporary is removed and OutputError thrown.
 void write_h5_file_atomic(const std::string& path, const std::function<void(std::int64_t)>& fill, bool sync);
 
+// How a decomposed run writes its cell fields. Gathered: every output's owned cells are gathered
+// to rank 0 in global cell order and written there on the whole mesh (mesh.h5, fields_NNNNNN.h5),
+// byte for byte the files of a 1-rank run. PerRank: every rank writes its own owned cells, with
+// no gather, into mesh.r<k>of<R>.h5 (its cells, the points they use, and each cell's global id
+// /cell_gid) and fields_NNNNNN.r<k>of<R>.h5; fields.xdmf joins the R pieces of each output into
+// one spatial collection, which ParaView opens as one dataset (a multiblock of R blocks: "Merge
+// Blocks" gives one unstructured grid). Rank 0's memory and write time then stay those of its own
+// piece, whatever the global mesh.
+enum class FieldFiles { Gathered, PerRank };
+const char* field_files_name(FieldFiles f);  // "gathered", "per-rank"
+
 class FieldWriter {
  public:
   FieldWriter() = default;
+  // A one-rank scene: the owned cells of `mesh`; mesh.h5 is written now.
   FieldWriter(std::string dir, const Mesh& mesh, std::string resolved_case);
-  // Writes fields_<index>.h5 and rewrites fields.xdmf (all outputs so far). Throws OutputError.
+  // A decomposed scene (collective; also on one rank without a launcher). `local` is this rank's
+  // mesh (kept by reference), `global` the whole mesh where rank 0 holds it (Gathered needs it on
+  // rank 0 of a multi-rank run, now only; null elsewhere). Gathered writes mesh.h5 now; PerRank
+  // writes the piece meshes with the first output (a restart on the same rank count keeps those
+  // of the earlier outputs, and refuses to replace them with another partition's). A failure to
+  // write on any rank is every rank's SharedOutputError and leaves no piece of the failed file.
+  FieldWriter(std::string dir, const Mesh& local, const Mesh* global, std::string resolved_case, const Comm& comm,
+              const Decomposition& dec, FieldFiles files);
+  // Writes the output of the owned-cell fields `fields` (one value per owned cell of this rank)
+  // and rewrites fields.xdmf (all outputs so far). Collective for a decomposed writer. Throws
+  // OutputError.
   void write(double time, const std::vector<HostField>& fields);
   int outputs() const { return static_cast<int>(times_.size()); }
-  // Output history (restart: the numbering and fields.xdmf continue from a checkpoint's).
+  // Output history (restart: the numbering and fields.xdmf continue from a checkpoint's). Per
+  // output, pieces() is 0 for one file on the whole mesh, R for R per-rank pieces.
   const std::vector<double>& times() const { return times_; }
   const std::vector<std::vector<std::string>>& field_names() const { return names_; }
-  // Replaces the history and rewrites fields.xdmf (dropping outputs written after the checkpoint).
-  void restore_history(std::vector<double> times, std::vector<std::vector<std::string>> names);
+  const std::vector<int>& pieces() const { return pieces_; }
+  // Replaces the history, removes the field files of later outputs (written after the
+  // checkpoint, of any piece count) and rewrites fields.xdmf. An earlier output written with
+  // another piece count keeps its files: its mesh pieces are read back for the index, so a run
+  // may continue on another rank count or in the other layout. Collective for a decomposed writer.
+  void restore_history(std::vector<double> times, std::vector<std::vector<std::string>> names,
+                       std::vector<int> pieces);
+
+  // One grid of fields.xdmf: the XDMF cell type of its one shape (0: Mixed), cells, topology
+  // length and points.
+  struct Grid {
+    int cell_type = 0;
+    Index cells = 0;
+    long long topology_len = 0;
+    long long points = 0;
+  };
 
  private:
-  void write_xdmf() const;
+  void write_xdmf();
+  void load_grids(int pieces);
+  void write_mesh_pieces();
   std::string dir_;
   std::string resolved_case_;
-  Index n_cells_ = 0;
-  Index n_points_ = 0;
-  std::string topology_type_;
-  Index topology_len_ = 0;
+  const Comm* comm_ = nullptr;  // set for a decomposed writer
+  const Decomposition* dec_ = nullptr;
+  FieldFiles files_ = FieldFiles::Gathered;
+  bool root_ = true;  // writes fields.xdmf (and, gathered, the files)
+  const Mesh* local_ = nullptr;  // per-rank: this rank's mesh (its piece mesh is written with the first output)
+  bool mesh_pending_ = false;
+  std::map<int, std::vector<Grid>> grids_;  // by piece count (0: mesh.h5); rank 0 only
   std::vector<double> times_;
   std::vector<std::vector<std::string>> names_;
+  std::vector<int> pieces_;
 };
 
 }  // namespace granflow

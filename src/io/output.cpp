@@ -23,8 +23,9 @@ void commit_temp_file(const std::string& tmp, const std::string& path) {
   std::error_code ec;
   fs::rename(tmp, path, ec);
   if (ec) {
+    const std::string why = ec.message();  // before the clean-up's own code replaces it
     fs::remove(tmp, ec);
-    throw OutputError(path + ": cannot move the finished file into place: " + ec.message());
+    throw OutputError(path + ": cannot move the finished file into place: " + why);
   }
 }
 

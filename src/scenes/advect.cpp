@@ -130,10 +130,11 @@ class AdvectScene : public Scene {
     ScalarField U(GF_LABEL("bulk_face_flux"), m.n_faces);
     fill_face_flux(m, vel_, U);
 
-    // Output: the owned cells of every rank gathered to rank 0 in global order, written there on
-    // the global mesh, so the files are those of a 1-rank run whatever the rank count.
-    FieldWriter fw;
-    if (comm.root()) fw = FieldWriter(ctx.out_dir, global_mesh_ ? *global_mesh_ : m, ctx.resolved_case);
+    // Output (see FieldFiles): by default the owned cells of every rank gathered to rank 0 in global
+    // order, written there on the global mesh, so the files are those of a 1-rank run whatever the
+    // rank count; with --field-files per-rank every rank writes its own piece.
+    FieldWriter fw(ctx.out_dir, m, global_mesh_.get(), ctx.resolved_case, comm, dec_, ctx.field_files);
+    if (ctx.field_files == FieldFiles::PerRank) global_mesh_.reset();  // no gather: rank 0 needs only its piece
     std::vector<std::string> cols{"time_s", "step", "dt_s"};
     for (const auto& c : classes_) cols.push_back("volume_" + c.name + "_m3");
     for (const auto& c : classes_) cols.push_back("outflow_" + c.name + "_m3");
@@ -162,8 +163,7 @@ class AdvectScene : public Scene {
       for (const auto& f : fields)
         for (Index c = 0; c < m.n_owned; ++c) phi.values[c] += f.values[c];
       fields.push_back(phi);
-      fields = gather_to_root(fields, dec_, comm);
-      if (comm.root()) fw.write(t, fields);
+      fw.write(t, fields);  // collective
     };
 
     const double dt_cfl = tr.stable_dt(U);
@@ -199,10 +199,8 @@ class AdvectScene : public Scene {
       for (double x : v0) v0_total += x;
       c->state.get_cells("fractions", q, dec_, comm);
       tr.restore(c->state, "transport.");
-      if (comm.root()) {
-        restore_monitors(c->state, mon);
-        restore_field_history(c->state, fw);
-      }
+      if (comm.root()) restore_monitors(c->state, mon);
+      restore_field_history(c->state, fw);  // collective (the history is rank 0's, read on every rank)
     } else {
       record(0.0, 0, 0.0);
     }

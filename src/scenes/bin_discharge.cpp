@@ -281,10 +281,11 @@ class BinDischargeScene : public Scene {
     auto axis_level = [&]() { return comm.sum_ordered(weighted_fill(q, w_axis, phi_flow_, m.n_owned)) / axis_area; };
     const double axis0 = axis_level();
 
-    // Output: owned cells gathered to rank 0 in global order and written there on the whole mesh,
-    // so the files are those of a 1-rank run whatever the rank count.
-    FieldWriter fw;
-    if (comm.root()) fw = FieldWriter(ctx.out_dir, global_mesh_ ? *global_mesh_ : m, ctx.resolved_case);
+    // Output (see FieldFiles): by default owned cells gathered to rank 0 in global order and written
+    // there on the whole mesh, so the files are those of a 1-rank run whatever the rank count; with
+    // --field-files per-rank every rank writes its own piece.
+    FieldWriter fw(ctx.out_dir, m, global_mesh_.get(), ctx.resolved_case, comm, dec_, ctx.field_files);
+    if (ctx.field_files == FieldFiles::PerRank) global_mesh_.reset();  // no gather: rank 0 needs only its piece
     std::vector<std::string> cols{"time_s", "discharged_mass_kg", "outlet_mass_rate_kg_s"};
     for (const auto& c : classes_) cols.push_back("outlet_mass_fraction_" + c.name);
     for (const auto& c : classes_) cols.push_back("discharged_mass_" + c.name + "_kg");
@@ -411,10 +412,8 @@ class BinDischargeScene : public Scene {
       no_flow_since = cs.real("no_flow_since");
       seen.min_fraction = cs.real("min_fraction_seen");
       seen.max_packing = cs.real("max_packing_seen");
-      if (comm.root()) {
-        restore_monitors(cs, mon);
-        restore_field_history(cs, fw);
-      }
+      if (comm.root()) restore_monitors(cs, mon);
+      restore_field_history(cs, fw);  // collective (the history is rank 0's, read on every rank)
     } else {
       fs = flow_update();
       seg.set_shear_rate(flow.shear_rate());
@@ -681,7 +680,6 @@ class BinDischargeScene : public Scene {
 
   void write_fields_impl(FieldWriter& fw, const CellField& q, const KinematicFlow& flow, double t) const {
     const Mesh& m = *mesh_;
-    const Comm& comm = Comm::world();
     auto fields = to_host("f", q, m.n_owned, class_names(classes_));
     fields.push_back(to_host("phi", flow.phi(), m.n_owned));
     auto u = Kokkos::create_mirror_view_and_copy(HostMemSpace(), flow.cell_velocity());
@@ -705,8 +703,7 @@ class BinDischargeScene : public Scene {
       cz.values[c] = m.cell_centroid_host(c, 2);
     }
     fields.insert(fields.end(), {fl, sc, cr, cz});
-    fields = gather_to_root(fields, dec_, comm);
-    if (comm.root()) fw.write(t, fields);
+    fw.write(t, fields);  // collective
   }
 
   void debug_check(const KinematicFlow& flow) const {

@@ -9,6 +9,7 @@
 
 #include "io/case.hpp"
 #include "io/checkpoint.hpp"
+#include "io/field_writer.hpp"
 #include "io/output.hpp"
 
 namespace granflow {
@@ -19,6 +20,7 @@ struct RunContext {
   bool progress = true;       // print the progress line on long runs
   bool restart = false;         // continue from the newest valid checkpoint in out_dir/checkpoints
   bool handle_signals = false;  // SIGINT/SIGTERM: final checkpoint, then Interrupted (the CLI sets it)
+  FieldFiles field_files = FieldFiles::Gathered;  // decomposed scenes: one gathered file or per-rank pieces
 };
 
 class Scene {
