@@ -161,16 +161,29 @@ def main():
         print("-" * len(hdr))
         cells = args.cells if args.scene == "advect" else args.bin_mesh
         nx, ny, nz = cells
+        # Rounds of every rank count in turn (1, 2, 1, 2, ...), not all repeats of one count in a
+        # row: this VM's speed drifts over minutes, and a drift then hits every count alike. Each
+        # round also gives a paired efficiency from runs minutes apart.
+        ranks = sorted(args.ranks)
+        rounds = []
+        for i in range(args.repeat):
+            rounds.append({r: (os.getloadavg()[0], run_once(args, r, cells, 1.0, os.path.join(tmp, f"r{r}_{i}")))
+                           for r in ranks})
         ref = None
-        for r in sorted(args.ranks):
-            load = os.getloadavg()[0]
-            s = best(args, r, cells, 1.0, tmp)
+        for r in ranks:
+            load, s = min((x[r] for x in rounds), key=lambda ls: ls[1]["time_loop_wall_s"])
             # Per-rank rate over the 1-rank rate: T(1) / (R T(R)) for the same steps.
             if r == 1:
                 ref = s["cell_steps_per_s"]
             eff = s["cell_steps_per_s"] / (r * ref)
             print(f"{'strong':<7} {r:>5} {s['cells']:>10} {s['time_loop_wall_s']:>9.3f} {s['cell_steps_per_s'] / 1e6:>14.3f} "
                   f"{eff:>10.3f} {load:>5.1f} {s['memory_bytes_per_cell']:>7.0f}")
+        for r in ranks:
+            if r == 1:
+                continue
+            paired = [x[r][1]["cell_steps_per_s"] / (r * x[1][1]["cell_steps_per_s"]) for x in rounds]
+            print(f"  {r} ranks, efficiency of each round against that round's 1-rank run: "
+                  + ", ".join(f"{e:.3f}" for e in paired))
         # The machine's own limit for R busy cores: R copies of the 1-rank job at once (no
         # communication); their mean rate over the rank-1 rate is the best efficiency R ranks
         # can reach here, whatever the decomposition does.

@@ -40,7 +40,8 @@ namespace {
 // METIS k-way on the graph of groups (vertex weight: cells, edge weight: shared faces) or blocks
 // of consecutive groups; `what` names a group in the errors ("cells", "cell columns").
 std::vector<int> partition_impl(const Mesh& global, const std::vector<Index>& group_of_cell, Index ng, int nparts,
-                                PartitionMethod method, const std::string& what) {
+                                PartitionMethod method, const std::string& what,
+                                const std::vector<Index>& second_weight = {}) {
   const Index nc = global.n_owned;
   if (static_cast<Index>(group_of_cell.size()) != nc) throw Error("partition_groups: one group per cell is needed");
   if (nparts < 1) throw InputError("partition: need at least one part, got " + std::to_string(nparts));
@@ -74,7 +75,17 @@ std::vector<int> partition_impl(const Mesh& global, const std::vector<Index>& gr
       link(a, b);
       link(b, a);
     }
-    std::vector<idx_t> xadj{0}, adjncy, adjwgt, vwgt(size.begin(), size.end());
+    // A second balance constraint (METIS multi-constraint), when given: its own weight per group.
+    idx_t ncon = 1;
+    if (!second_weight.empty()) {
+      if (static_cast<Index>(second_weight.size()) != ng) throw Error("partition_groups: one second weight per group");
+      for (Index w : second_weight) ncon = w > 0 ? 2 : ncon;
+    }
+    std::vector<idx_t> xadj{0}, adjncy, adjwgt, vwgt;
+    for (Index g = 0; g < ng; ++g) {
+      vwgt.push_back(size[g]);
+      if (ncon == 2) vwgt.push_back(second_weight[g]);
+    }
     for (Index g = 0; g < ng; ++g) {
       for (const auto& e : nb[g]) {
         adjncy.push_back(static_cast<idx_t>(e.first));
@@ -82,11 +93,14 @@ std::vector<int> partition_impl(const Mesh& global, const std::vector<Index>& gr
       }
       xadj.push_back(static_cast<idx_t>(adjncy.size()));
     }
-    idx_t nvtxs = ng, ncon = 1, np = nparts, objval = 0;
+    idx_t nvtxs = ng, np = nparts, objval = 0;
     idx_t options[METIS_NOPTIONS];
     METIS_SetDefaultOptions(options);
     options[METIS_OPTION_SEED] = 20240607;
     options[METIS_OPTION_NUMBERING] = 0;
+    // Imbalance at most 1 % (METIS' default is 3 %): every step ends in reductions, so the
+    // largest part sets the pace, and 3 % more cells on one rank cost 3 % of the run.
+    options[METIS_OPTION_UFACTOR] = 10;
     std::vector<idx_t> mpart(static_cast<std::size_t>(ng), 0);
     const int rc = METIS_PartGraphKway(&nvtxs, &ncon, xadj.data(), adjncy.data(), vwgt.data(), nullptr, adjwgt.data(),
                                        &np, nullptr, nullptr, options, &objval, mpart.data());
@@ -108,6 +122,9 @@ std::vector<int> partition_impl(const Mesh& global, const std::vector<Index>& gr
   std::vector<Index> count(static_cast<std::size_t>(nparts), 0);
   for (int p : part) ++count[p];
   for (int p = 0; p < nparts; ++p)
+    if (count[p] == 0 && !second_weight.empty())  // the second constraint could not be met: without it
+      return partition_impl(global, group_of_cell, ng, nparts, method, what);
+  for (int p = 0; p < nparts; ++p)
     if (count[p] == 0)
       throw InputError("partition: rank " + std::to_string(p) + " got no cells of the " + std::to_string(nc) +
                        "-cell mesh (" + std::to_string(ng) + " " + what + "); use fewer ranks");
@@ -123,8 +140,8 @@ std::vector<int> partition_cells(const Mesh& global, int nparts, PartitionMethod
 }
 
 std::vector<int> partition_groups(const Mesh& global, const std::vector<Index>& group_of_cell, Index ng, int nparts,
-                                  PartitionMethod method) {
-  return partition_impl(global, group_of_cell, ng, nparts, method, "cell columns");
+                                  PartitionMethod method, const std::vector<Index>& second_weight) {
+  return partition_impl(global, group_of_cell, ng, nparts, method, "cell columns", second_weight);
 }
 
 PartitionMethod partition_method_from_env() {

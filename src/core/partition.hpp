@@ -39,9 +39,11 @@ std::vector<int> partition_cells(const Mesh& global, int nparts, PartitionMethod
 // whose column sums must stay on one rank): group_of_cell[c] in [0, n_groups) for every global
 // cell. METIS k-way on the group graph (vertex weight: cells in the group; edge weight: faces
 // between two groups), or contiguous blocks of groups in group order balanced by cell count.
-// Same errors as partition_cells, counted in cell columns.
+// Same errors as partition_cells, counted in cell columns. `second_weight` (per group, optional):
+// METIS balances it too, as a second constraint (multi-constraint k-way), for work that only
+// some groups have; the block partition ignores it.
 std::vector<int> partition_groups(const Mesh& global, const std::vector<Index>& group_of_cell, Index n_groups,
-                                  int nparts, PartitionMethod method);
+                                  int nparts, PartitionMethod method, const std::vector<Index>& second_weight = {});
 
 struct Decomposition {
   int rank = 0;

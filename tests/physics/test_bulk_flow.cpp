@@ -117,7 +117,8 @@ TEST(BulkFlow, ChannelDivergenceFreeCylinder) {
 
 // The column topology of a 3D bin: every cell in exactly one column of nz cells, the tree's roots
 // on the axis and every path ending at a root; the column partition keeps each column on one rank
-// (its height is a sum up the column) and balances the cells within METIS's 3 % (block: one column).
+// (its height is a sum up the column) and balances the cells within 1 % and two columns (block: one column); METIS
+// also balances the channel columns' cells (a second constraint: they carry the channel kernels).
 TEST(BulkFlow, ColumnPartitionKeepsColumnsWholeAndBalanced) {
   CylinderBinSpec c;
   c.n_core = 4;
@@ -144,6 +145,7 @@ TEST(BulkFlow, ColumnPartitionKeepsColumnsWholeAndBalanced) {
   EXPECT_EQ(back.parent_distance, topo.parent_distance);
   EXPECT_EQ(back.outlet_weight, topo.outlet_weight);
   EXPECT_EQ(back.weight_sum, topo.weight_sum);
+  auto fc = Kokkos::create_mirror_view_and_copy(HostMemSpace(), m.face_cells);
   for (PartitionMethod pm : {PartitionMethod::Metis, PartitionMethod::Block}) {
     if (pm == PartitionMethod::Metis && !metis_compiled()) continue;
     for (int parts : {2, 3, 4}) {
@@ -160,7 +162,18 @@ TEST(BulkFlow, ColumnPartitionKeepsColumnsWholeAndBalanced) {
       const double ideal = static_cast<double>(m.n_owned) / parts;
       for (int p = 0; p < parts; ++p) {
         EXPECT_GT(cells[p], 0);
-        EXPECT_LE(cells[p], pm == PartitionMethod::Metis ? 1.03 * ideal + c.nz : ideal + c.nz) << "part " << p;
+        EXPECT_LE(cells[p], pm == PartitionMethod::Metis ? 1.01 * ideal + 2 * c.nz : ideal + c.nz) << "part " << p;
+      }
+      if (pm == PartitionMethod::Metis) {
+        std::vector<Index> chan(parts, 0);
+        Index total = 0;
+        for (Index f : topo.outlet_faces) {
+          chan[part[fc(f, 0)]] += c.nz;
+          total += c.nz;
+        }
+        ASSERT_GE(topo.outlet_faces.size(), static_cast<std::size_t>(4 * parts));
+        for (int p = 0; p < parts; ++p)
+          EXPECT_LE(chan[p], 1.01 * total / parts + 2 * c.nz) << "part " << p << ": channel cells " << chan[p] << " of " << total;
       }
     }
   }
