@@ -17,6 +17,7 @@
 #include <gtest/gtest.h>
 #include <hdf5.h>
 
+#include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -136,15 +137,29 @@ void expect_piece_meshes_match(const fs::path& ref, const fs::path& out, int pie
   EXPECT_EQ(cells, static_cast<long long>(rv.size()));
 }
 
-// out/ keeps only the step-200 checkpoint of the 3-rank run `from` (as if it had stopped there).
-fs::path copy_at_step_200(const fs::path& from, const std::string& name) {
+// A copy of the run folder `from` that keeps only its checkpoint of step `step` (as if the run
+// had stopped there).
+fs::path copy_at_step(const fs::path& from, const std::string& name, int step) {
   const fs::path out = scratch(name);
   fs::copy(from, out, fs::copy_options::recursive);
+  char keep[64];
+  std::snprintf(keep, sizeof(keep), "checkpoint_%06d.h5", step);
   for (const auto& e : fs::directory_iterator(out / "checkpoints"))
-    if (e.path().filename() != "checkpoint_000200.h5") fs::remove(e.path());
+    if (e.path().filename() != keep) fs::remove(e.path());
   fs::remove(out / "summary.json");
   return out;
 }
+
+// Every output of `out` is in `ranks` pieces, its index resolves, and its fields are `ref`'s.
+void expect_pieces_of_the_reference(const fs::path& ref, const fs::path& out, int ranks) {
+  std::vector<int> pieces;
+  expect_xdmf_resolves(out, &pieces);
+  ASSERT_GE(pieces.size(), 4u);
+  EXPECT_EQ(pieces, std::vector<int>(pieces.size(), ranks));
+  EXPECT_GE(expect_same_outputs(ref, out, pieces), static_cast<int>(pieces.size()) * 2);
+}
+
+const std::string kAdvectSets = " --set mesh.cells=[40,40,1] --set time.end_s=0.12 --set time.output_interval_s=0.04";
 
 class MpiFieldPieces : public ::testing::Test {
  protected:
@@ -202,7 +217,7 @@ TEST_F(MpiFieldPieces, BinCheckpointOfThreeRankPiecesContinuesOnTwoRanksAndGathe
   ASSERT_EQ(np3_rc_, 0) << *np3_output_;
   {
     SCOPED_TRACE("restart on 2 ranks, per-rank");
-    const fs::path out = copy_at_step_200(*np3_, "pieces_bin_restart_np2");
+    const fs::path out = copy_at_step(*np3_, "pieces_bin_restart_np2", 200);
     const auto r = run_case(2, "paper_bin.yaml", out, kBinSets + " --field-files per-rank --restart");
     ASSERT_EQ(r.rc, 0) << r.output;
     EXPECT_NE(r.output.find("restart from"), std::string::npos) << r.output;
@@ -216,7 +231,7 @@ TEST_F(MpiFieldPieces, BinCheckpointOfThreeRankPiecesContinuesOnTwoRanksAndGathe
   }
   {
     SCOPED_TRACE("restart on 3 ranks, per-rank: the earlier outputs' piece meshes are kept");
-    const fs::path out = copy_at_step_200(*np3_, "pieces_bin_restart_np3");
+    const fs::path out = copy_at_step(*np3_, "pieces_bin_restart_np3", 200);
     const auto r = run_case(3, "paper_bin.yaml", out, kBinSets + " --field-files per-rank --restart");
     ASSERT_EQ(r.rc, 0) << r.output;
     EXPECT_GE(expect_same_outputs(*ref_, out, {3, 3, 3, 3}), 4 * 12);
@@ -224,7 +239,7 @@ TEST_F(MpiFieldPieces, BinCheckpointOfThreeRankPiecesContinuesOnTwoRanksAndGathe
   }
   {
     SCOPED_TRACE("restart on 1 rank, gathered");
-    const fs::path out = copy_at_step_200(*np3_, "pieces_bin_restart_np0");
+    const fs::path out = copy_at_step(*np3_, "pieces_bin_restart_np0", 200);
     const auto r = run_case(0, "paper_bin.yaml", out, kBinSets + " --restart");
     ASSERT_EQ(r.rc, 0) << r.output;
     EXPECT_GE(expect_same_outputs(*ref_, out, {3, 3, 0, 0}), 4 * 12);
@@ -238,7 +253,7 @@ TEST_F(MpiFieldPieces, BinCheckpointOfThreeRankPiecesContinuesOnTwoRanksAndGathe
 // wrote its piece. Every rank stops with the same output error, and rank 0's piece is removed.
 TEST_F(MpiFieldPieces, APieceOneRankCannotWriteFailsEveryRankAndLeavesNoPartOfThatOutput) {
   ASSERT_EQ(np3_rc_, 0) << *np3_output_;
-  const fs::path out = copy_at_step_200(*np3_, "pieces_bin_write_failure");
+  const fs::path out = copy_at_step(*np3_, "pieces_bin_write_failure", 200);
   fs::create_directories(out / "fields_000002.r1of2.h5" / "in_the_way");
   const auto r = run_case(2, "paper_bin.yaml", out, kBinSets + " --field-files per-rank --restart");
   EXPECT_EQ(r.rc, 4) << r.output;
@@ -258,18 +273,12 @@ TEST_F(MpiFieldPieces, APieceOneRankCannotWriteFailsEveryRankAndLeavesNoPartOfTh
 
 // advect (the halo-exchanging transport on a box) on 4 ranks in per-rank pieces.
 TEST(MpiFieldPiecesAdvect, FourRankPiecesJoinToTheOneRankFieldsBitwise) {
-  const std::string sets =
-      " --set mesh.cells=[40,40,1] --set time.end_s=0.12 --set time.output_interval_s=0.04";
   const fs::path ref = scratch("pieces_advect_ref"), out = scratch("pieces_advect_np4");
-  const auto r0 = run_case(0, "advect_box.yaml", ref, sets);
+  const auto r0 = run_case(0, "advect_box.yaml", ref, kAdvectSets);
   ASSERT_EQ(r0.rc, 0) << r0.output;
-  const auto r = run_case(4, "advect_box.yaml", out, sets + " --field-files per-rank");
+  const auto r = run_case(4, "advect_box.yaml", out, kAdvectSets + " --field-files per-rank");
   ASSERT_EQ(r.rc, 0) << r.output;
-  std::vector<int> pieces;
-  expect_xdmf_resolves(out, &pieces);
-  ASSERT_GE(pieces.size(), 4u);
-  EXPECT_EQ(pieces, std::vector<int>(pieces.size(), 4));
-  EXPECT_GE(expect_same_outputs(ref, out, pieces), static_cast<int>(pieces.size()) * 2);
+  expect_pieces_of_the_reference(ref, out, 4);
   expect_piece_meshes_match(ref, out, 4);
 }
 
@@ -279,22 +288,12 @@ TEST(MpiFieldPiecesAdvect, FourRankPiecesJoinToTheOneRankFieldsBitwise) {
 // bin's columns form a chain, which METIS and blocks cut alike, so this uses the 2D box.)
 TEST(MpiFieldPiecesAdvect, RestartWithAnotherPartitionOnTheSameRankCountIsRefused) {
   const std::string sets =
-      " --set mesh.cells=[40,40,1] --set time.end_s=0.12 --set time.output_interval_s=0.04"
-      " --set checkpoint.interval_steps=20 --set checkpoint.keep=10 --field-files per-rank";
+      kAdvectSets + " --set checkpoint.interval_steps=20 --set checkpoint.keep=10 --field-files per-rank";
   const fs::path ref = scratch("pieces_advect_part_ref"), np3 = scratch("pieces_advect_part_np3");
-  ASSERT_EQ(run_case(0, "advect_box.yaml", ref, " --set mesh.cells=[40,40,1] --set time.end_s=0.12"
-                                                " --set time.output_interval_s=0.04").rc, 0);
+  ASSERT_EQ(run_case(0, "advect_box.yaml", ref, kAdvectSets).rc, 0);
   const auto r3 = run_case(3, "advect_box.yaml", np3, sets);
   ASSERT_EQ(r3.rc, 0) << r3.output;
-  auto keep_step_20 = [&](const std::string& name) {
-    const fs::path out = scratch(name);
-    fs::copy(np3, out, fs::copy_options::recursive);
-    for (const auto& e : fs::directory_iterator(out / "checkpoints"))
-      if (e.path().filename() != "checkpoint_000020.h5") fs::remove(e.path());
-    fs::remove(out / "summary.json");
-    return out;
-  };
-  const fs::path block = keep_step_20("pieces_advect_part_block");
+  const fs::path block = copy_at_step(np3, "pieces_advect_part_block", 20);
   const std::string before = slurp(block / "mesh.r1of3.h5");
   const auto rb = run_case(3, "advect_box.yaml", block, sets + " --restart", "GRANFLOW_PARTITION=block");
   EXPECT_EQ(rb.rc, 4) << rb.output;
@@ -302,12 +301,8 @@ TEST(MpiFieldPiecesAdvect, RestartWithAnotherPartitionOnTheSameRankCountIsRefuse
   EXPECT_NE(rb.output.find("--field-files gathered"), std::string::npos) << rb.output;
   EXPECT_EQ(slurp(block / "mesh.r1of3.h5"), before) << "a piece mesh of the earlier outputs was replaced";
 
-  const fs::path same = keep_step_20("pieces_advect_part_same");
+  const fs::path same = copy_at_step(np3, "pieces_advect_part_same", 20);
   const auto rs = run_case(3, "advect_box.yaml", same, sets + " --restart");
   ASSERT_EQ(rs.rc, 0) << rs.output;
-  std::vector<int> pieces;
-  expect_xdmf_resolves(same, &pieces);
-  ASSERT_GE(pieces.size(), 4u);
-  EXPECT_EQ(pieces, std::vector<int>(pieces.size(), 3));
-  EXPECT_GE(expect_same_outputs(ref, same, pieces), static_cast<int>(pieces.size()) * 2);
+  expect_pieces_of_the_reference(ref, same, 3);
 }
