@@ -317,8 +317,6 @@ std::string agreed_failure(const Comm* comm, const std::string& err) {
 
 }  // namespace
 
-const char* field_files_name(FieldFiles f) { return f == FieldFiles::PerRank ? "per-rank" : "gathered"; }
-
 FieldWriter::FieldWriter(std::string dir, const Mesh& mesh, std::string resolved_case)
     : dir_(std::move(dir)), resolved_case_(std::move(resolved_case)) {
   with_h5_errors_silenced();

@@ -51,7 +51,6 @@ void write_h5_file_atomic(const std::string& path, const std::function<void(std:
 // Blocks" gives one unstructured grid). Rank 0's memory and write time then stay those of its own
 // piece, whatever the global mesh.
 enum class FieldFiles { Gathered, PerRank };
-const char* field_files_name(FieldFiles f);  // "gathered", "per-rank"
 
 class FieldWriter {
  public:
