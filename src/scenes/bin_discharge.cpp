@@ -201,6 +201,7 @@ class BinDischargeScene : public Scene {
       dec_ = serial_decomposition(*mesh_);
     }
     topo.column_of_cell = {};
+    topo.channel = {};
     topo_ = std::move(topo);
 
     sopt_ = read_segregation_options(root.section("segregation"));

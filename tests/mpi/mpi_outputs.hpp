@@ -211,12 +211,15 @@ inline int expect_xdmf_resolves(const fs::path& dir, std::vector<int>* pieces_pe
   const std::string x = slurp(dir / "fields.xdmf");
   const std::regex item("<DataItem Dimensions=\"([0-9 ]+)\"[^>]*Format=\"HDF\">([^:<]+):([^<]+)</DataItem>");
   int refs = 0;
+  std::map<std::string, std::map<std::string, std::vector<char>>> read;
   for (auto it = std::sregex_iterator(x.begin(), x.end(), item); it != std::sregex_iterator(); ++it) {
     std::istringstream dims((*it)[1].str());
     long long n = 1;
     for (long long d; dims >> d;) n *= d;
     const fs::path file = dir / (*it)[2].str();
-    const auto bytes = datasets(file);
+    auto cached = read.find(file.string());  // every file once, however many references it has
+    if (cached == read.end()) cached = read.emplace(file.string(), datasets(file)).first;
+    const auto& bytes = cached->second;
     std::string ds = (*it)[3].str();
     if (!ds.empty() && ds[0] == '/') ds = ds.substr(1);
     const auto f = bytes.find(ds);

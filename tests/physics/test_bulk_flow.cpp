@@ -106,13 +106,24 @@ TEST(BulkFlow, ChannelDivergenceFreeWedge) {
   check_channel(m, std::sin(5.0 * M_PI / 180) / (2 * M_PI));
 }
 
-TEST(BulkFlow, ChannelDivergenceFreeCylinder) {
+namespace {
+
+// A small O-grid cylinder bin (n_core 4, n_ring 8, 12 layers) and the fraction of the paper's
+// full bin it is (its sector for the outlet rate).
+CylinderBinSpec small_cylinder_spec() {
   CylinderBinSpec c;
   c.n_core = 4;
   c.n_ring = 8;
   c.nz = 12;
-  Mesh m = build_mesh(cylinder_bin_source(c));
-  check_channel(m, m.total_volume() / (M_PI * 0.275 * 0.275 * 0.77));
+  return c;
+}
+Real full_bin_sector(const Mesh& m) { return m.total_volume() / (M_PI * 0.275 * 0.275 * 0.77); }
+
+}  // namespace
+
+TEST(BulkFlow, ChannelDivergenceFreeCylinder) {
+  Mesh m = build_mesh(cylinder_bin_source(small_cylinder_spec()));
+  check_channel(m, full_bin_sector(m));
 }
 
 // The column topology of a 3D bin: every cell in exactly one column of nz cells, the tree's roots
@@ -120,13 +131,10 @@ TEST(BulkFlow, ChannelDivergenceFreeCylinder) {
 // (its height is a sum up the column) and balances the cells within 1 % and two columns (block: one column); METIS
 // also balances the channel columns' cells (a second constraint: they carry the channel kernels).
 TEST(BulkFlow, ColumnPartitionKeepsColumnsWholeAndBalanced) {
-  CylinderBinSpec c;
-  c.n_core = 4;
-  c.n_ring = 8;
-  c.nz = 12;
+  const CylinderBinSpec c = small_cylinder_spec();
   Mesh m = build_mesh(cylinder_bin_source(c));
   KinematicOptions o;
-  const ColumnTopology topo = build_column_topology(m, o, m.total_volume() / (M_PI * 0.275 * 0.275 * 0.77));
+  const ColumnTopology topo = build_column_topology(m, o, full_bin_sector(m));
   const Index ncol = topo.columns();
   ASSERT_EQ(static_cast<Index>(topo.column_of_cell.size()), m.n_owned);
   EXPECT_EQ(ncol * c.nz, m.n_owned);

@@ -117,7 +117,8 @@ ColumnTopology build_column_topology(const Mesh& mesh, const KinematicOptions& o
   auto hcc = Kokkos::create_mirror_view_and_copy(HostMemSpace(), mesh.cell_centroid);
   auto hfn = Kokkos::create_mirror_view_and_copy(HostMemSpace(), mesh.face_normal);
   std::vector<Real> cx(na), cy(na), dch(na, 1e300);
-  std::vector<int> is_ch(na, 0);
+  std::vector<char>& is_ch = topo.channel;
+  is_ch.assign(na, 0);
   for (Index k = 0; k < na; ++k) {
     const Index b = acells[aoff[k]];
     cx[k] = hcc(b, 0);
@@ -215,18 +216,17 @@ ColumnTopology ColumnTopology::unpack(const std::string& bytes) {
 }
 
 std::vector<int> column_partition(const Mesh& whole, const ColumnTopology& topo, int nparts, PartitionMethod method) {
-  // The channel columns (those standing on an outlet face) carry kernels of their own: the
-  // channel flux runs up each of them, the cell velocity and the divergence check work on their
-  // cells. Their cells are balanced as a second constraint, so that the channel is split over the
-  // ranks instead of landing on one, which would then work through those kernels alone.
-  auto fc = Kokkos::create_mirror_view_and_copy(HostMemSpace(), whole.face_cells);
+  // The channel columns carry kernels of their own: the channel flux runs up each of them, the
+  // cell velocity and the divergence check work on their cells. Their cells are balanced as a
+  // second constraint, so that the channel is split over the ranks instead of landing on one,
+  // which would then work through those kernels alone.
+  if (topo.channel.size() != static_cast<std::size_t>(topo.columns()))
+    throw Error("column_partition: the topology has no channel flags (built on another rank?)");
   std::vector<Index> channel_cells(static_cast<std::size_t>(topo.columns()), 0);
-  std::vector<char> channel(static_cast<std::size_t>(topo.columns()), 0);
-  for (Index f : topo.outlet_faces) channel[topo.column_of_cell[fc(f, 0)]] = 1;
   Index n_channel = 0;
-  for (char ch : channel) n_channel += ch;
+  for (char ch : topo.channel) n_channel += ch;
   for (Index k : topo.column_of_cell)
-    if (channel[k]) ++channel_cells[k];
+    if (topo.channel[k]) ++channel_cells[k];
   // A channel of a few columns (a wedge's one or two) cannot be shared out: cells alone then.
   if (n_channel < 4 * nparts) channel_cells.clear();
   return partition_groups(whole, topo.column_of_cell, topo.columns(), nparts, method, channel_cells);

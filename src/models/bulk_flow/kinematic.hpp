@@ -69,6 +69,7 @@ struct ColumnTopology {
   std::vector<Real> outlet_weight;             // per outlet face: A_f exp(-r^2 / r_o^2) (or A_f)
   Real weight_sum = 0;                         // sum of outlet_weight in face order
   std::vector<Index> column_of_cell;           // per cell of the whole mesh (not broadcast)
+  std::vector<char> channel;                   // per column: holds channel cells (not broadcast)
   Index columns() const { return static_cast<Index>(bottom_cell.size()); }
   std::string pack() const;                    // without column_of_cell
   static ColumnTopology unpack(const std::string& bytes);
