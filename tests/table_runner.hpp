@@ -4,7 +4,6 @@
 #pragma once
 
 #include <gtest/gtest.h>
-#include <sys/wait.h>
 #include <unistd.h>
 #include <yaml-cpp/yaml.h>
 
@@ -16,6 +15,8 @@
 #include <stdexcept>
 #include <string>
 #include <vector>
+
+#include "io/process.hpp"
 
 namespace granflow_tables {
 
@@ -51,26 +52,24 @@ struct RunResult {
   std::string out;      // stdout and stderr together
 };
 
-inline std::string quote(const std::string& s) { return "'" + replace_all(s, "'", "'\\''") + "'"; }
-
-// Runs `granflow <args>` under `timeout`; a hang counts as a failure of the row, not of the suite.
+// Runs `granflow <args>` (no shell: an argument vector) with a time limit; a hang counts as a
+// failure of the row, not of the suite.
 inline RunResult run_granflow(const std::vector<std::string>& args, int limit_s = 120) {
-  std::string cmd = "timeout -k 5 " + std::to_string(limit_s) + " " + quote(GRANFLOW_BINARY);
-  for (const auto& a : args) cmd += " " + quote(a);
-  cmd += " 2>&1";
+  granflow::ProcessOptions opt;
+  opt.timeout_s = limit_s;
+  opt.max_output = 4u << 20;
+  const granflow::ProcessResult p = granflow::run_program(GRANFLOW_BINARY, args, opt);
+  if (!p.start_error.empty()) throw std::runtime_error(std::string("cannot start ") + GRANFLOW_BINARY + ": " + p.start_error);
   RunResult r;
-  FILE* p = popen(cmd.c_str(), "r");
-  if (!p) throw std::runtime_error("popen failed");
-  char buf[4096];
-  while (fgets(buf, sizeof buf, p)) r.out += buf;
-  const int st = pclose(p);
-  if (WIFSIGNALED(st)) {
+  r.out = p.output;
+  if (p.timed_out) {
+    r.timed_out = true;
+    r.rc = 124;
+  } else if (p.signal != 0) {
     r.signaled = true;
-    r.rc = 128 + WTERMSIG(st);
+    r.rc = 128 + p.signal;
   } else {
-    r.rc = WIFEXITED(st) ? WEXITSTATUS(st) : 255;
-    if (r.rc == 124) r.timed_out = true;
-    if (r.rc > 128) r.signaled = true;  // the shell's report of a signalled child
+    r.rc = p.exit_code;
   }
   return r;
 }

@@ -18,6 +18,7 @@
 #include "core/types.hpp"
 #include "io/case.hpp"
 #include "io/output.hpp"
+#include "io/process.hpp"
 #include "scenes/scene.hpp"
 
 #ifndef GRANFLOW_VERSION
@@ -100,19 +101,47 @@ Loaded load_case_here(const std::string& path, const std::vector<std::string>& o
   return l;
 }
 
+// The scene's figure script, by Debian's python3 (it carries matplotlib/h5py; a python3 earlier
+// on PATH may not), without a shell, in isolated mode (-I: no PYTHON* variables, no user site),
+// under a time and memory limit, in a private temporary folder (its working folder, TMPDIR and
+// matplotlib's cache) that is removed afterwards. The figures it writes are recorded in the run
+// folder's manifest.
 int run_figures(const std::string& script, const std::string& out_dir) {
   const fs::path p = fs::path(GRANFLOW_CASES_DIR) / script;
-  if (!fs::exists(p)) {
+  std::error_code ec;
+  if (!fs::is_regular_file(p, ec)) {
     spdlog::warn("figure script {} not found; no figures made", p.string());
     return 1;
   }
-  // Debian's interpreter carries python3-matplotlib/h5py; a python3 earlier on PATH may not.
-  const std::string py = fs::exists("/usr/bin/python3") ? "/usr/bin/python3" : "python3";
-  const std::string cmd = py + " '" + p.string() + "' '" + out_dir + "'";
-  spdlog::info("figures: {}", cmd);
-  const int rc = std::system(cmd.c_str());
-  if (rc != 0) spdlog::warn("figure script failed (exit {}); the run's data are complete", rc);
-  return rc;
+  const std::string py = find_executable(fs::exists("/usr/bin/python3", ec) ? "/usr/bin/python3" : "python3");
+  if (py.empty()) {
+    spdlog::warn("python3 not found; no figures made (the run's data are complete)");
+    return 1;
+  }
+  const std::string out_abs = fs::absolute(out_dir, ec).lexically_normal().string();
+  ProcessResult r;
+  ProcessOptions opt;
+  opt.timeout_s = 600;
+  opt.memory_bytes = 8ull << 30;
+  try {
+    TempDir tmp("granflow-figures-");
+    opt.cwd = tmp.path();
+    opt.env = {{"TMPDIR", tmp.path()}, {"MPLCONFIGDIR", tmp.path()}, {"MPLBACKEND", "Agg"}};
+    spdlog::info("figures: {} {}", p.string(), out_abs);
+    const auto before = output_tree_files();
+    r = run_program(py, {"-I", fs::absolute(p, ec).string(), out_abs}, opt);
+    record_new_outputs(before);
+  } catch (const Error& e) {
+    spdlog::warn("figures not made: {}; the run's data are complete", e.what());
+    return 1;
+  }
+  if (!r.ok()) {
+    spdlog::warn("figure script failed ({}); the run's data are complete{}", r.describe(opt.timeout_s),
+                 r.output.empty() ? std::string() : "; its last output:\n" + r.output.substr(r.output.size() > 2000 ? r.output.size() - 2000 : 0));
+    return 1;
+  }
+  if (!r.output.empty()) std::cout << r.output << std::flush;
+  return 0;
 }
 
 // Whether the failure being handled was raised on every rank alike (set by report()).

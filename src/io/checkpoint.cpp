@@ -622,6 +622,7 @@ std::optional<Checkpoint> Checkpointer::newest_valid() {
     } catch (const CheckpointCorrupt& e) {
       std::error_code ec;
       fs::rename(it->second, it->second + ".corrupt", ec);
+      if (!ec) record_output(it->second + ".corrupt");
       spdlog::warn("checkpoint {} is unusable ({}); {}; trying the previous one", it->second, e.what(),
                    ec ? "left in place" : "renamed to *.corrupt");
       continue;
@@ -683,9 +684,11 @@ std::optional<Checkpoint> Checkpointer::restore() {
 
 std::string Checkpointer::write_file(long step, double time, const CheckpointState& s) {
   std::error_code ec;
-  fs::create_directories(dir_, ec);
-  if (ec || !fs::is_directory(dir_, ec))
-    throw OutputError(dir_ + ": cannot create the checkpoint folder" + (ec ? ": " + ec.message() : std::string()));
+  try {
+    prepare_output_subdir(dir_);  // a real folder inside the run folder, never a link
+  } catch (const OutputError& e) {
+    throw OutputError(dir_ + ": cannot create the checkpoint folder: " + e.what());
+  }
   char name[64];
   std::snprintf(name, sizeof(name), "checkpoint_%06ld.h5", step);
   const std::string path = join_path(dir_, name);
@@ -699,8 +702,9 @@ std::string Checkpointer::write_file(long step, double time, const CheckpointSta
   }
   auto list = list_checkpoints(dir_);
   while (list.size() > static_cast<std::size_t>(opt_.keep)) {
-    fs::remove(list.front().second, ec);
-    if (ec) spdlog::warn("cannot remove old checkpoint {}: {}", list.front().second, ec.message());
+    if (!remove_output(list.front().second))
+      spdlog::warn("old checkpoint {} not removed (not listed in the run folder's manifest, or in use)",
+                   list.front().second);
     list.erase(list.begin());
   }
   spdlog::debug("checkpoint {} (step {}, t = {} s)", path, step, time);

@@ -130,11 +130,7 @@ void write_h5_file_atomic(const std::string& path, const std::function<void(std:
     std::filesystem::remove(tmp, ec);
     throw OutputError(path + ": " + what + ": " + std::strerror(err));
   };
-  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
-  if (fd < 0) {
-    const int err = errno;
-    throw OutputError(path + ": cannot create the file (is the folder writable?): " + std::strerror(err));
-  }
+  const int fd = create_temp_file(tmp, path);  // never opens through a link
   std::size_t done = 0;
   while (done < image.size()) {
     const ssize_t w = ::write(fd, image.data() + done, image.size() - done);
@@ -471,8 +467,7 @@ void FieldWriter::restore_history(std::vector<double> times, std::vector<std::ve
         int k = -1;
         const bool field_file = n.rfind("fields_", 0) == 0 && n.size() > 16 && n.compare(n.size() - 3, 3, ".h5") == 0;
         if (field_file && std::sscanf(n.c_str() + 7, "%6d", &k) == 1 && k >= static_cast<int>(times_.size())) {
-          std::error_code rec;
-          std::filesystem::remove(e.path(), rec);
+          remove_output(e.path().string());  // only what a run wrote (the folder's manifest lists it)
         }
       }
       for (int p : pieces_) load_grids(p);
@@ -525,9 +520,13 @@ void FieldWriter::write_xdmf() {
     // One output of R pieces: a spatial collection (its time applies to every piece).
     x << "   <Grid Name=\"" << step << "\" GridType=\"Collection\" CollectionType=\"Spatial\">\n"
       << "    <Time Value=\"" << times_[k] << "\"/>\n";
-    for (int r = 0; r < p; ++r)
+    for (int r = 0; r < p; ++r) {
       uniform("    ", step + "_piece_" + std::to_string(r), g[static_cast<std::size_t>(r)], mesh_file(r, p),
               field_file(static_cast<int>(k), r, p), names_[k], nullptr);
+      // Pieces other ranks wrote: the run folder's manifest lists them too (rank 0 keeps it).
+      record_output(join_path(dir_, mesh_file(r, p)));
+      record_output(join_path(dir_, field_file(static_cast<int>(k), r, p)));
+    }
     x << "   </Grid>\n";
   }
   x << "  </Grid>\n </Domain>\n</Xdmf>\n";

@@ -1,24 +1,22 @@
 // gmsh .geo -> MeshSource through the gmsh CLI in a private temporary folder.
 #include "io/gmsh_geo.hpp"
 
-#include <fcntl.h>
-#include <spawn.h>
 #include <sys/stat.h>
-#include <sys/wait.h>
-#include <unistd.h>
 
+#include <algorithm>
+#include <cctype>
 #include <cerrno>
-#include <cstdlib>
 #include <cstring>
 #include <deque>
 #include <filesystem>
 #include <fstream>
+#include <memory>
+#include <set>
 #include <sstream>
 
 #include "core/error.hpp"
 #include "core/gmsh_reader.hpp"
-
-extern char** environ;
+#include "io/process.hpp"
 
 namespace granflow {
 
@@ -26,33 +24,8 @@ namespace fs = std::filesystem;
 
 namespace {
 
-// A folder made by mkdtemp and removed (with everything in it) when this goes out of scope.
-class TempDir {
- public:
-  TempDir() {
-    std::error_code ec;
-    fs::path base = fs::temp_directory_path(ec);
-    if (ec) base = "/tmp";
-    // mkdtemp replaces the six trailing template characters with a unique suffix.
-    std::string tmpl = (base / ("granflow-gmsh-" + std::string(6, 'X'))).string();
-    if (!::mkdtemp(tmpl.data()))
-      throw MeshError("cannot create a temporary folder under " + base.string() + " for gmsh: " + std::strerror(errno));
-    path_ = tmpl;
-  }
-  ~TempDir() {
-    std::error_code ec;
-    fs::remove_all(path_, ec);
-  }
-  TempDir(const TempDir&) = delete;
-  TempDir& operator=(const TempDir&) = delete;
-  const fs::path& path() const { return path_; }
-
- private:
-  fs::path path_;
-};
-
-std::string last_lines(const fs::path& log, std::size_t n) {
-  std::ifstream in(log);
+std::string last_lines(const std::string& log, std::size_t n) {
+  std::istringstream in(log);
   std::deque<std::string> lines;
   for (std::string l; std::getline(in, l);) {
     if (l.empty()) continue;
@@ -60,7 +33,7 @@ std::string last_lines(const fs::path& log, std::size_t n) {
     if (lines.size() > n) lines.pop_front();
   }
   std::string out;
-  for (const auto& l : lines) out += "\n    " + l;
+  for (const auto& l : lines) out += "\n    " + l.substr(0, 300);
   return out;
 }
 
@@ -71,79 +44,168 @@ std::string number_text(double v) {
   return os.str();
 }
 
+std::string lower(std::string s) {
+  for (char& c : s) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return s;
+}
+
+// A .geo script is read whole (the policy scan needs it): a regular file of at most this size.
+constexpr std::uintmax_t kMaxGeoBytes = 16u << 20;
+
+std::string read_geo(const std::string& path) {
+  struct stat st {};
+  if (::stat(path.c_str(), &st) != 0) throw MeshError("cannot read '" + path + "': " + std::strerror(errno));
+  if (!S_ISREG(st.st_mode)) throw MeshError("'" + path + "' is not a regular file");
+  if (static_cast<std::uintmax_t>(st.st_size) > kMaxGeoBytes)
+    throw MeshError("'" + path + "' is " + std::to_string(st.st_size) + " bytes; a .geo script may have at most " +
+                    std::to_string(kMaxGeoBytes) + " bytes");
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw MeshError("cannot read '" + path + "'");
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
 }  // namespace
 
-std::string find_executable(const std::string& name) {
-  auto runnable = [](const fs::path& p) {
-    std::error_code ec;
-    return fs::is_regular_file(p, ec) && ::access(p.c_str(), X_OK) == 0;
+std::string check_geo_script(const std::string& text) {
+  // Commands (compared without case, so no spelling slips through) and what each would do.
+  static const std::vector<std::pair<std::string, std::string>> kCommands{
+      {"systemcall", "runs a program"},         {"nonblockingsystemcall", "runs a program"},
+      {"onelabrun", "runs a program"},          {"sendtoserver", "talks to another program"},
+      {"include", "reads another file"},        {"merge", "reads another file"},
+      {"mergewithboundingbox", "reads another file"}, {"shapefromfile", "reads another file"},
+      {"save", "writes a file"},                {"print", "writes a file"},
+      {"createdir", "creates a folder"},        {"plugin", "runs a plugin (plugins can write files)"},
+      {"sleep", "stalls gmsh"}};
+  static const std::set<std::string> kRefusedCategories{"General", "Print", "Solver", "PostProcessing", "View"};
+  static const std::set<std::string> kGeneralAllowed{"Terminal", "Verbosity", "NumThreads", "ExpertMode"};
+  struct Tok {
+    std::string text;  // identifier, or one punctuation character
+    int line;
+    bool ident;
   };
-  if (name.empty()) return "";
-  if (name.find('/') != std::string::npos) return runnable(name) ? name : "";
-  const char* path = std::getenv("PATH");
-  std::stringstream ss(path ? path : "/usr/local/bin:/usr/bin:/bin");
-  for (std::string dir; std::getline(ss, dir, ':');) {
-    if (dir.empty()) dir = ".";
-    const fs::path p = fs::path(dir) / name;
-    if (runnable(p)) return p.string();
+  std::vector<Tok> toks;
+  int line = 1;
+  const std::size_t n = text.size();
+  for (std::size_t i = 0; i < n;) {
+    const char c = text[i];
+    if (c == '\n') {
+      ++line;
+      ++i;
+    } else if (c == '/' && i + 1 < n && text[i + 1] == '/') {
+      while (i < n && text[i] != '\n') ++i;
+    } else if (c == '/' && i + 1 < n && text[i + 1] == '*') {
+      i += 2;
+      while (i + 1 < n && !(text[i] == '*' && text[i + 1] == '/')) line += text[i++] == '\n';
+      i += 2;
+    } else if (c == '"') {
+      toks.push_back({"\"", line, false});
+      for (++i; i < n && text[i] != '"'; ++i) {
+        if (text[i] == '\\' && i + 1 < n) ++i;
+        line += text[i] == '\n';
+      }
+      ++i;
+    } else if (std::isalpha(static_cast<unsigned char>(c)) || c == '_') {
+      std::size_t j = i;
+      while (j < n && (std::isalnum(static_cast<unsigned char>(text[j])) || text[j] == '_')) ++j;
+      toks.push_back({text.substr(i, j - i), line, true});
+      i = j;
+    } else if (std::isspace(static_cast<unsigned char>(c))) {
+      ++i;
+    } else {
+      toks.push_back({std::string(1, c), line, false});
+      ++i;
+    }
+  }
+  auto at = [&](std::size_t k) -> const Tok* { return k < toks.size() ? &toks[k] : nullptr; };
+  auto where = [](const Tok& t) { return "line " + std::to_string(t.line) + ": "; };
+  for (std::size_t k = 0; k < toks.size(); ++k) {
+    const Tok& t = toks[k];
+    if (!t.ident) continue;
+    const bool field = k > 0 && toks[k - 1].text == ".";  // an option's name after "Category."
+    if (field) continue;
+    const std::string lt = lower(t.text);
+    for (const auto& [cmd, what] : kCommands)
+      if (lt == cmd) return where(t) + "'" + t.text + "' " + what;
+    const Tok* next = at(k + 1);
+    if (kRefusedCategories.count(t.text) && next && (next->text == "." || next->text == "[")) {
+      const Tok* name = at(k + 2);
+      if (t.text == "General" && next->text == "." && name && name->ident && kGeneralAllowed.count(name->text)) continue;
+      return where(t) + "sets the option " + t.text + (next->text == "." && name && name->ident ? "." + name->text : "") +
+             " (only Mesh.*, Geometry.* and General.Terminal/Verbosity/NumThreads/ExpertMode may be set)";
+    }
+    if (lt == "printf" && next && next->text == "(") {
+      int depth = 0;
+      std::size_t m = k + 1;
+      for (; m < toks.size(); ++m) {
+        if (toks[m].text == "(") ++depth;
+        if (toks[m].text == ")" && --depth == 0) break;
+      }
+      const Tok* after = at(m + 1);
+      if (after && after->text == ">") return where(t) + "'Printf(...) >' writes a file";
+    }
   }
   return "";
 }
 
 MeshSource mesh_geo_with_gmsh(const GeoMeshRequest& req) {
+  std::error_code ec;
+  // Absolute, so a file name starting with '-' is never read as an option of gmsh.
+  const std::string geo = fs::absolute(req.geo_path, ec).lexically_normal().string();
+  if (!req.trusted) {
+    const std::string refused = check_geo_script(read_geo(geo));
+    if (!refused.empty())
+      throw MeshError("'" + req.geo_path + "' " + refused +
+                      "; granflow refuses .geo scripts that run programs, read or write other files or set options "
+                      "outside Mesh and Geometry, unless the case sets mesh.geo_trusted: true (README, Gmsh .geo "
+                      "scripts)");
+  }
   const std::string exe = find_executable(req.gmsh);
   if (exe.empty())
     throw MeshError("cannot mesh '" + req.geo_path + "': the gmsh program '" + req.gmsh +
                     "' was not found (install the Debian package gmsh, e.g. bash .ci/install-deps.sh, or give "
                     "mesh.gmsh_executable; or mesh the .geo yourself and give the .msh as mesh.file)");
-  TempDir tmp;
-  const fs::path msh = tmp.path() / "mesh.msh", log = tmp.path() / "gmsh.log";
+  std::unique_ptr<TempDir> tmp;
+  try {
+    tmp = std::make_unique<TempDir>("granflow-gmsh-");
+  } catch (const Error& e) {
+    throw MeshError("cannot mesh '" + req.geo_path + "': " + e.what());
+  }
+  const fs::path msh = fs::path(tmp->path()) / "mesh.msh";
   // A plain argument vector (no shell): file names and values are passed through unchanged.
-  std::vector<std::string> args{exe, "-3", "-format", "msh41", "-string", "Mesh.Binary = 0;", "-nt", "1", req.geo_path,
+  std::vector<std::string> args{"-3", "-format", "msh41", "-string", "Mesh.Binary = 0;", "-nt", "1", geo,
                                 "-o", msh.string()};
   for (const auto& [name, value] : req.numbers) {
     args.push_back("-setnumber");
     args.push_back(name);
     args.push_back(number_text(value));
   }
-  std::vector<char*> argv;
-  for (auto& a : args) argv.push_back(a.data());
-  argv.push_back(nullptr);
-
-  posix_spawn_file_actions_t fa;
-  posix_spawn_file_actions_init(&fa);
-  posix_spawn_file_actions_addopen(&fa, STDIN_FILENO, "/dev/null", O_RDONLY, 0);
-  posix_spawn_file_actions_addopen(&fa, STDOUT_FILENO, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0600);
-  posix_spawn_file_actions_adddup2(&fa, STDOUT_FILENO, STDERR_FILENO);
-  pid_t pid = 0;
-  const int rc = ::posix_spawn(&pid, exe.c_str(), &fa, nullptr, argv.data(), environ);
-  posix_spawn_file_actions_destroy(&fa);
-  if (rc != 0) throw MeshError("cannot mesh '" + req.geo_path + "': starting " + exe + " failed: " + std::strerror(rc));
-  int status = 0;
-  while (::waitpid(pid, &status, 0) < 0) {
-    if (errno != EINTR) throw MeshError("cannot mesh '" + req.geo_path + "': waiting for gmsh failed: " + std::strerror(errno));
-  }
-  std::error_code ec;
-  const bool ok = WIFEXITED(status) && WEXITSTATUS(status) == 0;
+  ProcessOptions opt;
+  opt.timeout_s = req.timeout_s;
+  opt.memory_bytes = static_cast<std::uint64_t>(req.memory_mb * 1048576.0);
+  opt.file_bytes = opt.memory_bytes;  // its mesh file is read back into memory whole
+  opt.cwd = tmp->path();
+  // Its home and temporary folder are the private folder: no ~/.gmshrc read, no options saved.
+  opt.env = {{"HOME", tmp->path()}, {"TMPDIR", tmp->path()}};
+  const ProcessResult run = run_program(exe, args, opt);
+  if (!run.start_error.empty())
+    throw MeshError("cannot mesh '" + req.geo_path + "': starting " + exe + " failed: " + run.start_error);
   // gmsh 4.8 reports some script errors (Error(...), a failed transfinite volume) and still exits
   // with 0: its log's "Error" lines count as a failure too.
   std::string errors;
   {
-    std::ifstream in(log);
+    std::istringstream in(run.output);
     for (std::string l; std::getline(in, l);)
-      if (l.rfind("Error", 0) == 0 && errors.size() < 2000) errors += "\n    " + l;
+      if (l.rfind("Error", 0) == 0 && errors.size() < 2000) errors += "\n    " + l.substr(0, 300);
   }
   const bool logged_error = !errors.empty();
-  if (!ok || logged_error || !fs::is_regular_file(msh, ec) || fs::file_size(msh, ec) == 0) {
+  if (!run.ok() || logged_error || !fs::is_regular_file(msh, ec) || fs::file_size(msh, ec) == 0) {
     std::ostringstream os;
-    os << "gmsh could not mesh '" << req.geo_path << "' (";
-    if (WIFEXITED(status))
-      os << "exit status " << WEXITSTATUS(status);
-    else if (WIFSIGNALED(status))
-      os << "killed by signal " << WTERMSIG(status);
-    os << ")";
+    os << "gmsh could not mesh '" << req.geo_path << "' (" << run.describe(req.timeout_s) << ")";
+    if (run.timed_out) os << "; raise mesh.gmsh_timeout_s if the mesh really takes longer";
     if (logged_error) os << "; its errors:" << errors;
-    os << "; last lines of its output:" << last_lines(log, 4);
+    os << "; last lines of its output:" << last_lines(run.output, 4);
     throw MeshError(os.str());
   }
   std::ifstream in(msh, std::ios::binary);

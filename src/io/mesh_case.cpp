@@ -113,6 +113,9 @@ MeshRequest read_mesh_request(const CaseNode& m, std::size_t bytes_per_cell) {
     GeoMeshRequest g;
     g.geo_path = m.existing_path("file");
     g.gmsh = m.string("gmsh_executable", "gmsh");
+    g.trusted = m.boolean("geo_trusted", false);
+    g.timeout_s = m.number("gmsh_timeout_s", 30.0, Range{0.0, 86400.0, true, false});
+    g.memory_mb = m.number("gmsh_memory_mb", 8192.0, Range::between(64.0, 1048576.0));
     const CaseNode p = m.section("geo_parameters");
     for (const std::string& k : p.keys()) {
       if (!is_identifier(k))
@@ -129,6 +132,8 @@ MeshRequest read_mesh_request(const CaseNode& m, std::size_t bytes_per_cell) {
   } else if (type == "gmsh") {
     if (m.has("geo_parameters")) m.fail("geo_parameters", "applies to a .geo mesh.file only (this one is a .msh)");
     if (m.has("gmsh_executable")) m.fail("gmsh_executable", "applies to a .geo mesh.file only (this one is a .msh)");
+    for (const char* k : {"geo_trusted", "gmsh_timeout_s", "gmsh_memory_mb"})
+      if (m.has(k)) m.fail(k, "applies to a .geo mesh.file only (this one is a .msh)");
     const std::string path = m.existing_path("file");
     std::error_code ec;
     const double size = static_cast<double>(std::filesystem::file_size(path, ec));

@@ -1,5 +1,13 @@
 // Output folder handling and atomic file writes (temp file + rename): an interrupted run never
 // leaves a half-written file under its final name. Also the CSV monitor table and summary.json.
+//
+// The run folder is a boundary. A run writes only inside it, never through a symbolic link (the
+// folder is refused if any entry below it is a link; temporaries are created with O_EXCL |
+// O_NOFOLLOW and renamed, which replaces a link at the final name rather than writing through
+// it). It keeps a manifest, .granflow_run.json, of every file and folder it wrote (relative
+// paths), and deletes only what a manifest lists: --overwrite removes the previous run's files
+// and leaves anything else, --restart continues only a folder that has a manifest, and a
+// non-empty folder without one is never used.
 #pragma once
 
 #include <functional>
@@ -22,12 +30,33 @@ void write_json_atomic(const std::string& path, const Json& j);
 // Renames a finished temporary file (e.g. an HDF5 file written by the HDF5 library) into place.
 void commit_temp_file(const std::string& tmp, const std::string& path);
 std::string temp_name(const std::string& path);
+// Creates `tmp` for writing (O_CREAT | O_EXCL | O_NOFOLLOW, mode 0644; a stale regular file of
+// that name is replaced, anything else is refused) and returns the descriptor. Throws OutputError.
+int create_temp_file(const std::string& tmp, const std::string& path);
 
-// Prepares the run folder. A folder that already holds a previous run (summary.json, fields or
-// checkpoints) is refused unless `overwrite`; then its previous outputs are removed first. With
-// `restart` the previous run is kept (its checkpoints are what the run continues from); only
-// temporary files an interrupted run left behind (*.tmp.*) are removed.
+// Prepares the run folder and makes it this process's active run (the manifest's owner). A new
+// or empty folder is used as it is. A folder with a manifest holds a previous run: refused unless
+// `overwrite` (the files and folders the manifest lists are removed, nothing else) or `restart`
+// (kept; only the temporaries an interrupted run left and its summary.json are removed). A
+// non-empty folder without a manifest, a folder that is (or contains) a symbolic link, or a path
+// that is not a folder is refused. Throws OutputError naming the folder or entry.
 void prepare_output_dir(const std::string& dir, bool overwrite, bool restart = false);
+// A folder inside the active run folder (a process-chain stage, checkpoints/): made if missing,
+// every component a real folder (never a link), recorded in the manifest; with `clear`, the files
+// the manifest lists below it are removed. Throws OutputError.
+void prepare_output_subdir(const std::string& dir, bool clear = false);
+// Records a file written inside the active run folder (commit_temp_file does this itself; the
+// field writer records the pieces other ranks wrote). Paths outside it are ignored.
+void record_output(const std::string& path);
+// Removes `path` if the manifest lists it (a file this run or the previous one wrote): returns
+// whether it was removed. Never follows a link.
+bool remove_output(const std::string& path);
+// The regular files below the active run folder (relative paths), and recording the ones that
+// appeared since: for what an external program (the figure scripts) wrote there.
+std::vector<std::string> output_tree_files();
+void record_new_outputs(const std::vector<std::string>& before);
+// Forgets the active run folder (the next prepare_output_dir starts another).
+void end_output_run();
 std::string join_path(const std::string& dir, const std::string& name);
 
 // monitors.csv: one row per output time, rewritten atomically each time a row is added.

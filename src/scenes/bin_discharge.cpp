@@ -542,11 +542,12 @@ class BinDischargeScene : public Scene {
       auto hc = Kokkos::create_mirror_view_and_copy(HostMemSpace(), flow.channel_cells());
       auto hg = Kokkos::create_mirror_view_and_copy(HostMemSpace(), flow.shear_rate());
       auto hq = Kokkos::create_mirror_view_and_copy(HostMemSpace(), q);
-      std::ofstream os(join_path(ctx.out_dir, "debug_cells.csv"));
-      os << "cell,r,z,phi,e,state,channel,gdot,c0\n";
-      for (Index c = 0; c < m.n_owned; ++c)
-        os << c << "," << radius(c) << "," << m.cell_centroid_host(c, 2) << "," << hp(c) << "," << he(c) << "," << hs(c)
-           << "," << hc(c) << "," << hg(c) << "," << (hp(c) > 0 ? hq(c, 0) / hp(c) : 0.0) << "\n";
+      write_file_atomic(join_path(ctx.out_dir, "debug_cells.csv"), [&](std::ostream& os) {
+        os << "cell,r,z,phi,e,state,channel,gdot,c0\n";
+        for (Index c = 0; c < m.n_owned; ++c)
+          os << c << "," << radius(c) << "," << m.cell_centroid_host(c, 2) << "," << hp(c) << "," << he(c) << ","
+             << hs(c) << "," << hc(c) << "," << hg(c) << "," << (hp(c) > 0 ? hq(c, 0) / hp(c) : 0.0) << "\n";
+      });
     }
 
     // Post-processing.
@@ -965,14 +966,15 @@ class BinDischargeScene : public Scene {
     const double r0 = geo_.r_o + 0.15 * (geo_.R - geo_.r_o), r1 = geo_.R - 0.1 * (geo_.R - geo_.r_o);
     if (!csv.empty() && Comm::world().root()) {
       // Final material height per ring next to the 32-degree cone from the orifice edge.
-      std::ofstream os(csv);
-      os << "r_m,height_m,repose_cone_height_m\n";
-      const double tr = std::tan(repose_deg_ * kPi / 180.0);
-      for (int b = 0; b < nb; ++b)
-        if (vol[b] > 0) {
-          const double r = rr[b] / vol[b];
-          os << r << "," << mat[b] / vol[b] * geo_.H << "," << std::max(0.0, r - geo_.r_o) * tr << "\n";
-        }
+      write_file_atomic(csv, [&](std::ostream& os) {
+        os << "r_m,height_m,repose_cone_height_m\n";
+        const double tr = std::tan(repose_deg_ * kPi / 180.0);
+        for (int b = 0; b < nb; ++b)
+          if (vol[b] > 0) {
+            const double r = rr[b] / vol[b];
+            os << r << "," << mat[b] / vol[b] * geo_.H << "," << std::max(0.0, r - geo_.r_o) * tr << "\n";
+          }
+      });
     }
     double sx = 0, sy = 0, sxx = 0, sxy = 0;
     int n = 0;

@@ -117,7 +117,7 @@ class ProcessChain : public Scene {
         g.file->check_unknown_keys();
       }
       const std::string sub = join_path(ctx.out_dir, g.key);
-      prepare_output_dir(sub, true);
+      prepare_output_subdir(sub, true);  // inside the chain's run folder; the stage's earlier files removed
       RunContext sc = ctx;
       sc.out_dir = sub;
       sc.restart = false;  // each stage folder was just cleared: a chain runs again from its start

@@ -211,3 +211,18 @@ cases:
   - {id: hopper_outlet_does_not_fit, category: geometry, base: hopper, set: [mesh.orifice_diameter_m=0.05], expect: [mesh.orifice_diameter_m, does not fit]}
   - {id: hopper_wall_friction_out_of_range, category: size, base: hopper, set: [material.wall_friction_angle_deg=75], expect: [material.wall_friction_angle_deg]}
   - {id: msh_with_geo_parameters, category: unknown_key, base: bin_gmsh, set: ["mesh.geo_parameters={n_core: 2}"], expect: [mesh.geo_parameters, .geo mesh.file only]}
+
+  # ---- issue 16: external programs and .geo scripts (root causes 1 and 2) ----------------------
+  # A .geo is a program: scripts that run programs, read or write other files or set options
+  # outside Mesh/Geometry are refused before gmsh starts (mesh.geo_trusted: true opts in), and gmsh
+  # runs under mesh.gmsh_timeout_s / mesh.gmsh_memory_mb. Symlinks, manifests and the figure step:
+  # tests/unit/test_run_folder.cpp; the process runner: tests/unit/test_process.cpp.
+  - {id: r2_geo_systemcall, category: mesh_file, base: hopper, set: ["mesh.file=@DATA@/hostile/geo_systemcall.geo"], expect: [mesh.file, geo_systemcall.geo, "line 2", "'SystemCall' runs a program", mesh.geo_trusted]}
+  - {id: r2_geo_printf_to_file, category: mesh_file, base: hopper, set: ["mesh.file=@DATA@/hostile/geo_printf_to_file.geo"], expect: [geo_printf_to_file.geo, "line 2", "writes a file"]}
+  - {id: r2_geo_include, category: mesh_file, base: hopper, set: ["mesh.file=@DATA@/hostile/geo_include.geo"], expect: [geo_include.geo, "'Include' reads another file"]}
+  - {id: r2_geo_save_options, category: mesh_file, base: hopper, set: ["mesh.file=@DATA@/hostile/geo_save_options.geo"], expect: [geo_save_options.geo, General.SaveOptions]}
+  - {id: r2_geo_endless_loop_short_limit, category: mesh_file, base: hopper, set: ["mesh.file=@DATA@/hostile/geo_endless_loop.geo", mesh.gmsh_timeout_s=2], expect: [geo_endless_loop.geo, "2 s time limit", mesh.gmsh_timeout_s]}
+  - {id: r2_geo_endless_loop_default_limit, category: mesh_file, base: hopper, set: ["mesh.file=@DATA@/hostile/geo_endless_loop.geo"], expect: [geo_endless_loop.geo, "30 s time limit"]}
+  - {id: r2_geo_memory_limit_out_of_range, category: size, base: hopper, set: [mesh.gmsh_memory_mb=1], expect: [mesh.gmsh_memory_mb]}
+  - {id: r2_geo_timeout_zero, category: size, base: hopper, set: [mesh.gmsh_timeout_s=0], expect: [mesh.gmsh_timeout_s]}
+  - {id: r2_geo_keys_on_msh, category: unknown_key, base: bin_gmsh, set: [mesh.geo_trusted=true], expect: [mesh.geo_trusted, .geo mesh.file only]}

@@ -395,6 +395,8 @@ TEST(CheckpointRestart, SigtermWritesAFinalCheckpointExits5AndRestartsBitwise) {
 TEST(CheckpointRestart, UnwritableCheckpointFolderIsAnOutputError) {
   const fs::path out = scratch("advect_unwritable");
   fs::create_directories(out);
+  // A run folder (it has a manifest: --restart uses no other) whose checkpoints/ is a file.
+  { std::ofstream(out / ".granflow_run.json") << R"({"granflow_run_manifest": 1, "folders": [], "files": []})"; }
   { std::ofstream(out / "checkpoints") << "not a folder\n"; }
   const fs::path log = out.string() + ".log";
   EXPECT_EQ(run_to_end(with(advect_args(out), {"--restart"}), log), 4);
