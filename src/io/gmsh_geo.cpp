@@ -166,6 +166,12 @@ MeshSource mesh_geo_with_gmsh(const GeoMeshRequest& req) {
     throw MeshError("cannot mesh '" + req.geo_path + "': the gmsh program '" + req.gmsh +
                     "' was not found (install the Debian package gmsh, e.g. bash .ci/install-deps.sh, or give "
                     "mesh.gmsh_executable; or mesh the .geo yourself and give the .msh as mesh.file)");
+  // A case names a program to start: only a gmsh found in PATH, unless the case is trusted.
+  const std::string base = fs::path(req.gmsh).filename().string();
+  if (!req.trusted && (req.gmsh.find('/') != std::string::npos || base.rfind("gmsh", 0) != 0))
+    throw MeshError("cannot mesh '" + req.geo_path + "': mesh.gmsh_executable '" + req.gmsh +
+                    "' is a path or not a gmsh; a case may start only a program named gmsh* found in PATH unless it "
+                    "sets mesh.geo_trusted: true");
   std::unique_ptr<TempDir> tmp;
   try {
     tmp = std::make_unique<TempDir>("granflow-gmsh-");

@@ -181,14 +181,20 @@ void remove_stale_temporaries(const RunState& r) {
   }
 }
 
-// The first symbolic link below `dir` (a path), or "" when there is none. Links are not followed.
-std::string first_link_below(const fs::path& dir) {
+// The first entry below `dir` that a run folder may not hold, with what it is: a symbolic link
+// (writing there would leave the folder) or a FIFO, socket or device (reading one back on
+// --restart would block or never end). "" when there is none. Links are not followed.
+std::string first_foreign_entry_below(const fs::path& dir) {
   std::error_code ec;
   fs::recursive_directory_iterator it(dir, fs::directory_options::none, ec), end;
   for (; !ec && it != end; it.increment(ec)) {
     std::error_code sec;
-    if (it->is_symlink(sec)) return it->path().string();
+    const fs::file_status st = it->symlink_status(sec);
+    if (fs::is_symlink(st)) return "a symbolic link, " + it->path().string();
+    if (!fs::is_regular_file(st) && !fs::is_directory(st))
+      return "a FIFO, socket or device, " + it->path().string();
   }
+  if (ec) return "an entry that cannot be read (" + ec.message() + ")";
   return "";
 }
 
@@ -285,11 +291,11 @@ void prepare_output_dir(const std::string& dir, bool overwrite, bool restart) {
     throw OutputError(dir + ": exists and is not a folder");
   }
   if (!fresh) {
-    const std::string link = first_link_below(r.root);
-    if (!link.empty())
-      throw OutputError(dir + ": holds a symbolic link (" + link +
-                        "); a run writes only inside its own folder and never through a link: remove it or choose "
-                        "another --out");
+    const std::string foreign = first_foreign_entry_below(r.root);
+    if (!foreign.empty())
+      throw OutputError(dir + ": holds " + foreign +
+                        "; a run writes only inside its own folder, never through a symbolic link, and its folder "
+                        "holds only files and folders: remove it or choose another --out");
     struct stat ms {};
     const bool has_manifest = ::lstat((r.root / kManifest).c_str(), &ms) == 0;
     if (has_manifest) {

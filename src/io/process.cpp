@@ -48,7 +48,7 @@ std::string find_executable(const std::string& name) {
   const char* path = std::getenv("PATH");
   std::stringstream ss(path ? path : "/usr/local/bin:/usr/bin:/bin");
   for (std::string dir; std::getline(ss, dir, ':');) {
-    if (dir.empty()) continue;  // an empty PATH entry (the current folder) is never searched
+    if (dir.empty() || dir[0] != '/') continue;  // relative entries (".", "") are never searched
     const fs::path p = fs::path(dir) / name;
     if (runnable(p)) return p.string();
   }

@@ -226,3 +226,5 @@ cases:
   - {id: r2_geo_memory_limit_out_of_range, category: size, base: hopper, set: [mesh.gmsh_memory_mb=1], expect: [mesh.gmsh_memory_mb]}
   - {id: r2_geo_timeout_zero, category: size, base: hopper, set: [mesh.gmsh_timeout_s=0], expect: [mesh.gmsh_timeout_s]}
   - {id: r2_geo_keys_on_msh, category: unknown_key, base: bin_gmsh, set: [mesh.geo_trusted=true], expect: [mesh.geo_trusted, .geo mesh.file only]}
+  - {id: r2_gmsh_executable_other_program, category: mesh_file, base: hopper, set: [mesh.gmsh_executable=/usr/bin/env], expect: [mesh.gmsh_executable, "'/usr/bin/env' is a path or not a gmsh", mesh.geo_trusted]}
+  - {id: r2_gmsh_executable_not_gmsh, category: mesh_file, base: hopper, set: [mesh.gmsh_executable=rm], expect: [mesh.gmsh_executable, "'rm' is a path or not a gmsh"]}

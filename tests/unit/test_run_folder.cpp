@@ -6,6 +6,8 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include <sys/stat.h>
+
 #include <regex>
 
 #include "../table_runner.hpp"
@@ -146,6 +148,24 @@ TEST(RunFolder, LinksInsideTheFolderAreRefusedAndTheirTargetsUntouched) {
   const RunResult r = s.run(s.d / "out_link");
   EXPECT_EQ(r.rc, 4) << r.out;
   EXPECT_EQ(snapshot(outside), outside_before);
+}
+
+// A FIFO in a previous run's folder (where a restart would read a piece mesh back) is refused
+// before anything opens it, so no run blocks on it.
+TEST(RunFolder, AFifoInsideTheFolderIsRefusedWithoutBlocking) {
+  Scratch s("fifo");
+  const fs::path out = s.d / "out";
+  ASSERT_EQ(s.run(out).rc, 0);
+  fs::remove(out / "mesh.h5");
+  ASSERT_EQ(::mkfifo((out / "mesh.h5").c_str(), 0644), 0);
+  for (const std::vector<std::string>& extra : {std::vector<std::string>{"--overwrite"}, {"--restart"}}) {
+    const RunResult r = run_granflow({"run", s.case_file.string(), "--out", out.string(), "--quiet", "--no-figures",
+                                      extra[0]},
+                                     60);
+    EXPECT_FALSE(r.timed_out);
+    EXPECT_EQ(r.rc, 4) << r.out;
+    EXPECT_NE(r.out.find("a FIFO, socket or device"), std::string::npos) << r.out;
+  }
 }
 
 TEST(RunFolder, ATamperedManifestCannotDeleteOutsideTheFolder) {
