@@ -4,6 +4,8 @@
 #include <spdlog/spdlog.h>
 #include <yaml-cpp/yaml.h>
 
+#include <algorithm>
+#include <cctype>
 #include <chrono>
 #include <cstdlib>
 #include <filesystem>
@@ -166,11 +168,254 @@ std::vector<char*> with_device_per_rank(int argc, char** argv) {
   return args;
 }
 
+// ---- Kokkos options and environment, checked before Kokkos::initialize -------------------------
+// Kokkos aborts (SIGABRT) on a value it cannot use (`--kokkos-num-threads=x`, a negative device
+// id, KOKKOS_NUM_THREADS=abc), so every option and variable it reads is validated here first and a
+// bad one is an input error (exit 2) naming the option and the allowed range. Names: Kokkos 4.x
+// (--kokkos-num-threads, --kokkos-device-id, --kokkos-map-device-id-by, the boolean flags) and
+// Kokkos 3.x (--kokkos-threads/--threads, --kokkos-numa/--numa, --kokkos-device/--device(-id),
+// --kokkos-ndevices/--num-devices, --skip-device); each spelling is translated to the one the
+// linked Kokkos knows, or refused when it has none.
+constexpr long kMaxThreads = 4096;  // documented in README "Command line"
+constexpr long kMaxDevice = 1023;
+
+struct KokkosArgError {
+  std::string what;
+};
+
+// A decimal integer without sign, spaces or trailing text, in [lo, hi].
+bool parse_count(const std::string& v, long lo, long hi, long& out) {
+  if (v.empty() || v.size() > 18 || !std::all_of(v.begin(), v.end(), [](char c) { return c >= '0' && c <= '9'; }))
+    return false;
+  out = std::stol(v);
+  return out >= lo && out <= hi;
+}
+
+bool parse_bool_word(std::string v) {
+  for (char& c : v) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return v == "yes" || v == "true" || v == "1" || v == "no" || v == "false" || v == "0";
+}
+
+std::string range_text(long lo, long hi) { return std::to_string(lo) + ".." + std::to_string(hi); }
+
+void check_count(const std::string& what, const std::string& v, long lo, long hi, const std::string& meaning) {
+  long n = 0;
+  if (!parse_count(v, lo, hi, n))
+    throw KokkosArgError{what + ": '" + v + "' is not a valid " + meaning + " (a whole number in " + range_text(lo, hi) +
+                         ")"};
+}
+
+// "N" or "N,SKIP" devices (Kokkos 3.x --kokkos-ndevices / KOKKOS_NUM_DEVICES).
+void check_num_devices(const std::string& what, const std::string& v) {
+  const auto comma = v.find(',');
+  long n = 0, skip = 0;
+  const bool ok = parse_count(v.substr(0, comma), 1, kMaxDevice + 1, n) &&
+                  (comma == std::string::npos || parse_count(v.substr(comma + 1), 0, n - 1, skip));
+  if (!ok)
+    throw KokkosArgError{what + ": '" + v + "' is not a valid device count (N in 1.." + std::to_string(kMaxDevice + 1) +
+                         ", optionally ',SKIP' with SKIP in 0..N-1)"};
+}
+
+enum class KArg { Threads, Numa, DeviceId, NumDevices, SkipDevice, MapBy, Bool, Tools };
+
+struct KName {
+  const char* name;
+  KArg kind;
+};
+
+const std::vector<KName>& kokkos_names() {
+  static const std::vector<KName> names{
+      {"--kokkos-num-threads", KArg::Threads},    {"--kokkos-threads", KArg::Threads},
+      {"--threads", KArg::Threads},               {"--kokkos-numa", KArg::Numa},
+      {"--numa", KArg::Numa},                     {"--kokkos-device-id", KArg::DeviceId},
+      {"--kokkos-device", KArg::DeviceId},        {"--device-id", KArg::DeviceId},
+      {"--device", KArg::DeviceId},               {"--kokkos-num-devices", KArg::NumDevices},
+      {"--kokkos-ndevices", KArg::NumDevices},    {"--num-devices", KArg::NumDevices},
+      {"--ndevices", KArg::NumDevices},           {"--kokkos-skip-device", KArg::SkipDevice},
+      {"--skip-device", KArg::SkipDevice},        {"--kokkos-map-device-id-by", KArg::MapBy},
+      {"--kokkos-disable-warnings", KArg::Bool},  {"--kokkos-print-configuration", KArg::Bool},
+      {"--kokkos-tune-internals", KArg::Bool},    {"--kokkos-tools-libs", KArg::Tools},
+      {"--kokkos-tools-library", KArg::Tools},    {"--kokkos-tools-args", KArg::Tools},
+      {"--kokkos-tools-help", KArg::Bool},        {"--kokkos-help", KArg::Bool}};
+  return names;
+}
+
+// The spelling of a counted option that the linked Kokkos reads; empty when it has none.
+std::string kokkos_spelling(KArg kind, const std::string& given) {
+#if KOKKOS_VERSION >= 40000
+  switch (kind) {
+    case KArg::Threads: return "--kokkos-num-threads";
+    case KArg::DeviceId: return "--kokkos-device-id";
+    case KArg::Numa:
+    case KArg::NumDevices:
+    case KArg::SkipDevice: return "";
+    default: return given;
+  }
+#elif KOKKOS_VERSION >= 30700
+  (void)kind;
+  return given;
+#else
+  switch (kind) {
+    case KArg::Threads: return "--kokkos-threads";
+    case KArg::DeviceId: return "--kokkos-device-id";
+    case KArg::NumDevices: return "--kokkos-ndevices";
+    case KArg::MapBy: return "";
+    default: return given;
+  }
+#endif
+}
+
+// Validates the --kokkos-* (and Kokkos 3.x legacy) arguments and the KOKKOS_* environment;
+// returns argv with each Kokkos option spelled for the linked Kokkos. Throws KokkosArgError.
+std::vector<std::string> checked_kokkos_args(int argc, char** argv) {
+  std::vector<std::string> out;
+  for (int i = 0; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (i == 0) {
+      out.push_back(a);
+      continue;
+    }
+    const auto eq = a.find('=');
+    const std::string name = a.substr(0, eq);
+    const KName* k = nullptr;
+    for (const auto& n : kokkos_names())
+      if (name == n.name) k = &n;
+    if (!k) {
+      out.push_back(a);
+      continue;
+    }
+    const bool has_value = eq != std::string::npos;
+    const std::string v = has_value ? a.substr(eq + 1) : std::string();
+    const std::string what = "command line: " + name;
+    switch (k->kind) {
+      case KArg::Threads:
+      case KArg::Numa:
+      case KArg::DeviceId:
+      case KArg::SkipDevice:
+      case KArg::NumDevices:
+      case KArg::MapBy:
+        if (!has_value) throw KokkosArgError{what + ": needs a value written as " + name + "=VALUE"};
+        break;
+      default:
+        break;
+    }
+    switch (k->kind) {
+      case KArg::Threads: check_count(what, v, 1, kMaxThreads, "thread count"); break;
+      case KArg::Numa: check_count(what, v, 1, 1024, "NUMA domain count"); break;
+      case KArg::DeviceId: check_count(what, v, 0, kMaxDevice, "device id"); break;
+      case KArg::SkipDevice: check_count(what, v, 0, kMaxDevice, "device id"); break;
+      case KArg::NumDevices: check_num_devices(what, v); break;
+      case KArg::MapBy:
+        if (v != "random" && v != "mpi_rank")
+          throw KokkosArgError{what + ": '" + v + "' is not one of: random, mpi_rank"};
+        break;
+      case KArg::Bool:
+        if (has_value && !parse_bool_word(v))
+          throw KokkosArgError{what + ": '" + v + "' is not a boolean (yes, true, 1, no, false, 0)"};
+        break;
+      case KArg::Tools:
+        if (!has_value || v.empty()) throw KokkosArgError{what + ": needs a value written as " + name + "=VALUE"};
+        break;
+    }
+    const std::string spelled = kokkos_spelling(k->kind, name);
+    if (spelled.empty())
+      throw KokkosArgError{what + ": not an option of the linked Kokkos " + std::to_string(KOKKOS_VERSION / 10000) + "." +
+                           std::to_string(KOKKOS_VERSION / 100 % 100) + " (see README, Command line)"};
+    out.push_back(spelled + (has_value ? "=" + v : std::string()));
+  }
+
+  auto env = [](const char* n) -> const char* { return std::getenv(n); };
+  auto env_count = [&](const char* n, long lo, long hi, const std::string& meaning) {
+    if (const char* v = env(n)) check_count(std::string("environment: ") + n, v, lo, hi, meaning);
+  };
+  env_count("KOKKOS_NUM_THREADS", 1, kMaxThreads, "thread count");
+  env_count("KOKKOS_NUMA", 1, 1024, "NUMA domain count");
+  env_count("KOKKOS_DEVICE_ID", 0, kMaxDevice, "device id");
+  env_count("KOKKOS_SKIP_DEVICE", 0, kMaxDevice, "device id");
+  if (const char* v = env("KOKKOS_NUM_DEVICES")) check_num_devices("environment: KOKKOS_NUM_DEVICES", v);
+  for (const char* n : {"KOKKOS_DISABLE_WARNINGS", "KOKKOS_PRINT_CONFIGURATION", "KOKKOS_TUNE_INTERNALS", "KOKKOS_RAND_DEVICES"})
+    if (const char* v = env(n))
+      if (!parse_bool_word(v))
+        throw KokkosArgError{std::string("environment: ") + n + ": '" + v +
+                             "' is not a boolean (yes, true, 1, no, false, 0)"};
+  if (const char* v = env("KOKKOS_MAP_DEVICE_ID_BY"))
+    if (std::string(v) != "random" && std::string(v) != "mpi_rank")
+      throw KokkosArgError{std::string("environment: KOKKOS_MAP_DEVICE_ID_BY: '") + v + "' is not one of: random, mpi_rank"};
+  if (const char* v = env("KOKKOS_VISIBLE_DEVICES")) {
+    std::stringstream ss(v);
+    bool ok = true;
+    int count = 0;
+    for (std::string id; std::getline(ss, id, ',');) {
+      long d = 0;
+      ok = ok && parse_count(id, 0, kMaxDevice, d);
+      ++count;
+    }
+    if (!ok || count == 0)
+      throw KokkosArgError{std::string("environment: KOKKOS_VISIBLE_DEVICES: '") + v +
+                           "' is not a comma-separated list of device ids in 0.." + std::to_string(kMaxDevice)};
+  }
+  return out;
+}
+
+// `--out` must name a usable folder: not empty, not ending in "." or ".." (the run would
+// be the folder it sits in, or its parent), not the root, no control characters, and within the
+// system's name limits (a component of at most 255 bytes, the path at most 4095).
+void check_out_dir(const std::string& out_dir) {
+  auto bad = [&](const std::string& why) {
+    throw InputError("--out '" + out_dir + "': " + why + " (give the path of the run's own folder)");
+  };
+  if (out_dir.empty()) bad("empty folder name");
+  if (out_dir.size() > 4095) bad("the path is longer than 4095 bytes");
+  for (unsigned char c : out_dir)
+    if (c < 0x20 || c == 0x7f) bad("the path contains a control character");
+  std::string comp, last;
+  for (std::size_t i = 0; i <= out_dir.size(); ++i) {
+    if (i == out_dir.size() || out_dir[i] == '/') {
+      if (comp.size() > 255) bad("a path component is longer than 255 bytes");
+      if (!comp.empty()) last = comp;
+      comp.clear();
+    } else {
+      comp += out_dir[i];
+    }
+  }
+  if (last.empty()) bad("names the root folder, not a run folder");
+  if (last == "." || last == "..") bad("ends in '" + last + "', which names an existing parent folder, not a run folder");
+}
+
+// The run's estimated output (a lower bound, Scene::estimated_output_bytes) must fit in the free
+// space of the file system that will hold the output folder (its nearest existing ancestor).
+void check_disk_space(const std::string& case_path, const std::string& out_dir, double need) {
+  if (!(need > 0)) return;
+  std::error_code ec;
+  fs::path p = fs::absolute(fs::path(out_dir), ec);
+  if (ec) return;
+  while (!p.empty() && !fs::exists(p, ec) && p.has_parent_path() && p.parent_path() != p) p = p.parent_path();
+  const fs::space_info sp = fs::space(p, ec);
+  if (ec) return;
+  const double have = static_cast<double>(sp.available);
+  if (need > have) {
+    std::ostringstream os;
+    os.precision(3);
+    os << case_path << ": the run would write at least " << need / 1e9 << " GB of outputs, but the file system of '"
+       << p.string() << "' has " << have / 1e9 << " GB free; write fewer outputs or use --out on a larger disk";
+    throw InputError(os.str());
+  }
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   MpiSession mpi(argc, argv);  // MPI first (only when an MPI launcher started us), then Kokkos
-  std::vector<char*> kargs = with_device_per_rank(argc, argv);
+  std::vector<std::string> kspelled;
+  try {
+    kspelled = checked_kokkos_args(argc, argv);
+  } catch (const KokkosArgError& e) {
+    std::cerr << "granflow: input error: " << e.what << "\n";
+    return kInput;
+  }
+  std::vector<char*> kptrs;
+  for (auto& a : kspelled) kptrs.push_back(a.data());
+  std::vector<char*> kargs = with_device_per_rank(static_cast<int>(kptrs.size()), kptrs.data());
   argc = static_cast<int>(kargs.size()) - 1;
   argv = kargs.data();
   Kokkos::initialize(argc, argv);  // removes --kokkos-* arguments
@@ -248,7 +493,21 @@ int main(int argc, char** argv) {
                            std::to_string(comm.size()) +
                            " ranks started); only 'advect' and 'bin_discharge' are domain-decomposed: run it without mpirun "
                            "or with -np 1");
+        if (run->get_option("--out")->count() > 0) check_out_dir(out_dir);
         if (out_dir.empty()) out_dir = (fs::path("out") / fs::path(case_path).stem()).string();
+        {
+          // Rank 0's file system decides, for every rank alike (the output folder is rank 0's).
+          std::string err;
+          if (comm.root()) {
+            try {
+              check_disk_space(case_path, out_dir, l.scene->estimated_output_bytes());
+            } catch (const InputError& e) {
+              err = e.what();
+            }
+          }
+          comm.bcast(err);
+          if (!err.empty()) throw InputError(err);
+        }
         RunContext ctx;
         ctx.out_dir = out_dir;
         ctx.resolved_case = l.file->resolved_yaml();

@@ -167,6 +167,68 @@ std::vector<FaceKey> sorted_face_keys(const MeshSource& src) {
   return keys;
 }
 
+// Two cells that are the same cell: the same set of nodes (in any order), or the same centroid
+// and volume (coincident copies on duplicated nodes). The face-sharing test in build_mesh finds a
+// duplicate only where a third cell shares one of its faces; a duplicated cell with only boundary
+// faces, or one whose copy lists its nodes in another order, passes it. Distinct cells of a
+// conforming mesh have distinct interiors, so neither test refuses a valid mesh.
+void reject_coincident_cells(const MeshSource& src, const std::vector<Real>& vsum, const std::vector<Vec3>& csum,
+                             Real vmax) {
+  const Index nc = src.n_cells();
+  auto fail = [&](Index a, Index b, const char* how) {
+    if (a > b) std::swap(a, b);
+    std::ostringstream os;
+    os << src.origin << ": cells " << a << " and " << b << " " << how << ": duplicate (coincident) cells";
+    throw MeshError(os.str());
+  };
+  // Same node set: cells ordered by a hash of their sorted nodes, equal hashes compared exactly.
+  {
+    std::vector<std::pair<std::uint64_t, Index>> h(static_cast<std::size_t>(nc));
+    std::vector<Index> a, b;
+    auto sorted_nodes = [&](Index c, std::vector<Index>& out) {
+      out.assign(src.cell_nodes.begin() + src.cell_node_offsets[c], src.cell_nodes.begin() + src.cell_node_offsets[c + 1]);
+      std::sort(out.begin(), out.end());
+    };
+    for (Index c = 0; c < nc; ++c) {
+      sorted_nodes(c, a);
+      std::uint64_t x = 1469598103934665603ull;
+      for (Index n : a) x = (x ^ static_cast<std::uint64_t>(n)) * 1099511628211ull;
+      h[static_cast<std::size_t>(c)] = {x, c};
+    }
+    std::sort(h.begin(), h.end());
+    for (std::size_t i = 0; i < h.size();) {
+      std::size_t j = i + 1;
+      while (j < h.size() && h[j].first == h[i].first) ++j;
+      for (std::size_t p = i; p < j; ++p)
+        for (std::size_t q = p + 1; q < j; ++q) {
+          sorted_nodes(h[p].second, a);
+          sorted_nodes(h[q].second, b);
+          if (a == b) fail(h[p].second, h[q].second, "have the same nodes");
+        }
+      i = j;
+    }
+  }
+  // Same centroid and volume, to 1e-9 of the largest cell's size.
+  {
+    const Real len = std::cbrt(vmax);
+    const Real q = 1e-9 * len;
+    using Key = std::array<Real, 3>;
+    std::vector<std::pair<Key, Index>> k(static_cast<std::size_t>(nc));
+    for (Index c = 0; c < nc; ++c) {
+      Key key{};
+      for (int d = 0; d < 3; ++d) key[d] = std::nearbyint(csum[c][d] / vsum[c] / q);
+      k[static_cast<std::size_t>(c)] = {key, c};
+    }
+    std::sort(k.begin(), k.end());
+    for (std::size_t i = 0; i + 1 < k.size(); ++i)
+      if (k[i].first == k[i + 1].first) {
+        const Index a = k[i].second, b = k[i + 1].second;
+        if (std::fabs(vsum[a] - vsum[b]) <= 1e-9 * std::max(vsum[a], vsum[b]))
+          fail(a, b, "have the same centroid and volume");
+      }
+  }
+}
+
 }  // namespace
 
 void MeshSource::add_cell(CellShape s, std::initializer_list<Index> nodes, int region) {
@@ -456,6 +518,7 @@ Mesh build_mesh(const MeshSource& src) {
     hg.volume(c) = vsum[c];
     for (int d = 0; d < 3; ++d) hg.cell_centroid(c, d) = csum[c][d] / vsum[c];
   }
+  reject_coincident_cells(src, vsum, csum, vmax);
 
   auto fill_face = [&](Index f, const RawFace& rf) {
     face_points(rf, pts, nodes);

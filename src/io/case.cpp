@@ -89,21 +89,33 @@ void apply_override(YAML::Node& root, const std::string& file, const std::string
     if (p.empty()) throw InputError(file + ": --set '" + key + "': empty key component");
     parts.push_back(p);
   }
-  // Walk with references (yaml-cpp Nodes alias the tree), creating mappings as needed.
+  // Walk with references (yaml-cpp Nodes alias the tree), creating mappings as needed. A
+  // component that meets a list must be a plain decimal index inside it ("0abc", "-1", "+1",
+  // " 1" and indices past the end are refused, naming the allowed range), and no component
+  // may reach into a scalar.
+  auto list_index = [&](const YAML::Node& list, std::size_t i) {
+    const std::string& p = parts[i];
+    std::string where;
+    for (std::size_t j = 0; j <= i; ++j) where += (j ? "." : "") + parts[j];
+    const std::size_t n = list.size();
+    const std::string allowed = n == 0 ? std::string("the list is empty")
+                                       : "allowed indices 0.." + std::to_string(n - 1);
+    const bool digits = !p.empty() && p.size() <= 18 &&
+                        std::all_of(p.begin(), p.end(), [](char ch) { return ch >= '0' && ch <= '9'; });
+    if (!digits)
+      throw InputError(file + ": --set '" + key + "': '" + p + "' at '" + where +
+                       "' indexes a list and must be a whole number without sign (" + allowed + ")");
+    const std::size_t idx = std::stoull(p);
+    if (idx >= n)
+      throw InputError(file + ": --set '" + key + "': index " + p + " at '" + where + "' is outside the list (" +
+                       allowed + ")");
+    return idx;
+  };
   std::vector<YAML::Node> chain{root};
   for (std::size_t i = 0; i + 1 < parts.size(); ++i) {
     YAML::Node cur = chain.back();
     if (cur.IsSequence()) {
-      std::size_t idx = 0;
-      try {
-        idx = std::stoul(parts[i]);
-      } catch (...) {
-        throw InputError(file + ": --set '" + key + "': '" + parts[i] + "' indexes a list and must be a number");
-      }
-      if (idx >= cur.size())
-        throw InputError(file + ": --set '" + key + "': index " + parts[i] + " is outside the list (size " +
-                         std::to_string(cur.size()) + ")");
-      chain.push_back(cur[idx]);
+      chain.push_back(cur[list_index(cur, i)]);
       continue;
     }
     if (!cur.IsMap() && !cur.IsNull())
@@ -113,11 +125,12 @@ void apply_override(YAML::Node& root, const std::string& file, const std::string
   }
   YAML::Node last = chain.back();
   if (last.IsSequence()) {
-    std::size_t idx = std::stoul(parts.back());
-    if (idx >= last.size()) throw InputError(file + ": --set '" + key + "': index outside the list");
-    last[idx] = parsed;
-  } else {
+    last[list_index(last, parts.size() - 1)] = parsed;
+  } else if (last.IsMap() || last.IsNull()) {
     last[parts.back()] = parsed;
+  } else {
+    throw InputError(file + ": --set '" + key + "': '" + parts.back() + "' is inside a scalar (" +
+                     parts[parts.size() - 2] + " is a value, not a mapping)");
   }
 }
 

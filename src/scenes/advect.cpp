@@ -55,6 +55,26 @@ void fill_face_flux(const Mesh& mesh, const Velocity& v, const ScalarField& U) {
       });
 }
 
+// Max over owned cells of outflow / volume [1/s]: the reduction Transport::stable_dt makes, for
+// the cost estimate before the run (kernels stay out of member functions).
+Real max_outflow_rate(const Mesh& mesh, const ScalarField& U) {
+  auto off = mesh.cell_face_offsets;
+  auto cf = mesh.cell_faces;
+  auto sg = mesh.cell_face_sign;
+  auto vol = mesh.cell_volume;
+  Real rate = 0;
+  Kokkos::parallel_reduce(
+      GF_LABEL("advect_cost_rate"), CellPolicy(0, mesh.n_owned),
+      KOKKOS_LAMBDA(const Index c, Real& r) {
+        Real out = 0;
+        for (Index j = off(c); j < off(c + 1); ++j) out += math::max(sg(j) * U(cf(j)), 0.0);
+        const Real x = out / vol(c);
+        if (x > r) r = x;
+      },
+      Kokkos::Max<Real>(rate));
+  return rate;
+}
+
 class AdvectScene : public Scene {
  public:
   explicit AdvectScene(const CaseNode& root) {
@@ -93,14 +113,14 @@ class AdvectScene : public Scene {
 
     const CaseNode init = root.child("initial");
     background_ = init.numbers("background", std::vector<double>(nk, 0.0), Range::unit(), nk, nk);
-    check_sum(init, "background", background_);
+    check_sum(init, "background", background_, topt_.phi_max);
     for (const auto& b : init.optional_items("blobs")) {
       Blob blob;
       const auto c = b.numbers("center", Range{}, 3, 3);
       blob.center = {c[0], c[1], c[2]};
       blob.radius = b.number("radius_m", Range::positive());
       blob.fractions = b.numbers("fractions", Range::unit(), nk, nk);
-      check_sum(b, "fractions", blob.fractions);
+      check_sum(b, "fractions", blob.fractions, topt_.phi_max);
       blob.cosine = b.choice("profile", "step", {"step", "cosine"}) == "cosine";
       blobs_.push_back(blob);
     }
@@ -108,11 +128,17 @@ class AdvectScene : public Scene {
     t_end_ = t.number("end_s", Range::positive());
     out_dt_ = t.number("output_interval_s", t_end_ / 10, Range::positive());
     max_steps_ = t.integer("max_steps", 100000000, 1, 2000000000);
+    check_cost(t);
   }
 
   std::string name() const override { return "advect"; }
   bool supports_ranks() const override { return true; }
   std::size_t estimated_bytes() const override { return mesh_->device_bytes(); }
+  double estimated_output_bytes() const override {
+    // One value per class and phi per owned cell and output (the mesh itself is written once).
+    const double cells = static_cast<double>(dec_.n_global_cells);
+    return n_outputs_ * cells * (static_cast<double>(classes_.size()) + 1) * sizeof(double);
+  }
 
   Json run(const RunContext& ctx) override {
     const int nk = static_cast<int>(classes_.size());
@@ -289,13 +315,48 @@ class AdvectScene : public Scene {
   }
 
  private:
-  static void check_sum(const CaseNode& n, const std::string& key, const std::vector<double>& f) {
+  // The initial field blends the background and the blobs convexly (set_initial: each blob
+  // replaces, or for a cosine bell mixes into, what lies under it), so every cell's packing at
+  // t = 0 lies between the packings of the background and the blobs: each of those must be
+  // within the transport's phi_max (the guard that would otherwise fail at step 0, after the
+  // output folder exists, allows 1e-12 above it: Transport::check).
+  static void check_sum(const CaseNode& n, const std::string& key, const std::vector<double>& f, double phi_max) {
     double s = 0;
     for (double x : f) s += x;
-    if (s > 1.0) {
+    if (s > phi_max + 1e-12) {
       std::ostringstream os;
-      os << "fractions sum to " << s << ", above 1 (and the packing limit)";
+      os << "fractions sum to " << s << ", above the packing limit transport.phi_max = " << phi_max;
       n.fail(key, os.str());
+    }
+  }
+
+  // The run's cost, known before it starts: the time step is the CFL step of the prescribed
+  // velocity (the one Transport::stable_dt computes: cfl / max over cells of outflow / volume,
+  // a max, hence the same on every rank count), shortened only at outputs. Refuses more steps
+  // than time.max_steps and more than kMaxFieldOutputs field outputs, with the numbers.
+  void check_cost(const CaseNode& t) {
+    const Comm& comm = Comm::world();
+    ScalarField U(GF_LABEL("advect_cost_face_flux"), mesh_->n_faces);
+    fill_face_flux(*mesh_, vel_, U);
+    Real rate = max_outflow_rate(*mesh_, U);
+    if (comm.parallel()) rate = comm.max(rate);
+    const double outputs = std::ceil(t_end_ / out_dt_ * (1 - 1e-12)) + 1;  // and the one at t = 0
+    n_outputs_ = outputs;
+    if (outputs > kMaxFieldOutputs) {
+      std::ostringstream os;
+      os.precision(3);
+      os << "asks for " << outputs << " field outputs (end_s " << t_end_ << " s / output_interval_s " << out_dt_
+         << " s), more than the limit of " << kMaxFieldOutputs << "; use a longer output_interval_s";
+      t.fail("output_interval_s", os.str());
+    }
+    const double steps = std::max(rate > 0 ? std::ceil(t_end_ * rate / topt_.cfl) : 0.0, outputs - 1);
+    if (!(steps <= static_cast<double>(max_steps_))) {
+      std::ostringstream os;
+      os.precision(3);
+      os << "the run needs at least " << steps << " steps (end_s " << t_end_ << " s at the CFL step "
+         << (rate > 0 ? topt_.cfl / rate : 0.0) << " s of the prescribed velocity), more than time.max_steps = "
+         << max_steps_ << "; shorten end_s, lower the velocity or raise time.max_steps";
+      t.fail(rate > 0 && std::ceil(t_end_ * rate / topt_.cfl) >= outputs - 1 ? "end_s" : "output_interval_s", os.str());
     }
   }
 
@@ -340,6 +401,7 @@ class AdvectScene : public Scene {
   std::vector<double> background_;
   std::vector<Blob> blobs_;
   double t_end_ = 0, out_dt_ = 0;
+  double n_outputs_ = 0;  // field outputs, t = 0 included (check_cost)
   long max_steps_ = 0;
 };
 

@@ -202,6 +202,19 @@ class BagStorageScene : public Scene {
     // A step that fails is retried in halves down to dt_s / 2^max_step_halvings (0: refuse at once).
     settings_.max_step_halvings = static_cast<int>(t.integer("max_step_halvings", 8, 0, 30));
     max_steps_ = t.integer("max_steps", 100000000, 1, 2000000000);
+    {
+      // The run takes at least end_s / dt_s steps (outputs and ambient events only shorten steps):
+      // refuse more than time.max_steps now, before the default output times below are listed
+      // and before the output folder exists.
+      const double steps = std::ceil(t_end_ / dt_ * (1 - 1e-12));
+      if (!(steps <= static_cast<double>(max_steps_))) {
+        std::ostringstream os;
+        os.precision(3);
+        os << "the run needs at least " << steps << " steps (end_s " << t_end_ << " s / dt_s " << dt_
+           << " s), more than time.max_steps = " << max_steps_ << "; use a larger dt_s or raise time.max_steps";
+        t.fail("dt_s", os.str());
+      }
+    }
 
     const CaseNode sol = root.section("solver");
     settings_.solver.tolerance = sol.number("tolerance", 1e-12, Range::open_unit());
@@ -209,11 +222,28 @@ class BagStorageScene : public Scene {
 
     const CaseNode out = root.section("outputs");
     std::vector<double> def;
-    for (double s = 0; s < t_end_ * (1 - 1e-12); s += 10800.0) def.push_back(s);
-    def.push_back(t_end_);
+    // Default: every 3 h and at the end; listed only when that is within the output limit (a
+    // huge end_s would otherwise loop here for ever).
+    if (std::ceil(t_end_ / 10800.0) + 1 > kMaxFieldOutputs) {
+      if (!out.has("times_s")) {
+        std::ostringstream os;
+        os.precision(3);
+        os << "the default output times (every 3 h up to time.end_s = " << t_end_ << " s) would be more than the limit of "
+           << kMaxFieldOutputs << " outputs; list the output times";
+        out.fail("times_s", os.str());
+      }
+    } else {
+      for (double s = 0; s < t_end_ * (1 - 1e-12); s += 10800.0) def.push_back(s);
+      def.push_back(t_end_);
+    }
     out_times_ = out.numbers("times_s", def, Range::between(0, t_end_), 1);
     std::sort(out_times_.begin(), out_times_.end());
     out_times_.erase(std::unique(out_times_.begin(), out_times_.end()), out_times_.end());
+    if (static_cast<double>(out_times_.size()) > kMaxFieldOutputs) {
+      std::ostringstream os;
+      os << "asks for " << out_times_.size() << " distinct output times, more than the limit of " << kMaxFieldOutputs;
+      out.fail("times_s", os.str());
+    }
     profiles_csv_ = out.boolean("profiles_csv", true);
     fields_h5_ = out.boolean("fields_hdf5", true);
   }

@@ -214,6 +214,7 @@ class BinDischargeScene : public Scene {
     dt_max_ = t.number("dt_max_s", 0.05, Range::positive());
     stop_window_ = t.number("stop_after_no_flow_s", 2.0, Range::non_negative());
     max_steps_ = t.integer("max_steps", 100000000, 1, 2000000000);
+    check_cost(t);
 
     const CaseNode r = root.section("report");
     late_fraction_ = r.number("late_stage_mass_fraction", 0.2, Range{0.0, 1.0, true, false});
@@ -231,6 +232,13 @@ class BinDischargeScene : public Scene {
   std::string name() const override { return "bin_discharge"; }
   bool supports_ranks() const override { return true; }
   std::size_t estimated_bytes() const override { return mesh_->device_bytes(); }
+  double estimated_output_bytes() const override {
+    // Field outputs: the class fractions and about 6 flow fields per cell; monitor rows: about 20
+    // columns of 13 characters (lower bounds of outputs from check_cost).
+    const double cells = static_cast<double>(dec_.n_global_cells);
+    return min_field_outputs_ * cells * (static_cast<double>(classes_.size()) + 6) * sizeof(double) +
+           min_monitor_rows_ * 20 * 13;
+  }
   std::string figure_script() const override { return "plot_bin.py"; }
 
   Json run(const RunContext& ctx) override {
@@ -723,6 +731,39 @@ class BinDischargeScene : public Scene {
     chk("e", flow.column_surface());
   }
 
+  // The run's cost before it starts. Its length is not known (dt follows the flow, and the run
+  // stops once nothing has flowed for stop_after_no_flow_s), but it runs at least
+  // t_min = min(end_s, stop_after_no_flow_s) (all of end_s when that rule is off), every step is at
+  // most dt_max_s long and every monitor row and field output ends a step. Refuses when the
+  // steps, monitor rows or field outputs in t_min alone exceed time.max_steps or the limits.
+  void check_cost(const CaseNode& t) {
+    const double t_min = stop_window_ > 0 ? std::min(t_end_, stop_window_) : t_end_;
+    const double rows = std::floor(t_min / out_dt_ * (1 + 1e-12)) + 1;
+    double fields = 1;  // t = 0
+    for (double ft : field_times_) fields += ft > 0 && ft <= t_min ? 1 : 0;
+    if (field_dt_ > 0) fields += std::floor(t_min / field_dt_ * (1 + 1e-12));
+    const double steps = std::max({std::ceil(t_min / dt_max_ * (1 - 1e-12)), rows - 1, fields - 1});
+    std::ostringstream os;
+    os.precision(3);
+    os << "within the first " << t_min << " s that every run lasts (min of end_s and stop_after_no_flow_s), ";
+    if (fields > kMaxFieldOutputs) {
+      os << "the case asks for " << fields << " field outputs, more than the limit of " << kMaxFieldOutputs;
+      t.fail(field_dt_ > 0 ? "field_interval_s" : "field_times_s", os.str());
+    }
+    if (rows > kMaxMonitorRows) {
+      os << "the case asks for " << rows << " monitor rows (output_interval_s " << out_dt_ << " s), more than the limit of "
+         << kMaxMonitorRows;
+      t.fail("output_interval_s", os.str());
+    }
+    if (!(steps <= static_cast<double>(max_steps_))) {
+      os << "the run needs at least " << steps << " steps (dt_max_s " << dt_max_ << " s, outputs), more than time.max_steps = "
+         << max_steps_;
+      t.fail(steps == rows - 1 ? "output_interval_s" : (steps == fields - 1 ? "field_interval_s" : "dt_max_s"), os.str());
+    }
+    min_field_outputs_ = fields;
+    min_monitor_rows_ = rows;
+  }
+
   double radius(Index c) const {
     const double x = mesh_->cell_centroid_host(c, 0), y = mesh_->cell_centroid_host(c, 1);
     return std::sqrt(x * x + y * y);
@@ -1006,6 +1047,7 @@ class BinDischargeScene : public Scene {
   KinematicOptions kopt_;
   SegregationOptions sopt_;
   double t_end_ = 120, out_dt_ = 0.5, field_dt_ = 0, dt_max_ = 0.05, stop_window_ = 2;
+  double min_field_outputs_ = 0, min_monitor_rows_ = 0;  // lower bounds (check_cost)
   std::vector<double> field_times_;
   long max_steps_ = 0;
   bool debug_ = std::getenv("GRANFLOW_BIN_DEBUG") != nullptr;

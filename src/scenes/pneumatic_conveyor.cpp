@@ -5,6 +5,7 @@
 
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <iomanip>
@@ -57,6 +58,9 @@ struct FitInfo {
   std::string table;
 };
 
+constexpr double kMaxSweepScenarios = 1e6;  // README, Case files
+constexpr double kSweepRowBytes = 200;       // one sweep.csv row, about
+
 class PneumaticConveyorScene : public Scene {
  public:
   explicit PneumaticConveyorScene(const CaseNode& root) {
@@ -103,6 +107,7 @@ class PneumaticConveyorScene : public Scene {
       check_memory_estimate(numerics, "max_step_m", stations, 2.0 * (4 + n_) * sizeof(double), "stations");
     }
     read_sweep(root);
+    check_pipe_geometry(pipe, root.child("pipeline"));
     file_ = root.file();
     // March the base scenario now (untraced: one result, no stations): an impact outside the
     // breakage table is an input error, and it must be reported before the run creates its
@@ -115,6 +120,7 @@ class PneumaticConveyorScene : public Scene {
 
   std::string name() const override { return "pneumatic_conveyor"; }
   std::string figure_script() const override { return "plot_conveyor.py"; }
+  double estimated_output_bytes() const override { return static_cast<double>(n_scenarios()) * kSweepRowBytes; }
   std::size_t estimated_bytes() const override {
     const std::size_t st = static_cast<std::size_t>(count_stations(spec_)) * (4 + n_) * sizeof(double);
     return st + n_scenarios() * (sizeof(MarchResult) + sizeof(Scenario));
@@ -295,7 +301,46 @@ class PneumaticConveyorScene : public Scene {
     sweep_.air_flow = sw.numbers("air_volumetric_flow_m3_s", {base_.air_flow}, Range::positive());
     sweep_.solids_flow = sw.numbers("solids_mass_flow_kg_s", {base_.solids_flow}, Range::non_negative());
     sweep_.diameter = sw.numbers("pipe_diameter_m", {base_.diameter}, Range{0.0, 2.0, true, false});
-    if (n_scenarios() > 50000000) sw.fail("air_volumetric_flow_m3_s", "the sweep has more than 5e7 scenarios");
+    // Every scenario is one row of sweep.csv (about 200 bytes) and one Scenario + MarchResult on
+    // the host and the device: at most kMaxSweepScenarios (README, Case files), and within memory.
+    const double n = static_cast<double>(sweep_.air_flow.size()) * static_cast<double>(sweep_.solids_flow.size()) *
+                     static_cast<double>(sweep_.diameter.size());
+    if (n > kMaxSweepScenarios) {
+      std::ostringstream os;
+      os.precision(3);
+      os << "the sweep has " << sweep_.air_flow.size() << " x " << sweep_.solids_flow.size() << " x "
+         << sweep_.diameter.size() << " = " << n << " scenarios (about " << n * kSweepRowBytes / 1e9
+         << " GB of sweep.csv, " << n * 2.0 * (sizeof(MarchResult) + sizeof(Scenario)) / 1e9
+         << " GB of memory), more than the limit of " << kMaxSweepScenarios;
+      sw.fail("air_volumetric_flow_m3_s", os.str());
+    }
+    check_memory_estimate(sw, "air_volumetric_flow_m3_s", n, 2.0 * (sizeof(MarchResult) + sizeof(Scenario)),
+                          "sweep scenarios");
+  }
+
+  // The pipe's wall roughness must be below its radius (a roughness of half the diameter or more
+  // fills the pipe; Colebrook's log term would also fail at 3.7 D), and a bend's centre-line radius
+  // must be at least the pipe radius (a smaller one folds the pipe wall onto itself), for the
+  // case's diameter and every diameter of the sweep.
+  void check_pipe_geometry(const CaseNode& pipe, const CaseNode& pipeline) const {
+    std::vector<double> diameters{base_.diameter};
+    if (sweep_.enabled) diameters.insert(diameters.end(), sweep_.diameter.begin(), sweep_.diameter.end());
+    const double d_min = *std::min_element(diameters.begin(), diameters.end());
+    const std::string which = d_min < base_.diameter ? " (the smallest sweep.pipe_diameter_m)" : " (pipe.diameter_m)";
+    if (!(spec_.gas.roughness < 0.5 * d_min)) {
+      std::ostringstream os;
+      os << "roughness " << spec_.gas.roughness << " m must be smaller than the pipe radius " << 0.5 * d_min << " m"
+         << which << ": allowed [0, " << 0.5 * d_min << ")";
+      pipe.fail("roughness_m", os.str());
+    }
+    const auto els = pipeline.items("elements");
+    for (std::size_t e = 0; e < spec_.elements.size() && e < els.size(); ++e)
+      if (spec_.elements[e].kind == kBend && !(spec_.elements[e].radius >= 0.5 * d_min)) {
+        std::ostringstream os;
+        os << "bend radius " << spec_.elements[e].radius << " m is below the pipe radius " << 0.5 * d_min << " m" << which
+           << ": allowed >= " << 0.5 * d_min << " m";
+        els[e].fail("radius_m", os.str());
+      }
   }
 
   [[noreturn]] void status_error(const MarchResult& r, const std::string& who) const {

@@ -94,6 +94,7 @@ class ProcessChain : public Scene {
     for (const auto& k : cm.keys()) class_map_[k] = cm.string(k);
     if (has("bin") && has("conveyor") && class_map_.empty())
       h.fail("class_map", "map each bin class to a conveyor class, e.g. {coarse: \"5.2-3.9 mm\", fine: \"2.6-1.3 mm\"}");
+    if (has("bin") && has("conveyor")) check_class_map(cm);
   }
 
   std::string name() const override { return "process_chain"; }
@@ -155,6 +156,36 @@ class ProcessChain : public Scene {
     for (const auto& g : stages_)
       if (g.key == k) return true;
     return false;
+  }
+
+  // Class names of a stage's case (its resolved `classes:` list, read when the stage was built).
+  std::vector<std::string> stage_classes(const std::string& key) const {
+    std::vector<std::string> names;
+    for (const auto& g : stages_)
+      if (g.key == key)
+        for (const auto& c : YAML::Load(g.file->resolved_yaml())["classes"]) names.push_back(c["name"].as<std::string>());
+    return names;
+  }
+
+  // The class map is checked against both stages' classes now, before the bin stage runs (the
+  // handoff in conveyor_inlet would otherwise find a missing or unknown class only after it).
+  void check_class_map(const CaseNode& cm) const {
+    const auto bin = stage_classes("bin"), conv = stage_classes("conveyor");
+    auto list = [](const std::vector<std::string>& v) {
+      std::string s;
+      for (std::size_t i = 0; i < v.size(); ++i) s += (i ? ", " : "") + ("'" + v[i] + "'");
+      return s;
+    };
+    for (const auto& [from, to] : class_map_) {
+      if (std::find(bin.begin(), bin.end(), from) == bin.end())
+        cm.fail(from, "'" + from + "' is not a class of the bin stage (its classes: " + list(bin) + ")");
+      if (std::find(conv.begin(), conv.end(), to) == conv.end())
+        cm.fail(from, "maps to '" + to + "', which is not a class of the conveyor stage (its classes: " + list(conv) + ")");
+    }
+    for (const auto& b : bin)
+      if (!class_map_.count(b))
+        throw InputError(cm.file() + ": key '" + cm.path() + "': has no entry for the bin class '" + b +
+                         "' (map each of " + list(bin) + " to one of " + list(conv) + ")");
   }
 
   // Bin outlet product -> conveyor inlet mass fractions by the class map.

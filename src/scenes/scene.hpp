@@ -23,12 +23,21 @@ struct RunContext {
   FieldFiles field_files = FieldFiles::Gathered;  // decomposed scenes: one gathered file or per-rank pieces
 };
 
+// Documented limits on a run's outputs (README, Case files), checked when the case is loaded:
+// field outputs (one HDF5 file each, plus the XDMF entry) and monitor rows (CSV lines, also held in
+// memory for checkpoints).
+constexpr double kMaxFieldOutputs = 10000;
+constexpr double kMaxMonitorRows = 1e7;
+
 class Scene {
  public:
   virtual ~Scene() = default;
   virtual std::string name() const = 0;
   // Estimate of the memory the run will allocate, checked before anything is allocated.
   virtual std::size_t estimated_bytes() const { return 0; }
+  // A lower bound of the bytes the run will write into its output folder (field files, tables),
+  // checked by the CLI against the free space of that folder's file system before it is created.
+  virtual double estimated_output_bytes() const { return 0; }
   // Runs to completion, writing outputs into ctx.out_dir. Returns the scene's summary keys
   // (cells, steps, mass_balance_rel_error, and the scene's own); the driver adds the common ones.
   virtual Json run(const RunContext& ctx) = 0;

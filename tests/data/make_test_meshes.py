@@ -100,6 +100,20 @@ def main():
     bad_ref = [list(h) for h in hexes]
     bad_ref[0][0] = 999
     write("missing_node.msh", text(nodes, bad_ref, quads, "the 1st hex refers to node 999, which $Nodes lacks"))
+    # Coincident cells the face-sharing test cannot see (no third cell shares their faces): a
+    # one-hex block whose hex is listed again with its nodes rotated a quarter turn about z, and
+    # the good block plus a copy of its 1st hex on duplicated nodes (same centroid and volume).
+    n1, h1, q1 = block([0.0, 1.0], [0.0, 1.0], [0.0, 0.125])
+    rot = [h1[0][i] for i in (1, 2, 3, 0, 5, 6, 7, 4)]
+    write("coincident_cells.msh",
+          text(n1, h1 + [rot], q1, "one hex listed twice, the copy's nodes in another order (same node set)"))
+    base = max(t for t, _ in nodes)
+    pos = dict(nodes)
+    copy_nodes = [(base + i + 1, pos[n]) for i, n in enumerate(hexes[0])]
+    copy_hex = [base + i + 1 for i in range(8)]
+    write("coincident_copy_cell.msh",
+          text(nodes + copy_nodes, hexes + [copy_hex], quads,
+               "good_block.msh plus a copy of its 1st hex on 8 new nodes at the same points"))
     # Extremes: neighbours with a 1e6 volume ratio (x widths 1e-2 and 1e-8), and 1000:1 cells.
     xs = [0.0, 1e-8]
     for _ in range(8):

@@ -5,6 +5,7 @@
 // pre-creates it, byte for byte unchanged).
 #include <gtest/gtest.h>
 
+#include <cstdlib>
 #include <set>
 
 #include "../table_runner.hpp"
@@ -118,5 +119,45 @@ TEST(HostileInputs, EveryRowIsRefusedCleanly) {
   for (const auto& c : required) EXPECT_TRUE(seen.count(c)) << "no row of category " << c;
   for (const std::string s : {"advect", "advect_gmsh", "bin", "bin_gmsh", "conveyor", "bag", "chain"})
     EXPECT_TRUE(scenes_seen.count(s)) << "no row on base " << s;
+  fs::remove_all(d);
+}
+
+// Issue 16, root cause 7: the KOKKOS_* environment variables Kokkos reads are checked before
+// Kokkos::initialize (which aborts on them) and refused with exit 2, naming the variable and the
+// allowed values; a valid setting is still accepted. (The table cannot set the environment.)
+TEST(HostileInputs, KokkosEnvironmentIsChecked) {
+  const fs::path d = make_scratch("hostile_env");
+  const fs::path file = d / "advect.yaml";
+  {
+    const Table t = load();
+    std::ofstream(file) << Placeholders{d.string()}.expand(t.bases.at("advect").text);
+  }
+  struct Row {
+    const char* var;
+    const char* value;
+    const char* expect;
+  };
+  const std::vector<Row> rows{{"KOKKOS_NUM_THREADS", "x", "1..4096"},
+                              {"KOKKOS_NUM_THREADS", "0", "1..4096"},
+                              {"KOKKOS_NUM_THREADS", "99999999999999999999", "1..4096"},
+                              {"KOKKOS_DEVICE_ID", "-1", "0..1023"},
+                              {"KOKKOS_NUMA", "1e99", "1..1024"},
+                              {"KOKKOS_DISABLE_WARNINGS", "maybe", "not a boolean"},
+                              {"KOKKOS_MAP_DEVICE_ID_BY", "node", "random, mpi_rank"},
+                              {"KOKKOS_VISIBLE_DEVICES", "0,x", "comma-separated list"}};
+  for (const auto& r : rows) {
+    SCOPED_TRACE(std::string(r.var) + "=" + r.value);
+    ASSERT_EQ(::setenv(r.var, r.value, 1), 0);
+    const RunResult res = run_granflow({"check", file.string()}, 60);
+    ::unsetenv(r.var);
+    EXPECT_FALSE(res.signaled) << res.out;
+    EXPECT_EQ(res.rc, 2) << res.out;
+    EXPECT_NE(res.out.find(std::string("environment: ") + r.var), std::string::npos) << res.out;
+    EXPECT_NE(res.out.find(r.expect), std::string::npos) << res.out;
+  }
+  ASSERT_EQ(::setenv("KOKKOS_NUM_THREADS", "1", 1), 0);
+  const RunResult ok = run_granflow({"check", file.string()}, 60);
+  ::unsetenv("KOKKOS_NUM_THREADS");
+  EXPECT_EQ(ok.rc, 0) << "a valid KOKKOS_NUM_THREADS was refused:\n" << ok.out;
   fs::remove_all(d);
 }
