@@ -346,17 +346,17 @@ class AdvectScene : public Scene {
       std::ostringstream os;
       os.precision(3);
       os << "asks for " << outputs << " field outputs (end_s " << t_end_ << " s / output_interval_s " << out_dt_
-         << " s), more than the limit of " << kMaxFieldOutputs << "; use a longer output_interval_s";
+         << " s), more than the limit of " << static_cast<long>(kMaxFieldOutputs) << "; use a longer output_interval_s";
       t.fail("output_interval_s", os.str());
     }
-    const double steps = std::max(rate > 0 ? std::ceil(t_end_ * rate / topt_.cfl) : 0.0, outputs - 1);
+    const double steps = std::max(rate > 0 ? std::ceil(t_end_ * rate / topt_.cfl * (1 - 1e-12)) : 0.0, outputs - 1);
     if (!(steps <= static_cast<double>(max_steps_))) {
       std::ostringstream os;
       os.precision(3);
       os << "the run needs at least " << steps << " steps (end_s " << t_end_ << " s at the CFL step "
          << (rate > 0 ? topt_.cfl / rate : 0.0) << " s of the prescribed velocity), more than time.max_steps = "
          << max_steps_ << "; shorten end_s, lower the velocity or raise time.max_steps";
-      t.fail(rate > 0 && std::ceil(t_end_ * rate / topt_.cfl) >= outputs - 1 ? "end_s" : "output_interval_s", os.str());
+      t.fail(rate > 0 && std::ceil(t_end_ * rate / topt_.cfl * (1 - 1e-12)) >= outputs - 1 ? "end_s" : "output_interval_s", os.str());
     }
   }
 

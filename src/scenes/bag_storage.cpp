@@ -229,7 +229,7 @@ class BagStorageScene : public Scene {
         std::ostringstream os;
         os.precision(3);
         os << "the default output times (every 3 h up to time.end_s = " << t_end_ << " s) would be more than the limit of "
-           << kMaxFieldOutputs << " outputs; list the output times";
+           << static_cast<long>(kMaxFieldOutputs) << " outputs; list the output times";
         out.fail("times_s", os.str());
       }
     } else {
@@ -241,7 +241,7 @@ class BagStorageScene : public Scene {
     out_times_.erase(std::unique(out_times_.begin(), out_times_.end()), out_times_.end());
     if (static_cast<double>(out_times_.size()) > kMaxFieldOutputs) {
       std::ostringstream os;
-      os << "asks for " << out_times_.size() << " distinct output times, more than the limit of " << kMaxFieldOutputs;
+      os << "asks for " << out_times_.size() << " distinct output times, more than the limit of " << static_cast<long>(kMaxFieldOutputs);
       out.fail("times_s", os.str());
     }
     profiles_csv_ = out.boolean("profiles_csv", true);

@@ -747,7 +747,7 @@ class BinDischargeScene : public Scene {
     os.precision(3);
     os << "within the first " << t_min << " s that every run lasts (min of end_s and stop_after_no_flow_s), ";
     if (fields > kMaxFieldOutputs) {
-      os << "the case asks for " << fields << " field outputs, more than the limit of " << kMaxFieldOutputs;
+      os << "the case asks for " << fields << " field outputs, more than the limit of " << static_cast<long>(kMaxFieldOutputs);
       t.fail(field_dt_ > 0 ? "field_interval_s" : "field_times_s", os.str());
     }
     if (rows > kMaxMonitorRows) {

@@ -326,7 +326,9 @@ class PneumaticConveyorScene : public Scene {
     std::vector<double> diameters{base_.diameter};
     if (sweep_.enabled) diameters.insert(diameters.end(), sweep_.diameter.begin(), sweep_.diameter.end());
     const double d_min = *std::min_element(diameters.begin(), diameters.end());
+    const double d_max = *std::max_element(diameters.begin(), diameters.end());
     const std::string which = d_min < base_.diameter ? " (the smallest sweep.pipe_diameter_m)" : " (pipe.diameter_m)";
+    const std::string which_max = d_max > base_.diameter ? " (the largest sweep.pipe_diameter_m)" : " (pipe.diameter_m)";
     if (!(spec_.gas.roughness < 0.5 * d_min)) {
       std::ostringstream os;
       os << "roughness " << spec_.gas.roughness << " m must be smaller than the pipe radius " << 0.5 * d_min << " m"
@@ -335,10 +337,10 @@ class PneumaticConveyorScene : public Scene {
     }
     const auto els = pipeline.items("elements");
     for (std::size_t e = 0; e < spec_.elements.size() && e < els.size(); ++e)
-      if (spec_.elements[e].kind == kBend && !(spec_.elements[e].radius >= 0.5 * d_min)) {
+      if (spec_.elements[e].kind == kBend && !(spec_.elements[e].radius >= 0.5 * d_max)) {
         std::ostringstream os;
-        os << "bend radius " << spec_.elements[e].radius << " m is below the pipe radius " << 0.5 * d_min << " m" << which
-           << ": allowed >= " << 0.5 * d_min << " m";
+        os << "bend radius " << spec_.elements[e].radius << " m is below the pipe radius " << 0.5 * d_max << " m"
+           << which_max << ": allowed >= " << 0.5 * d_max << " m";
         els[e].fail("radius_m", os.str());
       }
   }

@@ -242,7 +242,7 @@ cases:
   # Pipe geometry: roughness below the radius, bends no tighter than the pipe radius.
   - {id: r2_conveyor_roughness_above_radius, category: geometry, base: conveyor, set: [pipe.roughness_m=0.03, air.friction=colebrook], expect: [pipe.roughness_m, "pipe radius 0.0265", "allowed [0, 0.0265)"]}
   - {id: r2_conveyor_bend_radius_below_pipe_radius, category: geometry, base: conveyor, set: [pipeline.elements.3.radius_m=0.01], expect: [pipeline.elements.3.radius_m, "below the pipe radius 0.0265"]}
-  - {id: r2_conveyor_sweep_diameter_below_bend, category: geometry, base: conveyor, set: ["sweep={pipe_diameter_m: [0.053, 0.7]}"], expect: [pipeline.elements.1.radius_m, smallest sweep.pipe_diameter_m]}
+  - {id: r2_conveyor_sweep_diameter_below_bend, category: geometry, base: conveyor, set: ["sweep={pipe_diameter_m: [0.053, 0.7]}"], expect: [pipeline.elements.1.radius_m, "pipe radius 0.35", largest sweep.pipe_diameter_m]}
   # Coincident duplicate cells that share no face with a third cell.
   - {id: r2_gmsh_same_node_set, category: mesh_cell, base: advect_gmsh, replace: [[good_block.msh, coincident_cells.msh]], expect: [coincident_cells.msh, "cells 0 and 1", same nodes]}
   - {id: r2_gmsh_copy_on_duplicated_nodes, category: mesh_cell, base: advect_gmsh, replace: [[good_block.msh, coincident_copy_cell.msh]], expect: [coincident_copy_cell.msh, same centroid and volume]}
