@@ -6,7 +6,6 @@
 #include <charconv>
 #include <climits>
 #include <cmath>
-#include <fstream>
 #include <map>
 #include <new>
 #include <sstream>
@@ -14,6 +13,8 @@
 #include <utility>
 
 #include "core/error.hpp"
+#include "core/input_file.hpp"
+#include "core/names.hpp"
 
 namespace granflow {
 
@@ -52,7 +53,7 @@ class Cursor {
     long long v = 0;
     const auto r = std::from_chars(t.data(), t.data() + t.size(), v);
     if (r.ec != std::errc() || r.ptr != t.data() + t.size())
-      fail("expected " + what + " (an integer), found '" + shown(t) + "'");
+      fail("expected " + what + " (an integer), found something else");
     if (v < lo || v > hi)
       fail(what + " = " + std::to_string(v) + " is outside [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
     return v;
@@ -63,8 +64,8 @@ class Cursor {
     double v = 0;
     const auto r = std::from_chars(t.data(), t.data() + t.size(), v);
     if (r.ec != std::errc() || r.ptr != t.data() + t.size())
-      fail("expected " + what + " (a number), found '" + shown(t) + "'");
-    if (!std::isfinite(v)) fail(what + " is not finite ('" + shown(t) + "')");
+      fail("expected " + what + " (a number), found something else");
+    if (!std::isfinite(v)) fail(what + " is not finite");
     return v;
   }
 
@@ -85,7 +86,7 @@ class Cursor {
     skip_blanks();
     tok_line_ = line_;
     if (pos_ >= s_.size()) fail("unexpected end of file while reading " + what + " (the file is truncated)");
-    if (s_[pos_] != '"') fail("expected " + what + " in double quotes, found '" + shown(token(what)) + "'");
+    if (s_[pos_] != '"') fail("expected " + what + " in double quotes");
     const std::size_t b = ++pos_;
     while (pos_ < s_.size() && s_[pos_] != '"' && s_[pos_] != '\n') ++pos_;
     if (pos_ >= s_.size() || s_[pos_] != '"') fail(what + " has no closing quote on its line");
@@ -94,14 +95,18 @@ class Cursor {
 
   void expect(std::string_view want, const std::string& hint) {
     const std::string_view t = token(std::string(want));
-    if (t != want) fail("expected " + std::string(want) + ", found '" + shown(t) + "'" + hint);
+    if (t != want) fail("expected " + std::string(want) + hint);
   }
 
-  static std::string shown(std::string_view t) {
-    std::string out;
-    for (char c : t.substr(0, 40)) out += (c >= 32 && c < 127) ? c : '?';
-    if (t.size() > 40) out += "...";
-    return out;
+  // Errors quote no text of the file (it may be any file a case points at, README "Case
+  // files"): only a section name of at most 20 letters, digits and '_', which cannot carry a
+  // line of another file; any other header reads as "a section header".
+  static std::string section_label(std::string_view name) {
+    const bool plain = !name.empty() && name.size() <= 20 &&
+                       std::all_of(name.begin(), name.end(), [](char c) {
+                         return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '_';
+                       });
+    return plain ? "$" + std::string(name) : std::string("a section header");
   }
 
  private:
@@ -195,6 +200,12 @@ class NodeLookup {
 
 constexpr long long kMaxTag = (1LL << 62);
 
+std::string number_text(double v) {
+  std::ostringstream os;
+  os << v;
+  return os.str();
+}
+
 class Parser {
  public:
   Parser(const std::string& text, const std::string& origin) : cur_(text, origin), origin_(origin) {}
@@ -203,12 +214,12 @@ class Parser {
     if (cur_.at_end()) cur_.fail("empty file: not a Gmsh mesh", cur_.current_line());
     const std::string_view first = cur_.token("$MeshFormat");
     if (first != "$MeshFormat")
-      cur_.fail("not a Gmsh .msh file: expected $MeshFormat first, found '" + Cursor::shown(first) + "'");
+      cur_.fail("not a Gmsh .msh file: it does not start with $MeshFormat");
     mesh_format();
     while (!cur_.at_end()) {
       const std::string_view t = cur_.token("a section header");
       const std::size_t line = cur_.line();
-      if (t.size() < 2 || t[0] != '$') cur_.fail("expected a section header ($Name), found '" + Cursor::shown(t) + "'");
+      if (t.size() < 2 || t[0] != '$') cur_.fail("expected a section header ($Name), found other text");
       const std::string name(t.substr(1));
       if (name == "MeshFormat") cur_.fail("a second $MeshFormat section");
       if (name == "PartitionedEntities" || name == "GhostElements")
@@ -256,9 +267,9 @@ class Parser {
     double version = 0;
     const auto r = std::from_chars(v.data(), v.data() + v.size(), version);
     if (r.ec != std::errc() || r.ptr != v.data() + v.size())
-      cur_.fail("expected the format version after $MeshFormat, found '" + Cursor::shown(v) + "'");
+      cur_.fail("expected the format version (a number) after $MeshFormat");
     if (std::fabs(version - 4.1) > 1e-9)
-      cur_.fail("Gmsh format version " + Cursor::shown(v) +
+      cur_.fail("Gmsh format version " + number_text(version) +
                 " is not supported: only 4.1 ASCII is read (gmsh -format msh41, or Mesh.MshFileVersion = 4.1)");
     const long long file_type = cur_.integer("the file type (0 = ASCII)", 0, LLONG_MAX);
     if (file_type != 0) cur_.fail("binary .msh files are not supported: save as ASCII (Mesh.Binary = 0)");
@@ -271,7 +282,13 @@ class Parser {
     for (std::size_t i = 0; i < n; ++i) {
       const int dim = static_cast<int>(cur_.integer("a physical name's dimension", 0, 3));
       const int tag = static_cast<int>(cur_.integer("a physical tag", INT_MIN, INT_MAX));
-      names_[{dim, tag}] = cur_.quoted("a physical name");
+      std::string name = cur_.quoted("a physical name");
+      // Patch and region names reach the case's keys and the output files (core/names.hpp);
+      // the message does not quote the name (it is text of the file).
+      if (!is_valid_name(name))
+        cur_.fail("physical name of dimension " + std::to_string(dim) + ", tag " + std::to_string(tag) +
+                  " is not a valid patch or region name: use " + name_rule());
+      names_[{dim, tag}] = std::move(name);
     }
     end_of("PhysicalNames", " (more names than the count says?)");
   }
@@ -469,7 +486,8 @@ class Parser {
     const std::size_t start = cur_.line();
     const std::string end = "$End" + name;
     while (true) {
-      if (cur_.at_end()) cur_.fail("section $" + name + " has no " + end + " (the file is truncated)", start);
+      if (cur_.at_end())
+        cur_.fail("section " + Cursor::section_label(name) + " has no matching $End line (the file is truncated)", start);
       if (cur_.token(end) == end) return;
     }
   }
@@ -510,19 +528,8 @@ MeshSource parse_gmsh(const std::string& text, const std::string& origin) {
 }
 
 MeshSource read_gmsh(const std::string& path) {
-  std::string text;
-  try {
-    std::ifstream in(path, std::ios::binary);
-    if (!in) throw MeshError(path + ": cannot open the Gmsh mesh file");
-    std::ostringstream ss;
-    ss << in.rdbuf();
-    if (in.bad()) throw MeshError(path + ": read error");
-    text = std::move(ss).str();
-  } catch (const MeshError&) {
-    throw;
-  } catch (const std::exception& e) {
-    throw MeshError(path + ": cannot read the Gmsh mesh file: " + e.what());
-  }
+  // A regular file of at most input_size_limit(InputKind::Mesh) bytes (core/input_file.hpp).
+  const std::string text = read_input_file(path, InputKind::Mesh);
   return parse_gmsh(text, path);
 }
 

@@ -71,18 +71,141 @@ const char* type_name(const YAML::Node& n) {
   }
 }
 
+// ---- YAML restrictions (parse_yaml_text) ------------------------------------------------------
+
+// The first byte that is not UTF-8 (overlong forms, surrogates and code points above U+10FFFF
+// included), or npos.
+std::size_t first_non_utf8(const std::string& s) {
+  const auto* p = reinterpret_cast<const unsigned char*>(s.data());
+  const std::size_t n = s.size();
+  std::size_t i = 0;
+  while (i < n) {
+    const unsigned char c = p[i];
+    if (c < 0x80) {
+      ++i;
+      continue;
+    }
+    std::size_t len = 0;
+    unsigned lo = 0x80, hi = 0xBF;  // allowed range of the second byte
+    if (c >= 0xC2 && c <= 0xDF) {
+      len = 2;
+    } else if (c >= 0xE0 && c <= 0xEF) {
+      len = 3;
+      if (c == 0xE0) lo = 0xA0;
+      if (c == 0xED) hi = 0x9F;
+    } else if (c >= 0xF0 && c <= 0xF4) {
+      len = 4;
+      if (c == 0xF0) lo = 0x90;
+      if (c == 0xF4) hi = 0x8F;
+    } else {
+      return i;
+    }
+    if (i + len > n) return i;
+    if (p[i + 1] < lo || p[i + 1] > hi) return i;
+    for (std::size_t k = 2; k < len; ++k)
+      if (p[i + k] < 0x80 || p[i + k] > 0xBF) return i;
+    i += len;
+  }
+  return std::string::npos;
+}
+
+// "line L, byte column C" of byte offset `at`.
+std::string position_of(const std::string& s, std::size_t at) {
+  std::size_t line = 1, col_start = 0;
+  for (std::size_t i = 0; i < at && i < s.size(); ++i)
+    if (s[i] == '\n') {
+      ++line;
+      col_start = i + 1;
+    }
+  return "line " + std::to_string(line) + ", byte column " + std::to_string(at - col_start + 1);
+}
+
+// yaml-cpp's message without the text it may append after ':' (an escape, a version, a key).
+std::string yaml_reason(const std::string& msg) {
+  std::string out;
+  for (char c : msg.substr(0, msg.find(':'))) {
+    if (out.size() >= 80) break;
+    if (c >= 32 && c < 127) out += c;
+  }
+  return out.empty() ? std::string("invalid YAML") : out;
+}
+
+std::string at_line(const YAML::Mark& m) { return m.line >= 0 ? " at line " + std::to_string(m.line + 1) : ""; }
+
+void walk_yaml_graph(const YAML::Node& n, int depth, std::size_t& count, const std::string& name) {
+  if (++count > kMaxYamlNodes)
+    throw InputError(name + ": more than " + std::to_string(kMaxYamlNodes) + " YAML nodes once aliases are expanded" +
+                     at_line(n.Mark()) + " (aliases that multiply, an \"alias bomb\"?); aliases are limited to that");
+  if (depth > kMaxYamlDepth)
+    throw InputError(name + ": YAML nested deeper than " + std::to_string(kMaxYamlDepth) + " levels" +
+                     at_line(n.Mark()) + " (or an alias refers to a node that contains it)");
+  if (n.IsMap()) {
+    for (const auto& kv : n) {
+      if (!kv.first.IsScalar())
+        throw InputError(name + ": key" + at_line(kv.first.Mark()) + " is " +
+                         (kv.first.IsNull() ? "null" : "a list or mapping (a complex key, '? ...')") +
+                         "; keys must be plain text");
+      ++count;
+      walk_yaml_graph(kv.second, depth + 1, count, name);
+    }
+  } else if (n.IsSequence()) {
+    for (const auto& item : n) walk_yaml_graph(item, depth + 1, count, name);
+  }
+}
+
+}  // namespace
+
+// One bounded walk of the parsed graph (aliases are shared nodes in yaml-cpp: a walk through
+// them visits what an expansion would hold, so the count bounds every later traversal too).
+void check_yaml_graph(const YAML::Node& root, const std::string& name) {
+  std::size_t count = 0;
+  walk_yaml_graph(root, 0, count, name);
+}
+
+YAML::Node parse_yaml_text(const std::string& text, const std::string& name) {
+  const auto nul = text.find('\0');
+  if (nul != std::string::npos)
+    throw InputError(name + ": a NUL byte at " + position_of(text, nul) + ": the file is binary, not YAML text");
+  const auto bad = first_non_utf8(text);
+  if (bad != std::string::npos)
+    throw InputError(name + ": not UTF-8 text (an invalid byte at " + position_of(text, bad) +
+                     "); save the file as UTF-8");
+  std::vector<YAML::Node> docs;
+  try {
+    docs = YAML::LoadAll(text);
+  } catch (const YAML::ParserException& e) {
+    throw InputError(name + ": YAML syntax error at line " + std::to_string(e.mark.line + 1) + ", column " +
+                     std::to_string(e.mark.column + 1) + ": " + yaml_reason(e.msg));
+  } catch (const YAML::Exception& e) {
+    throw InputError(name + ": cannot parse YAML: " + yaml_reason(e.msg));
+  }
+  if (docs.size() > 1)
+    throw InputError(name + ": holds " + std::to_string(docs.size()) + " YAML documents (a second one starts" +
+                     (docs[1].Mark().line >= 0 ? " near line " + std::to_string(docs[1].Mark().line + 1) : std::string()) +
+                     " after '---'); a file holds exactly one");
+  YAML::Node doc = docs.empty() ? YAML::Node(YAML::NodeType::Null) : docs.front();
+  check_yaml_graph(doc, name);
+  return doc;
+}
+
+namespace {
+
+// A value of the file in a message: quoted only when it is short printable text (at most 20
+// characters), so an error about a file a key points at never prints a line of it.
+std::string shown(const std::string& v) {
+  const bool plain = v.size() <= 20 && std::all_of(v.begin(), v.end(), [](char c) { return c >= 32 && c < 127; });
+  return plain ? "'" + v + "'" : "a text of " + std::to_string(v.size()) + " bytes";
+}
+
 void apply_override(YAML::Node& root, const std::string& file, const std::string& ov) {
   const auto eq = ov.find('=');
   if (eq == std::string::npos || eq == 0)
     throw InputError(file + ": --set '" + ov + "': expected key.path=value");
   const std::string key = ov.substr(0, eq);
   const std::string value = ov.substr(eq + 1);
-  YAML::Node parsed;
-  try {
-    parsed = YAML::Load(value.empty() ? "''" : value);
-  } catch (const YAML::Exception& e) {
-    throw InputError(file + ": --set '" + key + "': value '" + value + "' is not valid YAML: " + e.msg);
-  }
+  // The value is YAML under the same restrictions as a file (one document, text keys, bounded
+  // aliases and nesting, UTF-8); its errors name the option, not the value's text.
+  const YAML::Node parsed = parse_yaml_text(value.empty() ? "''" : value, file + ": --set '" + key + "': value not valid YAML");
   std::vector<std::string> parts;
   std::stringstream ss(key);
   for (std::string p; std::getline(ss, p, '.');) {
@@ -147,29 +270,19 @@ std::shared_ptr<CaseFile> CaseFile::from_string(const std::string& text, const s
                                                 const std::vector<std::string>& overrides) {
   auto cf = std::make_shared<CaseFile>();
   cf->file_ = name;
-  try {
-    cf->doc_ = YAML::Load(text);
-  } catch (const YAML::ParserException& e) {
-    throw InputError(name + ": YAML syntax error at line " + std::to_string(e.mark.line + 1) + ", column " +
-                     std::to_string(e.mark.column + 1) + ": " + e.msg);
-  } catch (const YAML::Exception& e) {
-    throw InputError(name + ": cannot parse YAML: " + e.msg);
-  }
+  cf->doc_ = parse_yaml_text(text, name);
   if (!cf->doc_.IsMap()) throw InputError(name + ": the case must be a YAML mapping of keys (got " + type_name(cf->doc_) + ")");
   reject_duplicate_keys(cf->doc_, name, "");
   for (const auto& ov : overrides) apply_override(cf->doc_, name, ov);
+  // The overrides may nest a value deep below the file's keys: the same bounds for the result.
+  if (!overrides.empty()) check_yaml_graph(cf->doc_, name + " (with its --set overrides)");
   cf->resolved_ = YAML::Node(YAML::NodeType::Map);
   return cf;
 }
 
-std::shared_ptr<CaseFile> CaseFile::load(const std::string& path, const std::vector<std::string>& overrides) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path + ": cannot open the case file");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  const std::string text = ss.str();
-  if (text.find('\0') != std::string::npos) throw InputError(path + ": the case file is binary, not YAML text");
-  return from_string(text, path, overrides);
+std::shared_ptr<CaseFile> CaseFile::load(const std::string& path, const std::vector<std::string>& overrides,
+                                         InputKind kind) {
+  return from_string(read_input_file(path, kind), path, overrides);
 }
 
 CaseNode CaseFile::root() { return CaseNode(this, doc_, ""); }
@@ -324,9 +437,9 @@ double scalar_number(const CaseNode& n, const std::string& key, const YAML::Node
   try {
     d = v.as<double>();
   } catch (const YAML::Exception&) {
-    n.fail(key, "must be a number, got '" + s + "'");
+    n.fail(key, "must be a number, got " + shown(s));
   }
-  if (!std::isfinite(d)) n.fail(key, "must be a finite number, got '" + s + "'");
+  if (!std::isfinite(d)) n.fail(key, "must be a finite number, got " + shown(s));
   return d;
 }
 }  // namespace
@@ -357,9 +470,11 @@ long CaseNode::integer(const std::string& key, long lo, long hi) const {
   const YAML::Node v = raw(key);
   if (!v || v.IsNull()) fail(key, "required integer is missing (allowed " + std::to_string(lo) + ".." + std::to_string(hi) + ")");
   const double d = scalar_number(*this, key, v);
-  if (d != std::floor(d)) fail(key, "must be an integer, got " + v.Scalar());
+  std::ostringstream num;  // the parsed number, not the file's text
+  num << d;
+  if (d != std::floor(d)) fail(key, "must be an integer, got " + num.str());
   if (d < lo || d > hi)
-    fail(key, "value " + v.Scalar() + " is outside the allowed range " + std::to_string(lo) + ".." + std::to_string(hi));
+    fail(key, "value " + num.str() + " is outside the allowed range " + std::to_string(lo) + ".." + std::to_string(hi));
   resolve(key, YAML::Node(static_cast<long>(d)));
   return static_cast<long>(d);
 }
@@ -384,7 +499,7 @@ bool CaseNode::boolean(const std::string& key, bool def) const {
   try {
     b = v.as<bool>();
   } catch (const YAML::Exception&) {
-    fail(key, "must be true or false, got '" + v.Scalar() + "'");
+    fail(key, "must be true or false, got " + shown(v.Scalar()));
   }
   resolve(key, YAML::Node(b));
   return b;
@@ -410,7 +525,7 @@ std::string CaseNode::string(const std::string& key, const std::string& def) con
 std::string CaseNode::choice(const std::string& key, const std::vector<std::string>& allowed) const {
   const std::string s = string(key);
   if (std::find(allowed.begin(), allowed.end(), s) == allowed.end()) {
-    std::string msg = "'" + s + "' is not one of: ";
+    std::string msg = shown(s) + " is not one of: ";
     for (std::size_t i = 0; i < allowed.size(); ++i) msg += (i ? ", " : "") + allowed[i];
     const std::string m = closest_match(s, allowed);
     if (!m.empty()) msg += " (did you mean '" + m + "'?)";
@@ -448,9 +563,9 @@ std::vector<double> CaseNode::numbers(const std::string& key, const Range& r, st
     try {
       d = v[i].as<double>();
     } catch (const YAML::Exception&) {
-      fail(key, "entry " + std::to_string(i) + " must be a number, got '" + v[i].Scalar() + "'");
+      fail(key, "entry " + std::to_string(i) + " must be a number, got " + shown(v[i].Scalar()));
     }
-    if (!std::isfinite(d)) fail(key, "entry " + std::to_string(i) + " must be finite, got '" + v[i].Scalar() + "'");
+    if (!std::isfinite(d)) fail(key, "entry " + std::to_string(i) + " must be finite, got " + shown(v[i].Scalar()));
     if (!r.contains(d)) {
       std::ostringstream os;
       os << "entry " << i << " = " << d << " is outside the allowed range " << r.describe();
@@ -505,9 +620,12 @@ std::string CaseNode::existing_path(const std::string& key) const {
   const std::string s = string(key);
   fs::path p(s);
   if (p.is_relative()) p = fs::path(file_->dir()) / p;
-  std::error_code ec;
-  if (!fs::exists(p, ec)) fail(key, "file '" + p.string() + "' does not exist");
-  if (fs::is_directory(p, ec)) fail(key, "'" + p.string() + "' is a folder, not a file");
+  // Followed through symlinks; only a regular file is an input (a FIFO would block its reader,
+  // a device never ends). The reader checks again on the descriptor it opens.
+  const std::string why = not_a_regular_file(p.string());
+  if (why == "does not exist") fail(key, "file '" + p.string() + "' does not exist");
+  if (why == "is a folder") fail(key, "'" + p.string() + "' is a folder, not a file");
+  if (!why.empty()) fail(key, "'" + p.string() + "' " + why + "; only a regular file is read");
   return p.string();
 }
 

@@ -13,6 +13,8 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include "core/input_file.hpp"
+
 namespace granflow {
 
 struct Range {
@@ -82,10 +84,24 @@ class CaseNode {
   std::string path_;
 };
 
+// YAML text of one input (a case, material or stage file, a --set value) parsed under the
+// restrictions of README "Case files": UTF-8 text without NUL bytes, exactly one document, text
+// (scalar) keys only, nesting at most kMaxYamlDepth levels and at most kMaxYamlNodes nodes with
+// every alias expanded (checked in one bounded walk before anything else reads the tree, so a
+// self-referencing alias or an alias bomb is an error, not a stack overflow or a hang).
+// Throws InputError naming `name` and the line; never quotes the text itself.
+constexpr int kMaxYamlDepth = 64;
+constexpr std::size_t kMaxYamlNodes = 1000000;
+YAML::Node parse_yaml_text(const std::string& text, const std::string& name);
+// The depth/node-count/key walk of parse_yaml_text alone, for a tree built in memory.
+void check_yaml_graph(const YAML::Node& root, const std::string& name);
+
 class CaseFile {
  public:
-  // Parses the file and applies `--set a.b.c=value` overrides. Throws InputError.
-  static std::shared_ptr<CaseFile> load(const std::string& path, const std::vector<std::string>& overrides = {});
+  // Reads the file (core/input_file.hpp: a regular file within the kind's size limit), parses it
+  // (parse_yaml_text) and applies `--set a.b.c=value` overrides. Throws InputError.
+  static std::shared_ptr<CaseFile> load(const std::string& path, const std::vector<std::string>& overrides = {},
+                                        InputKind kind = InputKind::Case);
   static std::shared_ptr<CaseFile> from_string(const std::string& text, const std::string& name = "<string>",
                                                const std::vector<std::string>& overrides = {});
   CaseNode root();

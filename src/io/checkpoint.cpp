@@ -201,9 +201,12 @@ void flatten(const YAML::Node& n, const std::string& p, std::map<std::string, st
 std::string describe_case_difference(const std::string& ckpt, const std::string& now) {
   std::map<std::string, std::string> a, b;
   try {
-    flatten(YAML::Load(ckpt), "", a);
-    flatten(YAML::Load(now), "", b);
+    // The checkpoint's text is read from a file: the bounded parse of io/case.hpp.
+    flatten(parse_yaml_text(ckpt, "checkpoint case"), "", a);
+    flatten(parse_yaml_text(now, "case"), "", b);
   } catch (const YAML::Exception&) {
+    return "the resolved cases differ";
+  } catch (const InputError&) {
     return "the resolved cases differ";
   }
   std::vector<std::string> diffs;

@@ -55,13 +55,25 @@ void write_dataset(hid_t file, const std::string& name, hid_t type, const void* 
   check(H5Dwrite(ds.id, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data), path + ": cannot write " + name + " (out of memory?)");
 }
 
+// A fixed-length string attribute as before for text up to kCompactStringAttr bytes (the shipped
+// cases' files stay byte for byte the same); longer text, which would not fit HDF5's 64 KiB
+// object-header message (a large resolved case), as a variable-length string, whose bytes live
+// in the file's global heap. read_string_attribute reads both.
+constexpr std::size_t kCompactStringAttr = 60 * 1024;
+
 void write_string_attr(hid_t obj, const std::string& name, const std::string& value, const std::string& path) {
+  const bool vlen = value.size() > kCompactStringAttr;
   H5Handle type{H5Tcopy(H5T_C_S1), H5Tclose};
-  H5Tset_size(type.id, value.empty() ? 1 : value.size());
+  H5Tset_size(type.id, vlen ? H5T_VARIABLE : (value.empty() ? 1 : value.size()));
   H5Handle space{H5Screate(H5S_SCALAR), H5Sclose};
   H5Handle attr{H5Acreate2(obj, name.c_str(), type.id, space.id, H5P_DEFAULT, H5P_DEFAULT), H5Aclose};
   if (attr.id < 0) throw OutputError(path + ": cannot create attribute " + name);
-  check(H5Awrite(attr.id, type.id, value.empty() ? "" : value.c_str()), path + ": cannot write attribute " + name);
+  if (vlen) {
+    const char* p = value.c_str();
+    check(H5Awrite(attr.id, type.id, &p), path + ": cannot write attribute " + name);
+  } else {
+    check(H5Awrite(attr.id, type.id, value.empty() ? "" : value.c_str()), path + ": cannot write attribute " + name);
+  }
 }
 
 void write_int_attr(hid_t obj, const std::string& name, int value, const std::string& path) {
@@ -532,6 +544,31 @@ void FieldWriter::write_xdmf() {
   }
   x << "  </Grid>\n </Domain>\n</Xdmf>\n";
   write_text_atomic(join_path(dir_, "fields.xdmf"), x.str());
+}
+
+std::string read_string_attribute(const std::string& path, const std::string& name) {
+  H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+  H5Handle f{H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose};
+  if (f.id < 0) throw OutputError(path + ": cannot open the HDF5 file");
+  if (H5Aexists(f.id, name.c_str()) <= 0) throw OutputError(path + ": no attribute " + name);
+  H5Handle attr{H5Aopen(f.id, name.c_str(), H5P_DEFAULT), H5Aclose};
+  H5Handle ft{attr.id >= 0 ? H5Aget_type(attr.id) : -1, H5Tclose};
+  if (attr.id < 0 || ft.id < 0 || H5Tget_class(ft.id) != H5T_STRING)
+    throw OutputError(path + ": attribute " + name + " is not a string");
+  H5Handle mt{H5Tcopy(H5T_C_S1), H5Tclose};
+  if (H5Tis_variable_str(ft.id) > 0) {
+    H5Tset_size(mt.id, H5T_VARIABLE);
+    char* p = nullptr;
+    if (H5Aread(attr.id, mt.id, &p) < 0) throw OutputError(path + ": cannot read attribute " + name);
+    std::string s = p ? std::string(p) : std::string();
+    H5free_memory(p);
+    return s;
+  }
+  const std::size_t n = H5Tget_size(ft.id);
+  H5Tset_size(mt.id, n);
+  std::string s(n, '\0');
+  if (H5Aread(attr.id, mt.id, s.data()) < 0) throw OutputError(path + ": cannot read attribute " + name);
+  return std::string(s.c_str());
 }
 
 }  // namespace granflow

@@ -40,6 +40,10 @@ std::vector<HostField> gather_to_root(const std::vector<HostField>& local, const
 // writes to the disk itself, so a full disk is a plain failed write() naming `path` and errno, and
 // no half-open HDF5 file is left behind (whose close at exit the library could not complete).
 // On any failure the temporary is removed and OutputError thrown.
+// A string attribute of the file's root group, stored fixed-length or (text over 60 KiB, e.g. a
+// large resolved `case`) variable-length: both forms. Throws OutputError.
+std::string read_string_attribute(const std::string& path, const std::string& name);
+
 void write_h5_file_atomic(const std::string& path, const std::function<void(std::int64_t)>& fill, bool sync);
 
 // How a decomposed run writes its cell fields. Gathered: every output's owned cells are gathered

@@ -3,9 +3,11 @@
 
 #include <set>
 
+#include "core/names.hpp"
+
 namespace granflow {
 
-std::vector<SizeClass> read_size_classes(const CaseNode& root, std::size_t min_classes) {
+std::vector<SizeClass> read_size_classes(const CaseNode& root, std::size_t min_classes, bool labels_only) {
   std::vector<SizeClass> out;
   std::set<std::string> seen;
   const auto items = root.items("classes");
@@ -17,6 +19,8 @@ std::vector<SizeClass> read_size_classes(const CaseNode& root, std::size_t min_c
     SizeClass c;
     c.name = it.string("name");
     if (c.name.empty()) it.fail("name", "must not be empty");
+    if (labels_only ? !is_valid_label(c.name) : !is_valid_name(c.name))
+      it.fail("name", std::string("is not a valid class name: use ") + (labels_only ? label_rule() : name_rule()));
     if (!seen.insert(c.name).second) it.fail("name", "class name '" + c.name + "' is used twice");
     c.diameter_m = it.number("diameter_m", Range{0.0, 1.0, true, false});
     out.push_back(c);

@@ -477,7 +477,7 @@ class BagStorageScene : public Scene {
   }
 
   void read_material_file(const std::string& path) {
-    auto file = CaseFile::load(path);
+    auto file = CaseFile::load(path, {}, InputKind::Material);
     const CaseNode r = file->root();
     material_name_ = r.string("name");
     const CaseNode solid = r.child("solid");

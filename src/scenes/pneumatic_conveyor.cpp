@@ -177,7 +177,7 @@ class PneumaticConveyorScene : public Scene {
   }
 
   void read_classes(const CaseNode& root) {
-    const auto classes = read_size_classes(root, 2);
+    const auto classes = read_size_classes(root, 2, true);  // names reach summary.json only
     n_ = static_cast<int>(classes.size());
     if (n_ > kMaxClasses) root.fail("classes", "at most " + std::to_string(kMaxClasses) + " size classes are supported by the line model");
     std::vector<double> edges, dia;

@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "core/error.hpp"
+#include "core/names.hpp"
 #include "core/types.hpp"
 
 namespace granflow {
@@ -70,17 +71,21 @@ class ProcessChain : public Scene {
         try {
           what();
         } catch (const InputError& e) {
-          throw InputError(s.file() + ": stage '" + s.path() + "' (" + g.path + "): " + e.what());
+          throw InputError(s.file() + ": stage '" + s.path() + "' (" + s.key_path("case") + ": " + g.path + "): " + e.what());
         } catch (const MeshError& e) {
-          throw MeshError(s.file() + ": stage '" + s.path() + "' (" + g.path + "): " + e.what());
+          throw MeshError(s.file() + ": stage '" + s.path() + "' (" + s.key_path("case") + ": " + g.path + "): " + e.what());
         }
       };
       std::string named;
       in_stage([&] {
-        g.file = CaseFile::load(g.path, g.sets);
+        g.file = CaseFile::load(g.path, g.sets, InputKind::Stage);
         named = g.file->root().string("scene");
       });
-      if (named != scene) s.fail("case", "'" + g.path + "' is a " + named + " case; this stage needs " + scene);
+      // The stage file's scene is quoted only when it is a plain name (core/names.hpp): the
+      // file may be any file the key points at, and its text is not echoed.
+      if (named != scene)
+        s.fail("case", "'" + g.path + "' is " + (is_valid_name(named) && named.size() <= 32 ? "a " + named : std::string("not a")) +
+                           " case; this stage needs " + scene);
       in_stage([&] {
         g.obj = make_scene(g.file->root());
         g.file->check_unknown_keys();
@@ -112,7 +117,7 @@ class ProcessChain : public Scene {
       if (!extra.empty()) {
         std::vector<std::string> sets = g.sets;
         sets.insert(sets.end(), extra.begin(), extra.end());
-        g.file = CaseFile::load(g.path, sets);
+        g.file = CaseFile::load(g.path, sets, InputKind::Stage);
         g.obj = make_scene(g.file->root());
         g.file->check_unknown_keys();
       }

@@ -3,7 +3,8 @@
 #
 # Each row must exit with `exit` (default 2 = input error; 4 = output error), never a signal, a
 # hang or "internal error"; its message must contain the case file's path (unless names_case:
-# false) and every `expect` substring; and the output folder must not be created (or, with
+# false) and every `expect` substring, and none of the `reject` substrings (text of a file the
+# message must not quote); and the output folder must not be created (or, with
 # preexisting_out / out_is_file, must be left byte for byte as it was).
 #
 # A row's case is `text` (the whole file), or `base` edited by `replace: [[old, new], ...]`
@@ -211,3 +212,35 @@ cases:
   - {id: hopper_outlet_does_not_fit, category: geometry, base: hopper, set: [mesh.orifice_diameter_m=0.05], expect: [mesh.orifice_diameter_m, does not fit]}
   - {id: hopper_wall_friction_out_of_range, category: size, base: hopper, set: [material.wall_friction_angle_deg=75], expect: [material.wall_friction_angle_deg]}
   - {id: msh_with_geo_parameters, category: unknown_key, base: bin_gmsh, set: ["mesh.geo_parameters={n_core: 2}"], expect: [mesh.geo_parameters, .geo mesh.file only]}
+
+  # ---- issue 16: readers, YAML, names (root causes 4, 5, 6, 9) ----------------------------------
+  # Every input file is opened by src/core/input_file.cpp: a regular file (symlinks followed), within
+  # its kind's size limit. FIFOs, oversized files and the run-and-restart of a > 64 KiB resolved case
+  # are tests/unit/test_hostile_files.cpp.
+  - {id: r2_case_is_dev_zero, category: data_file, case_path: /dev/zero, expect: [/dev/zero, character device]}
+  - {id: r2_case_is_folder, category: data_file, case_path: "@DATA@/hostile", expect: [hostile, is a folder]}
+  - {id: r2_material_dev_zero, category: data_file, base: bag, set: [material.file=/dev/zero], expect: [material.file, /dev/zero, character device]}
+  - {id: r2_impact_table_dev_zero, category: data_file, base: conveyor, set: [breakage.impact_table.file=/dev/zero], expect: [breakage.impact_table.file, character device]}
+  - {id: r2_stage_case_dev_zero, category: data_file, base: chain, set: [stages.bin.case=/dev/zero], expect: [stages.bin.case, character device]}
+  - {id: r2_mesh_dev_zero, category: mesh_file, base: advect_gmsh, set: [mesh.file=/dev/zero], expect: [mesh.file, character device]}
+  # YAML (src/io/case.cpp parse_yaml_text): one bounded walk (depth 64, 1,000,000 nodes with aliases
+  # expanded) before anything else reads the tree; one document; text keys; UTF-8.
+  - {id: r2_yaml_self_alias, category: syntax, base: advect, append: "extra: &a {b: *a}\n", expect: [nested deeper than 64 levels, line 15]}
+  - {id: r2_yaml_alias_bomb, category: memory, base: advect, append: "lol0: &l0 [x, x, x, x, x, x, x, x, x, x]\nlol1: &l1 [*l0, *l0, *l0, *l0, *l0, *l0, *l0, *l0, *l0, *l0]\nlol2: &l2 [*l1, *l1, *l1, *l1, *l1, *l1, *l1, *l1, *l1, *l1]\nlol3: &l3 [*l2, *l2, *l2, *l2, *l2, *l2, *l2, *l2, *l2, *l2]\nlol4: &l4 [*l3, *l3, *l3, *l3, *l3, *l3, *l3, *l3, *l3, *l3]\nlol5: &l5 [*l4, *l4, *l4, *l4, *l4, *l4, *l4, *l4, *l4, *l4]\nlol6: &l6 [*l5, *l5, *l5, *l5, *l5, *l5, *l5, *l5, *l5, *l5]\nlol7: &l7 [*l6, *l6, *l6, *l6, *l6, *l6, *l6, *l6, *l6, *l6]\nlol8: &l8 [*l7, *l7, *l7, *l7, *l7, *l7, *l7, *l7, *l7, *l7]\nlol9: &l9 [*l8, *l8, *l8, *l8, *l8, *l8, *l8, *l8, *l8, *l8]\n", expect: [1000000 YAML nodes once aliases are expanded]}
+  - {id: r2_yaml_complex_key, category: syntax, base: advect, append: "? [a, b]\n: 1\n", expect: [key at line 15, complex key, keys must be plain text]}
+  - {id: r2_yaml_second_document, category: syntax, base: advect, append: "---\nscene: bin_discharge\n", expect: [2 YAML documents, a file holds exactly one]}
+  - {id: r2_yaml_not_utf8, category: syntax, case_path: "@DATA@/hostile/case_latin1.yaml", expect: [not UTF-8, line 3, byte column 6]}
+  - {id: r2_material_alias_loop, category: data_file, base: bag, set: [material.file=@DATA@/hostile/material_alias_loop.yaml], expect: [material.file, material_alias_loop.yaml, nested deeper than 64 levels]}
+  - {id: r2_set_value_second_document, category: command_line, base: advect, set: ["time.end_s=0.05\n---\n9"], expect: ["--set 'time.end_s'", 2 YAML documents]}
+  - {id: r2_set_value_self_alias, category: command_line, base: chain, set: ["stages.bin.set.mesh={a: &a {b: *a}}"], expect: ["--set 'stages.bin.set.mesh'", nested deeper than 64 levels]}
+  # Names (src/core/names.hpp): class and patch names [A-Za-z0-9_][A-Za-z0-9_.+-]*, at most 64.
+  - {id: r2_class_name_path, category: type, base: advect, replace: [["name: fine", "name: \"../fine\""]], expect: [classes.0.name, "A-Z a-z 0-9 _ . + -"]}
+  - {id: r2_class_name_comma, category: type, base: advect, replace: [["name: coarse", "name: \"coarse,extra\""]], expect: [classes.1.name, "A-Z a-z 0-9 _ . + -"]}
+  - {id: r2_class_name_newline, category: type, base: advect, replace: [["name: fine", "name: \"fi\\nne\""]], expect: [classes.0.name, "A-Z a-z 0-9 _ . + -"]}
+  - {id: r2_class_name_markup, category: type, base: bin, set: ["classes.0.name=<i>fine"], expect: [classes.0.name, "A-Z a-z 0-9 _ . + -"]}
+  - {id: r2_class_name_too_long, category: size, base: advect, replace: [["name: fine", "name: fxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxx"]], expect: [classes.0.name, 1 to 64 characters]}
+  - {id: r2_conveyor_class_label_quote, category: type, base: conveyor, set: ["classes.4.name=dust \"0.5\", mm"], expect: [classes.4.name, "< > = and space"]}
+  - {id: r2_gmsh_patch_name, category: mesh_file, base: advect_gmsh, replace: [[good_block.msh, bad_patch_name.msh], ["xmin: {type: inflow", "\"x/min,<b>\": {type: inflow"]], expect: [mesh.file, "bad_patch_name.msh:9", "physical name of dimension 2, tag 1", "A-Z a-z 0-9 _ . + -"]}
+  # No error quotes a file's text (reject: substrings the message must not contain).
+  - {id: r2_mesh_is_passwd, category: mesh_file, base: advect_gmsh, set: [mesh.file=../../../../../../../../../etc/passwd], expect: [mesh.file, "passwd:1", does not start with $MeshFormat], reject: ["root:"]}
+  - {id: r2_impact_table_cell_not_echoed, category: data_file, base: conveyor, set: [breakage.impact_table.file=@DATA@/hostile/impact_table_secret.csv], expect: [breakage.impact_table.file, "impact_table_secret.csv:3", column 7 is not a number], reject: [hunter2]}

@@ -100,6 +100,10 @@ def main():
     bad_ref = [list(h) for h in hexes]
     bad_ref[0][0] = 999
     write("missing_node.msh", text(nodes, bad_ref, quads, "the 1st hex refers to node 999, which $Nodes lacks"))
+    # Issue 16: a physical (patch) name that would add a path component, a CSV column and markup.
+    write("bad_patch_name.msh",
+          text(nodes, hexes, quads, "the xmin patch is named x/min,<b>: not a valid name")
+          .replace('2 1 "xmin"', '2 1 "x/min,<b>"'))
     # Extremes: neighbours with a 1e6 volume ratio (x widths 1e-2 and 1e-8), and 1000:1 cells.
     xs = [0.0, 1e-8]
     for _ in range(8):

@@ -105,6 +105,10 @@ TEST(HostileInputs, EveryRowIsRefusedCleanly) {
       const std::string want_text = replace_all(ph.expand(e), "@CASE@", file.string());
       EXPECT_NE(r.out.find(want_text), std::string::npos) << "message lacks '" << want_text << "':\n" << r.out;
     }
+    for (const auto& e : strings(row["reject"])) {  // text of a file the message must not quote
+      const std::string bad = ph.expand(e);
+      EXPECT_EQ(r.out.find(bad), std::string::npos) << "message quotes '" << bad << "':\n" << r.out;
+    }
     if (!before.empty()) {
       if (row["out_is_file"]) {
         EXPECT_EQ(slurp(out), before.at("")) << "the file given as --out was modified";

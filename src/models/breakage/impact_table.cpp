@@ -3,12 +3,12 @@
 
 #include <algorithm>
 #include <cmath>
-#include <fstream>
 #include <iomanip>
 #include <map>
 #include <sstream>
 
 #include "core/error.hpp"
+#include "core/input_file.hpp"
 
 namespace granflow::breakage {
 
@@ -76,8 +76,8 @@ bool least_squares_qr(std::vector<double> a, std::vector<double> b, int m, int n
 }  // namespace
 
 std::vector<ImpactTest> read_impact_tests(const std::string& path, int n, double sum_tol) {
-  std::ifstream in(path);
-  if (!in) throw InputError(path + ": cannot open the impact-test table");
+  // A regular file of at most input_size_limit(InputKind::ImpactTable) bytes (core/input_file.hpp).
+  std::istringstream in(read_input_file(path, InputKind::ImpactTable));
   std::vector<ImpactTest> tests;
   std::string line;
   int lineno = 0;
@@ -112,8 +112,8 @@ std::vector<ImpactTest> read_impact_tests(const std::string& path, int n, double
         used = 0;
       }
       if (used != cells[c].size() || cells[c].empty() || !std::isfinite(v[c]))
-        throw InputError(path + ":" + std::to_string(lineno) + ": column " + std::to_string(c + 1) + " '" + cells[c] +
-                         "' is not a number");
+        throw InputError(path + ":" + std::to_string(lineno) + ": column " + std::to_string(c + 1) +
+                         (cells[c].empty() ? " is empty" : " is not a number") + " (a finite number is needed)");
     }
     ImpactTest t;
     t.line = lineno;
