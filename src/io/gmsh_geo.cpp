@@ -1,8 +1,6 @@
 // gmsh .geo -> MeshSource through the gmsh CLI in a private temporary folder.
 #include "io/gmsh_geo.hpp"
 
-#include <sys/stat.h>
-
 #include <algorithm>
 #include <cctype>
 #include <cerrno>
@@ -16,6 +14,7 @@
 
 #include "core/error.hpp"
 #include "core/gmsh_reader.hpp"
+#include "core/input_file.hpp"
 #include "io/process.hpp"
 
 namespace granflow {
@@ -23,6 +22,34 @@ namespace granflow {
 namespace fs = std::filesystem;
 
 namespace {
+
+// A line of gmsh's log fit for a message: at most 300 characters, and without the token gmsh
+// quotes at a syntax error (a message names files; it does not print what is in them).
+// Parser messages ("'FILE', line N: Unknown variable 'x'", "syntax error (tok)") keep the file,
+// the line and the kind of error; what they quote from the file ('...' or (...)) is left out.
+std::string log_line(const std::string& l) {
+  const std::size_t k = l.find("', line ");
+  if (k == std::string::npos) return l.substr(0, 300);
+  const std::size_t colon = l.find(':', k + 8);
+  if (colon == std::string::npos) return l.substr(0, 300);
+  std::string out = l.substr(0, colon + 1);
+  char close = 0;
+  for (std::size_t i = colon + 1; i < l.size() && out.size() < 300; ++i) {
+    const char c = l[i];
+    if (close) {
+      if (c == close) {
+        out += close == '\'' ? "...'" : "...)";
+        close = 0;
+      }
+    } else if (c == '\'' || c == '(') {
+      out += c;
+      close = c == '(' ? ')' : '\'';
+    } else {
+      out += c;
+    }
+  }
+  return out;
+}
 
 std::string last_lines(const std::string& log, std::size_t n) {
   std::istringstream in(log);
@@ -33,7 +60,7 @@ std::string last_lines(const std::string& log, std::size_t n) {
     if (lines.size() > n) lines.pop_front();
   }
   std::string out;
-  for (const auto& l : lines) out += "\n    " + l.substr(0, 300);
+  for (const auto& l : lines) out += "\n    " + log_line(l);
   return out;
 }
 
@@ -47,23 +74,6 @@ std::string number_text(double v) {
 std::string lower(std::string s) {
   for (char& c : s) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
   return s;
-}
-
-// A .geo script is read whole (the policy scan needs it): a regular file of at most this size.
-constexpr std::uintmax_t kMaxGeoBytes = 16u << 20;
-
-std::string read_geo(const std::string& path) {
-  struct stat st {};
-  if (::stat(path.c_str(), &st) != 0) throw MeshError("cannot read '" + path + "': " + std::strerror(errno));
-  if (!S_ISREG(st.st_mode)) throw MeshError("'" + path + "' is not a regular file");
-  if (static_cast<std::uintmax_t>(st.st_size) > kMaxGeoBytes)
-    throw MeshError("'" + path + "' is " + std::to_string(st.st_size) + " bytes; a .geo script may have at most " +
-                    std::to_string(kMaxGeoBytes) + " bytes");
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw MeshError("cannot read '" + path + "'");
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
 }
 
 }  // namespace
@@ -154,7 +164,7 @@ MeshSource mesh_geo_with_gmsh(const GeoMeshRequest& req) {
   // Absolute, so a file name starting with '-' is never read as an option of gmsh.
   const std::string geo = fs::absolute(req.geo_path, ec).lexically_normal().string();
   if (!req.trusted) {
-    const std::string refused = check_geo_script(read_geo(geo));
+    const std::string refused = check_geo_script(read_input_file(geo, InputKind::Mesh));
     if (!refused.empty())
       throw MeshError("'" + req.geo_path + "' " + refused +
                       "; granflow refuses .geo scripts that run programs, read or write other files or set options "
@@ -203,7 +213,7 @@ MeshSource mesh_geo_with_gmsh(const GeoMeshRequest& req) {
   {
     std::istringstream in(run.output);
     for (std::string l; std::getline(in, l);)
-      if (l.rfind("Error", 0) == 0 && errors.size() < 2000) errors += "\n    " + l.substr(0, 300);
+      if (l.rfind("Error", 0) == 0 && errors.size() < 2000) errors += "\n    " + log_line(l);
   }
   const bool logged_error = !errors.empty();
   if (!run.ok() || logged_error || !fs::is_regular_file(msh, ec) || fs::file_size(msh, ec) == 0) {
@@ -214,10 +224,7 @@ MeshSource mesh_geo_with_gmsh(const GeoMeshRequest& req) {
     os << "; last lines of its output:" << last_lines(run.output, 4);
     throw MeshError(os.str());
   }
-  std::ifstream in(msh, std::ios::binary);
-  std::stringstream text;
-  text << in.rdbuf();
-  return parse_gmsh(text.str(), req.geo_path + " (meshed by gmsh)");
+  return parse_gmsh(read_input_file(msh.string(), InputKind::Mesh), req.geo_path + " (meshed by gmsh)");
 }
 
 }  // namespace granflow

@@ -306,3 +306,4 @@ cases:
   # No error quotes a file's text (reject: substrings the message must not contain).
   - {id: r2_mesh_is_passwd, category: mesh_file, base: advect_gmsh, set: [mesh.file=../../../../../../../../../etc/passwd], expect: [mesh.file, "passwd:1", does not start with $MeshFormat], reject: ["root:"]}
   - {id: r2_impact_table_cell_not_echoed, category: data_file, base: conveyor, set: [breakage.impact_table.file=@DATA@/hostile/impact_table_secret.csv], expect: [breakage.impact_table.file, "impact_table_secret.csv:3", column 7 is not a number], reject: [hunter2]}
+  - {id: r2_geo_syntax_error_not_echoed, category: mesh_file, base: hopper, set: ["mesh.file=@DATA@/hostile/geo_not_a_script.geo"], expect: [geo_not_a_script.geo, "line 1: Unknown variable '...'"], reject: [token, secret]}

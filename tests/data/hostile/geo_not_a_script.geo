@@ -1,0 +1,1 @@
+secret-token-in-a-geo: this is not a Gmsh script
