@@ -13,6 +13,7 @@
 #include <fstream>
 #include <iomanip>
 #include <mutex>
+#include <regex>
 #include <set>
 #include <sstream>
 
@@ -117,6 +118,40 @@ bool valid_entry(const std::string& s) {
   return true;
 }
 
+}  // namespace
+
+bool is_output_name(const std::string& rel) {
+  static const std::set<std::string> kFiles{
+      "case.resolved.yaml", "material.resolved.yaml", "summary.json",  "monitors.csv", "fields.xdmf",
+      "mesh.h5",            "debug_cells.csv",        "final_surface_profile.csv",    "line_profile.csv",
+      "profiles.csv",       "psd_after_elements.csv", "sweep.csv",     "report.html"};
+  static const std::regex kPatterns(
+      R"((mesh\.r[0-9]+of[0-9]+\.h5|fields_[0-9]{6,}(\.r[0-9]+of[0-9]+)?\.h5|checkpoint_[0-9]+\.h5(\.corrupt)?|diagnostic_step[0-9]+\.h5))");
+  static const std::regex kFigure(R"([A-Za-z0-9_][A-Za-z0-9_.+-]*\.png)");
+  static const std::set<std::string> kFolders{"bin", "conveyor", "bag", "checkpoints", "figures"};
+  const fs::path p(rel);
+  std::vector<std::string> parts;
+  for (const auto& c : p) parts.push_back(c.string());
+  if (parts.empty() || parts.size() > 3) return false;
+  for (std::size_t i = 0; i + 1 < parts.size(); ++i)
+    if (!kFolders.count(parts[i])) return false;
+  const std::string& name = parts.back();
+  if (parts.size() >= 2 && parts[parts.size() - 2] == "figures") return std::regex_match(name, kFigure);
+  return kFiles.count(name) || std::regex_match(name, kPatterns);
+}
+
+bool is_output_folder_name(const std::string& rel) {
+  static const std::set<std::string> kFolders{"bin", "conveyor", "bag", "checkpoints", "figures"};
+  std::size_t n = 0;
+  for (const auto& c : fs::path(rel)) {
+    if (!kFolders.count(c.string())) return false;
+    ++n;
+  }
+  return n >= 1 && n <= 2;
+}
+
+namespace {
+
 void write_manifest(const RunState& r) {
   Json j;
   j["granflow_run_manifest"] = 1;
@@ -176,7 +211,9 @@ void remove_stale_temporaries(const RunState& r) {
       const std::size_t k = n.rfind(".tmp.");
       if (k == std::string::npos || k + 5 >= n.size()) continue;
       if (n.find_first_not_of("0123456789", k + 5) != std::string::npos) continue;
-      unlink_below(r.root, d.empty() ? n : (fs::path(d) / n).string(), false);
+      const std::string rel = d.empty() ? n : (fs::path(d) / n).string();
+      const std::string final_rel = rel.substr(0, rel.size() - (n.size() - k));
+      if (is_output_name(final_rel) || final_rel == kManifest) unlink_below(r.root, rel, false);
     }
   }
 }
@@ -305,8 +342,11 @@ void prepare_output_dir(const std::string& dir, bool overwrite, bool restart) {
         if (r.file_set.count("summary.json")) unlink_below(r.root, "summary.json", false);  // written again at the end
       } else if (overwrite) {
         remove_stale_temporaries(r);
-        for (const std::string& f : r.files) unlink_below(r.root, f, false);
-        for (auto it = r.dirs.rbegin(); it != r.dirs.rend(); ++it) unlink_below(r.root, *it, true);
+        // Only names granflow writes: a forged manifest cannot make it delete a user's file.
+        for (const std::string& f : r.files)
+          if (is_output_name(f)) unlink_below(r.root, f, false);
+        for (auto it = r.dirs.rbegin(); it != r.dirs.rend(); ++it)
+          if (is_output_folder_name(*it)) unlink_below(r.root, *it, true);
         // Folders that kept a file no run wrote stay listed, so a later run may use them again.
         RunState kept;
         kept.root = r.root;
@@ -377,7 +417,7 @@ void prepare_output_subdir(const std::string& dir, bool clear) {
     std::vector<std::string> keep;
     for (const std::string& f : g_run.files) {
       if (f.rfind(prefix, 0) == 0) {
-        unlink_below(g_run.root, f, false);
+        if (is_output_name(f)) unlink_below(g_run.root, f, false);
         g_run.file_set.erase(f);
         changed = true;
       } else {
@@ -405,7 +445,7 @@ bool remove_output(const std::string& path) {
     return ::lstat(path.c_str(), &st) == 0 && !S_ISDIR(st.st_mode) && ::unlink(path.c_str()) == 0;
   }
   const std::string rel = below_root(g_run, path);
-  if (rel.empty() || !g_run.file_set.count(rel)) return false;
+  if (rel.empty() || !g_run.file_set.count(rel) || !is_output_name(rel)) return false;
   const bool removed = unlink_below(g_run.root, rel, false);
   g_run.file_set.erase(rel);
   g_run.files.erase(std::remove(g_run.files.begin(), g_run.files.end(), rel), g_run.files.end());
@@ -437,8 +477,8 @@ void record_new_outputs(const std::vector<std::string>& before) {
   if (!g_run.active) return;
   bool changed = false;
   for (const std::string& f : now) {
-    if (std::binary_search(before.begin(), before.end(), f) || g_run.file_set.count(f) || f == kManifest ||
-        !valid_entry(f) || f.find(".tmp.") != std::string::npos)
+    if (std::binary_search(before.begin(), before.end(), f) || g_run.file_set.count(f) || !valid_entry(f) ||
+        !is_output_name(f))
       continue;
     add_file(g_run, f);
     changed = true;

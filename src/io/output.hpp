@@ -55,6 +55,14 @@ bool remove_output(const std::string& path);
 // appeared since: for what an external program (the figure scripts) wrote there.
 std::vector<std::string> output_tree_files();
 void record_new_outputs(const std::vector<std::string>& before);
+// Whether a path relative to a run folder is one granflow writes (README, Outputs): the fixed
+// names (summary.json, monitors.csv, fields.xdmf, mesh.h5, *.resolved.yaml, the scenes' CSVs,
+// report.html), fields_NNNNNN[.rKofR].h5, mesh.rKofR.h5, checkpoint_N.h5[.corrupt],
+// diagnostic_stepN.h5 and figures/*.png, directly or in a folder bin/, conveyor/, bag/ (chain
+// stages), checkpoints/ or figures/. Only such files are ever deleted, whatever a manifest lists:
+// a new output file name must be added there.
+bool is_output_name(const std::string& rel);
+bool is_output_folder_name(const std::string& rel);
 // Forgets the active run folder (the next prepare_output_dir starts another).
 void end_output_run();
 std::string join_path(const std::string& dir, const std::string& name);

@@ -230,10 +230,14 @@ class AdvectScene : public Scene {
     } else {
       record(0.0, 0, 0.0);
     }
-    // Test hook: GRANFLOW_TEST_INJECT_NAN_STEP=N puts a NaN into class 0 of the middle cell after
-    // step N, so the guard -> diagnostic dump -> exit 3 path can be tested end to end.
+    // Test hook: GRANFLOW_TEST_INJECT_NAN_STEP=N puts a NaN into class 0 of the middle cell (global
+    // id n/2, on the rank that owns it) after step N, so the guard -> diagnostic dump -> exit 3
+    // path can be tested end to end, on one rank or several.
     const char* inject = std::getenv("GRANFLOW_TEST_INJECT_NAN_STEP");
     const long inject_step = inject ? std::atol(inject) : -1;
+    Index inject_cell = -1;
+    for (Index c = 0; inject_step >= 0 && c < m.n_owned; ++c)
+      if (dec_.cell_gid[static_cast<std::size_t>(c)] == dec_.n_global_cells / 2) inject_cell = c;
     // Time-loop wall time (for perf/mpi_scaling.py): from a barrier to the slowest rank's end.
     comm.barrier();
     const auto loop_t0 = std::chrono::steady_clock::now();
@@ -245,8 +249,8 @@ class AdvectScene : public Scene {
         tr.step(q, U, dt);
         t += dt;
         ++step;
-        if (step == inject_step)
-          Kokkos::deep_copy(Kokkos::subview(q, m.n_owned / 2, 0), std::numeric_limits<Real>::quiet_NaN());
+        if (step == inject_step && inject_cell >= 0)
+          Kokkos::deep_copy(Kokkos::subview(q, inject_cell, 0), std::numeric_limits<Real>::quiet_NaN());
         track(tr.check(q, t, "f"));
         prog.update(t, dt, step);
         if (t >= next_out * (1 - 1e-12) || t >= t_end_ * (1 - 1e-12)) {

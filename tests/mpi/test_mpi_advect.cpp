@@ -215,7 +215,8 @@ TEST(MpiRestart, AnotherCaseIsRefusedAndACorruptCheckpointFallsBackOnTwoRanks) {
 }
 
 // A numerical failure on several ranks writes one diagnostic dump of the global state (every rank's
-// cells in global order): the test hook puts a NaN into one owned cell per rank after step 5.
+// cells in global order): the test hook puts a NaN into class 0 of global cell n/2 after step 5,
+// on whichever rank owns it, and the dump holds it there and nowhere else.
 TEST(MpiRestart, NumericalFailureWritesOneGlobalDiagnosticDump) {
   H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
   const fs::path out = scratch("nan_np3");
@@ -231,27 +232,30 @@ TEST(MpiRestart, NumericalFailureWritesOneGlobalDiagnosticDump) {
   std::memcpy(f.data(), bytes.data(), bytes.size());
   int nans = 0;
   for (double x : f) nans += std::isnan(x) ? 1 : 0;
-  EXPECT_EQ(nans, 3) << "one NaN per rank, each in its place of the global field";
+  EXPECT_EQ(nans, 1) << "one NaN, in its place of the global field";
+  EXPECT_TRUE(std::isnan(f[(40u * 40u / 2u) * 2u])) << "the NaN is not at class 0 of global cell n/2";
   EXPECT_FALSE(fs::exists(out / "summary.json"));
 }
 
-// The guard across ranks: an overfull blob (packing above phi_max at t = 0) stops every rank with
-// exit 3 and the 1-rank message (global cell id and its centroid), printed once.
+// The guard across ranks: a NaN put into the middle cell (global id n/2) after step 3 by the test
+// hook stops every rank with exit 3 and the 1-rank message (global cell id and its centroid),
+// printed once. (An overfull blob at t = 0 no longer reaches the guard: it is an input error.)
 TEST(MpiScenes, GuardStopsEveryRankWithTheOneRankMessage) {
   auto failure_line = [](const std::string& out) {
     const auto b = out.find("granflow: numerical failure:");
     return b == std::string::npos ? std::string() : out.substr(b, out.find('\n', b) - b);
   };
-  const std::string sets = " --set mesh.cells=[40,40,1] --set transport.phi_max=0.5";
+  const std::string sets = " --set mesh.cells=[40,40,1]";
+  const std::string env = "GRANFLOW_TEST_INJECT_NAN_STEP=3";
   const auto r1 = mpitest::launch(0, std::string(GRANFLOW_BINARY) + " run " + GRANFLOW_CASES +
                                          "/advect_box.yaml --quiet --no-figures --out " +
-                                         scratch("guard_serial").string() + sets);
+                                         scratch("guard_serial").string() + sets, env);
   ASSERT_EQ(r1.rc, 3) << r1.output;
   const std::string expected = failure_line(r1.output);
-  ASSERT_NE(expected.find("overfull cell"), std::string::npos) << r1.output;
+  ASSERT_NE(expected.find("cell"), std::string::npos) << r1.output;
   const auto r3 = mpitest::launch(3, std::string(GRANFLOW_BINARY) + " run " + GRANFLOW_CASES +
                                          "/advect_box.yaml --quiet --no-figures --out " +
-                                         scratch("guard_np3").string() + sets);
+                                         scratch("guard_np3").string() + sets, env);
   EXPECT_EQ(r3.rc, 3) << r3.output;
   EXPECT_EQ(failure_line(r3.output), expected) << r3.output;
   int n = 0;

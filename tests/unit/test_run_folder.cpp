@@ -11,6 +11,7 @@
 #include <regex>
 
 #include "../table_runner.hpp"
+#include "io/output.hpp"
 
 using namespace granflow_tables;
 
@@ -67,7 +68,11 @@ TEST(RunFolder, ARunRecordsEveryFileItWroteInItsManifest) {
     if (rel == ".granflow_run.json") continue;
     EXPECT_TRUE(listed.count(rel)) << rel << " is not in the manifest";
   }
-  for (const auto& f : listed) EXPECT_TRUE(fs::is_regular_file(out / f)) << f;
+  for (const auto& f : listed) {
+    EXPECT_TRUE(fs::is_regular_file(out / f)) << f;
+    // Every name a run writes is one --overwrite may delete (src/io/output.hpp, is_output_name).
+    EXPECT_TRUE(granflow::is_output_name(f)) << f << " is not in the list of names granflow writes";
+  }
   EXPECT_TRUE(listed.count("summary.json"));
   EXPECT_TRUE(listed.count("fields.xdmf"));
 }
@@ -166,6 +171,35 @@ TEST(RunFolder, AFifoInsideTheFolderIsRefusedWithoutBlocking) {
     EXPECT_EQ(r.rc, 4) << r.out;
     EXPECT_NE(r.out.find("a FIFO, socket or device"), std::string::npos) << r.out;
   }
+}
+
+// A manifest that lists a user's own files (forged, or edited) cannot make --overwrite delete
+// them: only names granflow writes are ever deleted.
+TEST(RunFolder, AForgedManifestCannotDeleteFilesGranflowNeverWrites) {
+  Scratch s("forged");
+  const fs::path out = s.d / "out";
+  ASSERT_EQ(s.run(out).rc, 0);
+  const std::vector<std::string> mine{"notes.txt", "my_case.yaml", "data.csv", "figures/not_a_png.txt", "x.h5"};
+  fs::create_directories(out / "figures");
+  auto m = manifest(out);
+  for (const auto& f : mine) {
+    std::ofstream(out / f) << "mine\n";
+    m["files"].push_back(f);
+  }
+  std::ofstream(out / ".granflow_run.json") << m.dump();
+  const RunResult r = s.run(out, {"--overwrite"});
+  ASSERT_EQ(r.rc, 0) << r.out;
+  for (const auto& f : mine) EXPECT_EQ(slurp(out / f), "mine\n") << f << " was deleted or changed";
+}
+
+TEST(RunFolder, OutputNamesAreExactlyWhatGranflowWrites) {
+  for (const std::string n : {"summary.json", "monitors.csv", "fields_000012.h5", "fields_000003.r1of4.h5",
+                              "mesh.r0of2.h5", "checkpoints/checkpoint_000200.h5", "checkpoints/checkpoint_1.h5.corrupt",
+                              "bin/figures/snapshots.png", "bag/profiles.csv", "report.html", "case.resolved.yaml"})
+    EXPECT_TRUE(granflow::is_output_name(n)) << n;
+  for (const std::string n : {"notes.txt", "paper_bin.yaml", "data.csv", "x.h5", "fields_12.h5", "../summary.json",
+                              "mine/summary.json", "figures/x.txt", "a/b/c/summary.json", "checkpoints/evil.sh"})
+    EXPECT_FALSE(granflow::is_output_name(n)) << n;
 }
 
 TEST(RunFolder, ATamperedManifestCannotDeleteOutsideTheFolder) {
