@@ -5,8 +5,9 @@ pkgs=(build-essential cmake ninja-build pkg-config
       libtrilinos-kokkos-dev libtrilinos-kokkos-kernels-dev
       libhdf5-dev libyaml-cpp-dev libcli11-dev libspdlog-dev libfmt-dev nlohmann-json3-dev
       libgtest-dev libbenchmark-dev libmetis-dev libopenmpi-dev openmpi-bin
-      python3 python3-numpy python3-matplotlib python3-h5py
-      gmsh)  # gmsh: meshes the .geo of cases/conical_hopper.yaml at run time
+      python3 python3-numpy python3-matplotlib python3-h5py python3-yaml
+      gmsh       # meshes the .geo of cases/conical_hopper.yaml at run time
+      chromium)  # renders report.html in the report test (tests/report/test_report.py)
 missing=()
 for p in "${pkgs[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

@@ -1,7 +1,8 @@
 #!/usr/bin/env python3
 """Figures of a pneumatic_conveyor run (the paper's Figure 4): writes
 <out_dir>/figures/psd_after_bends.png (size distribution at the inlet and after each bend) and
-<out_dir>/figures/velocities.png (air and particle velocities along the line).
+<out_dir>/figures/velocities.png (air and particle velocities along the line) and
+<out_dir>/figures/pressure.png (air pressure along the line).
 Usage: python3 cases/plot_conveyor.py <out_dir>"""
 import csv
 import json
@@ -71,6 +72,19 @@ def main():
     ax.legend(fontsize=8)
     fig.tight_layout()
     fig.savefig(os.path.join(fig_dir, "velocities.png"), dpi=120)
+    plt.close(fig)
+
+    # (c) Air pressure along the line.
+    fig, ax = plt.subplots(figsize=(8, 3.5))
+    ax.plot(x, [float(r["pressure_pa"]) / 1000.0 for r in prof], "k-", lw=1.5)
+    for e in summary.get("elements", []):
+        if e["type"] == "bend":
+            ax.axvline(e["x_end_m"], color="0.8", lw=0.8, zorder=0)
+    ax.set_xlabel("distance along the pipeline (m)")
+    ax.set_ylabel("air pressure (kPa)")
+    ax.set_title(f"Air pressure (drop {summary.get('pressure_drop_pa', 0) / 1000:.3g} kPa; grey lines: bends)")
+    fig.tight_layout()
+    fig.savefig(os.path.join(fig_dir, "pressure.png"), dpi=120)
     plt.close(fig)
 
 

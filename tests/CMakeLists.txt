@@ -38,3 +38,10 @@ foreach(label IN LISTS _granflow_test_labels)
     gtest_discover_tests(${name} DISCOVERY_MODE PRE_TEST PROPERTIES LABELS ${label} TIMEOUT 900)
   endforeach()
 endforeach()
+
+# The process-chain report (cases/make_report.py) against its summary.json, rendered in headless
+# Chromium (Debian packages chromium, python3-yaml; Debian's /usr/bin/python3 carries matplotlib).
+add_test(NAME Report.ProcessChainReportMatchesTheSummaryAndRenders
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/report/test_report.py $<TARGET_FILE:granflow>
+                 ${GRANFLOW_CASES})
+set_tests_properties(Report.ProcessChainReportMatchesTheSummaryAndRenders PROPERTIES LABELS regression TIMEOUT 900)

@@ -1,6 +1,8 @@
 // The `granflow` command line: run | check | info | --version.
 #include <CLI/CLI.hpp>
 #include <H5public.h>
+#include <spdlog/sinks/ringbuffer_sink.h>
+#include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>
 #include <yaml-cpp/yaml.h>
 
@@ -496,7 +498,15 @@ int main(int argc, char** argv) {
     spdlog::set_level(spdlog::level::from_str(log_level));
     // Only rank 0 logs at info and below; every rank still reports warnings and errors.
     if (!comm.root() && spdlog::get_level() < spdlog::level::warn) spdlog::set_level(spdlog::level::warn);
+    // Warnings and errors are also kept (the last 200) for the summary's "warnings" list.
+    auto console = std::make_shared<spdlog::sinks::stdout_color_sink_mt>();
+    auto kept = std::make_shared<spdlog::sinks::ringbuffer_sink_mt>(200);
+    kept->set_level(spdlog::level::warn);
+    const auto level = spdlog::get_level();
+    spdlog::set_default_logger(std::make_shared<spdlog::logger>("granflow", spdlog::sinks_init_list{console, kept}));
+    spdlog::set_level(level);
     spdlog::set_pattern("[%l] %v");
+    kept->set_pattern("%v");
 
     try {
       if (*info) {
@@ -563,6 +573,13 @@ int main(int argc, char** argv) {
         s["case"] = case_path;
         s["backend"] = backend_name();
         s["ranks"] = comm.size();
+        s["threads"] = ExecSpace().concurrency();
+        s["log_warnings"] = Json::array();  // what was logged at warning level or above during the run
+        for (const std::string& w : kept->last_formatted()) {
+          std::string line = w;
+          while (!line.empty() && (line.back() == '\n' || line.back() == '\r')) line.pop_back();
+          s["log_warnings"].push_back(line);
+        }
         s["wall_time_s"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
         for (auto it = scene_summary.begin(); it != scene_summary.end(); ++it) s[it.key()] = it.value();
         on_root(comm, [&] { write_json_atomic(join_path(out_dir, "summary.json"), s); });
