@@ -6,6 +6,27 @@
 
 namespace granflow::kernels {
 
+// Max over owned cells of outflow / volume [1/s] for face volume fluxes U: the CFL rate behind
+// Transport::stable_dt, also the advect scene's cost estimate before a run. A max is exact, so the
+// result does not depend on the reduction order.
+inline Real max_outflow_rate(const ExecSpace& exec, const MeshViews& m, const ConstScalarField& U) {
+  auto off = m.cell_face_offsets;
+  auto cf = m.cell_faces;
+  auto sg = m.cell_face_sign;
+  auto vol = m.cell_volume;
+  Real rate = 0;
+  Kokkos::parallel_reduce(
+      GF_LABEL("transport_stable_dt"), Kokkos::RangePolicy<ExecSpace>(exec, 0, m.n_owned),
+      KOKKOS_LAMBDA(const Index c, Real& r) {
+        Real out = 0;
+        for (Index j = off(c); j < off(c + 1); ++j) out += math::max(sg(j) * U(cf(j)), 0.0);
+        const Real x = out / vol(c);
+        if (x > r) r = x;
+      },
+      Kokkos::Max<Real>(rate));
+  return rate;
+}
+
 // Classes accumulated together per pass over a cell's faces.
 constexpr Index kGatherBlock = 8;
 

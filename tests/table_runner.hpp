@@ -74,6 +74,22 @@ inline RunResult run_granflow(const std::vector<std::string>& args, int limit_s 
   return r;
 }
 
+// A small valid advect case (an 8 x 8 x 1 box, two classes, 0.05 s) for tests that need a run
+// that finishes at once.
+inline const char* const kSmallAdvectCase = R"(scene: advect
+classes:
+  - {name: fine, diameter_m: 2.6e-3}
+  - {name: coarse, diameter_m: 5.2e-3}
+mesh: {type: box, cells: [8, 8, 1], lower: [0, 0, 0], upper: [1, 1, 0.125]}
+velocity: {type: uniform, value_m_s: [1.0, 0.0, 0.0]}
+initial:
+  background: [0.1, 0.2]
+boundaries:
+  xmin: {type: inflow, fractions: [0.2, 0.2]}
+  xmax: {type: outflow}
+time: {end_s: 0.05, output_interval_s: 0.05}
+)";
+
 // A base case: its text (inline, or a file under cases/) and --set overrides every row inherits.
 struct Base {
   std::string text;

@@ -17,6 +17,7 @@
 #include "io/mesh_case.hpp"
 #include "io/progress.hpp"
 #include "models/size_classes.hpp"
+#include "kernels/cell_update.hpp"
 #include "models/transport/transport.hpp"
 
 namespace granflow {
@@ -53,26 +54,6 @@ void fill_face_flux(const Mesh& mesh, const Velocity& v, const ScalarField& U) {
         }
         U(f) = a(f) * (u[0] * n(f, 0) + u[1] * n(f, 1) + u[2] * n(f, 2));
       });
-}
-
-// Max over owned cells of outflow / volume [1/s]: the reduction Transport::stable_dt makes, for
-// the cost estimate before the run (kernels stay out of member functions).
-Real max_outflow_rate(const Mesh& mesh, const ScalarField& U) {
-  auto off = mesh.cell_face_offsets;
-  auto cf = mesh.cell_faces;
-  auto sg = mesh.cell_face_sign;
-  auto vol = mesh.cell_volume;
-  Real rate = 0;
-  Kokkos::parallel_reduce(
-      GF_LABEL("advect_cost_rate"), CellPolicy(0, mesh.n_owned),
-      KOKKOS_LAMBDA(const Index c, Real& r) {
-        Real out = 0;
-        for (Index j = off(c); j < off(c + 1); ++j) out += math::max(sg(j) * U(cf(j)), 0.0);
-        const Real x = out / vol(c);
-        if (x > r) r = x;
-      },
-      Kokkos::Max<Real>(rate));
-  return rate;
 }
 
 class AdvectScene : public Scene {
@@ -342,7 +323,7 @@ class AdvectScene : public Scene {
     const Comm& comm = Comm::world();
     ScalarField U(GF_LABEL("advect_cost_face_flux"), mesh_->n_faces);
     fill_face_flux(*mesh_, vel_, U);
-    Real rate = max_outflow_rate(*mesh_, U);
+    Real rate = kernels::max_outflow_rate(ExecSpace(), mesh_->views(), U);  // Transport::stable_dt's rate
     if (comm.parallel()) rate = comm.max(rate);
     const double outputs = std::ceil(t_end_ / out_dt_ * (1 - 1e-12)) + 1;  // and the one at t = 0
     n_outputs_ = outputs;

@@ -17,19 +17,7 @@ using namespace granflow_tables;
 
 namespace {
 
-const char* kAdvect = R"(scene: advect
-classes:
-  - {name: fine, diameter_m: 2.6e-3}
-  - {name: coarse, diameter_m: 5.2e-3}
-mesh: {type: box, cells: [8, 8, 1], lower: [0, 0, 0], upper: [1, 1, 0.125]}
-velocity: {type: uniform, value_m_s: [1.0, 0.0, 0.0]}
-initial:
-  background: [0.1, 0.2]
-boundaries:
-  xmin: {type: inflow, fractions: [0.2, 0.2]}
-  xmax: {type: outflow}
-time: {end_s: 0.05, output_interval_s: 0.025}
-)";
+const char* const kAdvect = kSmallAdvectCase;
 
 struct Scratch {
   fs::path d;

@@ -119,20 +119,7 @@ std::size_t Transport::device_bytes() const {
 }
 
 Real Transport::stable_dt(const ConstScalarField& U) const {
-  auto off = mv_.cell_face_offsets;
-  auto cf = mv_.cell_faces;
-  auto sg = mv_.cell_face_sign;
-  auto vol = mv_.cell_volume;
-  Real rate = 0;  // max over cells of outflow / volume [1/s]
-  Kokkos::parallel_reduce(
-      GF_LABEL("transport_stable_dt"), CellPolicy(exec_, 0, mv_.n_owned),
-      KOKKOS_LAMBDA(const Index c, Real& r) {
-        Real out = 0;
-        for (Index j = off(c); j < off(c + 1); ++j) out += math::max(sg(j) * U(cf(j)), 0.0);
-        const Real x = out / vol(c);
-        if (x > r) r = x;
-      },
-      Kokkos::Max<Real>(rate));
+  Real rate = kernels::max_outflow_rate(exec_, mv_, U);  // max over cells of outflow / volume [1/s]
   if (parallel()) rate = comm_->max(rate);  // a max is exact: the same dt on every rank count
   return rate > 0 ? opt_.cfl / rate : 1e300;
 }
