@@ -534,6 +534,10 @@ int main(int argc, char** argv) {
                            "or with -np 1");
         if (run->get_option("--out")->count() > 0) check_out_dir(out_dir);
         if (out_dir.empty()) out_dir = (fs::path("out") / fs::path(case_path).stem()).string();
+        // The run folder by one name everywhere: absolute and lexically normal ("a/b/../c" is
+        // "a/c"), the name prepare_output_dir makes and checks, so no later path goes through a
+        // component ("b/..") it never looked at.
+        out_dir = output_folder_path(out_dir);
         {
           // Rank 0's file system decides, for every rank alike (the output folder is rank 0's).
           std::string err;

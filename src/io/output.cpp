@@ -305,6 +305,8 @@ void write_json_atomic(const std::string& path, const Json& j) {
   write_file_atomic(path, [&](std::ostream& os) { os << j.dump(2) << "\n"; });
 }
 
+std::string output_folder_path(const std::string& dir) { return absolute_normal(dir).string(); }
+
 void end_output_run() {
   std::lock_guard<std::mutex> lock(g_run_mutex);
   g_run = RunState{};

@@ -41,6 +41,8 @@ int create_temp_file(const std::string& tmp, const std::string& path);
 // non-empty folder without a manifest, a folder that is (or contains) a symbolic link, or a path
 // that is not a folder is refused. Throws OutputError naming the folder or entry.
 void prepare_output_dir(const std::string& dir, bool overwrite, bool restart = false);
+// The name prepare_output_dir uses for `dir`: absolute and lexically normal.
+std::string output_folder_path(const std::string& dir);
 // A folder inside the active run folder (a process-chain stage, checkpoints/): made if missing,
 // every component a real folder (never a link), recorded in the manifest; with `clear`, the files
 // the manifest lists below it are removed. Throws OutputError.

@@ -65,6 +65,16 @@ TEST(RunFolder, ARunRecordsEveryFileItWroteInItsManifest) {
   EXPECT_TRUE(listed.count("fields.xdmf"));
 }
 
+// "--out a/missing/../b" names a/b: the run is written there by that one name, and no folder
+// "missing" is made (a component the checks never saw is never used).
+TEST(RunFolder, AFolderNamedThroughDotDotIsUsedByItsNormalName) {
+  Scratch s("dotdot");
+  const RunResult r = s.run(s.d / "missing" / ".." / "out");
+  ASSERT_EQ(r.rc, 0) << r.out;
+  EXPECT_TRUE(fs::exists(s.d / "out" / "summary.json"));
+  EXPECT_FALSE(fs::exists(s.d / "missing"));
+}
+
 TEST(RunFolder, OverwriteDeletesOnlyWhatTheRunWrote) {
   Scratch s("overwrite");
   const fs::path out = s.d / "out";
