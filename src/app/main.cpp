@@ -155,12 +155,14 @@ bool collective_failure = false;
 // rank 0; any other failure is printed by the rank that hit it, naming the rank.
 void report(const Comm& comm, bool collective, const char* kind, const char* what) {
   collective_failure = collective;
-  if (!comm.parallel())
-    std::cerr << "granflow: " << kind << ": " << what << "\n";
+  // One string, one write: nothing another stream prints can land inside the message.
+  std::string line;
+  if (!comm.parallel() || (collective && comm.root()))
+    line = std::string("granflow: ") + kind + ": " + what + "\n";
   else if (!collective)
-    std::cerr << "granflow: " << kind << " on rank " << comm.rank() << ": " << what << "\n";
-  else if (comm.root())
-    std::cerr << "granflow: " << kind << ": " << what << "\n";
+    line = std::string("granflow: ") + kind + " on rank " + std::to_string(comm.rank()) + ": " + what + "\n";
+  std::cout.flush();
+  if (!line.empty()) std::cerr << line << std::flush;
 }
 
 // Runs `what` on rank 0 only and makes its OutputError every rank's (collective).

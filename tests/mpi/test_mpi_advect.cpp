@@ -241,8 +241,10 @@ TEST(MpiRestart, NumericalFailureWritesOneGlobalDiagnosticDump) {
 // hook stops every rank with exit 3 and the 1-rank message (global cell id and its centroid),
 // printed once. (An overfull blob at t = 0 no longer reaches the guard: it is an input error.)
 TEST(MpiScenes, GuardStopsEveryRankWithTheOneRankMessage) {
+  // From "numerical failure:" to the end of its line: mpiexec forwards a rank's stdout and stderr
+  // separately, so a log line may land between "granflow: " and the rest of the message.
   auto failure_line = [](const std::string& out) {
-    const auto b = out.find("granflow: numerical failure:");
+    const auto b = out.find("numerical failure:");
     return b == std::string::npos ? std::string() : out.substr(b, out.find('\n', b) - b);
   };
   const std::string sets = " --set mesh.cells=[40,40,1]";
