@@ -1,7 +1,8 @@
 // Face-based implicit diffusion on the unstructured FV mesh: two-point face conductances
 // (series resistances, exact at region interfaces), boundary coefficients per patch, the CSR
 // graph of the cell matrix (built once), row assembly without atomics (each row gathers over its
-// own faces), and the conservative flux balance of a solved field.
+// own faces), and the conservative flux balance of a solved field. The solver itself (CG on Kokkos
+// Kernels) is in src/models/caking/implicit_diffusion.cpp.
 //
 // Discretisation: for an interior face f between owner P and neighbour N, with d_P and d_N the
 // distances from the cell centroids to the face along its unit normal,
@@ -201,91 +202,5 @@ inline Real boundary_inflow(const Exec& exec, Index begin, Index end, const Cons
       KOKKOS_LAMBDA(Index f, Real & acc) { acc += bc_coef(f) * (bc_value(f) - u(fc(f, 0))); }, total);
   return total;
 }
-
-// ---- Jacobi-preconditioned CG, three kernels per iteration ------------------------------------
-// (instead of spmv, dot, 2 axpby, nrm2, mult, dot, axpby: 8 launches and 3 host round trips per
-// iteration; on a host backend every launch is a fork/join, which dominates on small meshes). Each
-// sum is accumulated in cell order like the BLAS-1 calls it replaces, so a Serial run gives the same
-// bits; the extra elementwise work (z after the last iteration) is harmless.
-struct CgSums {
-  Real a = 0, b = 0;
-  CgSums() = default;  // defaulted: host and device already (nvcc warns on an annotation here)
-  KOKKOS_INLINE_FUNCTION void add(const CgSums& o) {
-    a += o.a;
-    b += o.b;
-  }
-  KOKKOS_INLINE_FUNCTION void add(const volatile CgSums& o) volatile {
-    a += o.a;
-    b += o.b;
-  }
-};
-
-// Row i of the CSR matrix times x, summed over the row's entries in order (as KokkosSparse's spmv).
-template <class RowMap, class Entries, class Values>
-KOKKOS_INLINE_FUNCTION Real csr_row_dot(const RowMap& row_map, const Entries& entries, const Values& values,
-                                        const ConstScalarField& x, Index i) {
-  Real sum = 0;
-  for (auto e = row_map(i); e < row_map(i + 1); ++e) sum += values(e) * x(entries(e));
-  return sum;
-}
-
-// Start: r = b - A u, z = D^-1 r, p = z; sums (r.r, r.z).
-template <class RowMap, class Entries, class Values>
-struct CgStart {
-  using value_type = CgSums;
-  RowMap row_map;
-  Entries entries;
-  Values values;
-  ConstScalarField b, u, inv_diag;
-  ScalarField r, z, p;
-  KOKKOS_INLINE_FUNCTION void operator()(Index i, CgSums& s) const {
-    const Real ri = b(i) - csr_row_dot(row_map, entries, values, u, i);
-    const Real zi = inv_diag(i) * ri;
-    r(i) = ri;
-    z(i) = zi;
-    p(i) = zi;
-    s.a += ri * ri;
-    s.b += ri * zi;
-  }
-  KOKKOS_INLINE_FUNCTION void init(CgSums& s) const { s = CgSums(); }
-  KOKKOS_INLINE_FUNCTION void join(CgSums& d, const CgSums& s) const { d.add(s); }
-  KOKKOS_INLINE_FUNCTION void join(volatile CgSums& d, const volatile CgSums& s) const { d.add(s); }
-};
-
-// ap = A p; returns p.ap.
-template <class RowMap, class Entries, class Values>
-struct CgMatvec {
-  using value_type = Real;
-  RowMap row_map;
-  Entries entries;
-  Values values;
-  ConstScalarField p;
-  ScalarField ap;
-  KOKKOS_INLINE_FUNCTION void operator()(Index i, Real& s) const {
-    const Real v = csr_row_dot(row_map, entries, values, p, i);
-    ap(i) = v;
-    s += p(i) * v;
-  }
-};
-
-// u += alpha p, r -= alpha ap, z = D^-1 r; sums (r.r, r.z).
-struct CgUpdate {
-  using value_type = CgSums;
-  Real alpha;
-  ConstScalarField p, ap, inv_diag;
-  ScalarField u, r, z;
-  KOKKOS_INLINE_FUNCTION void operator()(Index i, CgSums& s) const {
-    u(i) = u(i) + alpha * p(i);
-    const Real ri = r(i) - alpha * ap(i);
-    const Real zi = inv_diag(i) * ri;
-    r(i) = ri;
-    z(i) = zi;
-    s.a += ri * ri;
-    s.b += ri * zi;
-  }
-  KOKKOS_INLINE_FUNCTION void init(CgSums& s) const { s = CgSums(); }
-  KOKKOS_INLINE_FUNCTION void join(CgSums& d, const CgSums& s) const { d.add(s); }
-  KOKKOS_INLINE_FUNCTION void join(volatile CgSums& d, const volatile CgSums& s) const { d.add(s); }
-};
 
 }  // namespace granflow::kernels

@@ -1,11 +1,14 @@
 // Implicit face-based conduction (kernels/diffusion.hpp + ImplicitDiffusion): the erfc solution
 // of a semi-infinite slab after a surface step (L-infinity bound and second order in space), the
-// same on a 2D box, exact series conduction through a two-region wall with a film, and the
-// discrete energy balance against the boundary heat flow.
+// same on a 2D box, exact series conduction through a two-region wall with a film, the
+// discrete energy balance against the boundary heat flow, a discrete manufactured solution on a
+// 3D box (both execution spaces the bag uses), and the solver's non-finite and non-converged reports.
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <algorithm>
 #include <cstdio>
+#include <string>
 #include <vector>
 
 #include "core/error.hpp"
@@ -162,5 +165,117 @@ TEST(Conduction, NonConvergedSolveThrowsWithResidualAndIterations) {
     EXPECT_NE(w.find("temperature"), std::string::npos) << w;
     EXPECT_NE(w.find("residual"), std::string::npos) << w;
     EXPECT_NE(w.find("after 3 CG iterations"), std::string::npos) << w;
+  }
+}
+
+namespace {
+
+// Discrete manufactured solution: for a chosen u*, base_rhs = capacity u* - net_inflow(u*) makes
+// u* the exact solution of the assembled system (implicit_diffusion.hpp: the row of cell i is
+// capacity_i u_i - net inflow_i = base_rhs_i). A 3D box with a diffusivity varying over two
+// decades, film, fixed-value and zero-flux patches; returns max |u - u*| / max |u*| and the stats.
+struct Manufactured {
+  Real rel_error = 0;
+  SolveStats stats;
+};
+
+template <class Exec>
+Manufactured run_manufactured(const Exec& exec, Real capacity, Real tolerance) {
+  BoxSpec b;
+  b.n = {12, 10, 8};
+  b.hi = {1.2, 1.0, 0.8};
+  const Mesh m = build_mesh(box_source(b));
+  const Index n = m.n_owned;
+  ScalarField k("granflow::test::k", n), cap("granflow::test::cap", n), rhs("granflow::test::rhs", n),
+      u("granflow::test::u", n), ustar("granflow::test::ustar", n), inflow("granflow::test::inflow", n);
+  auto x = m.cell_centroid;
+  Kokkos::parallel_for(
+      "granflow::test::manufactured", CellPolicy(0, n), KOKKOS_LAMBDA(Index i) {
+        const Real px = x(i, 0), py = x(i, 1), pz = x(i, 2);
+        k(i) = 0.1 + 10.0 * px * px * (1.0 + py);                                  // 0.1 .. ~30
+        ustar(i) = 300.0 + 5.0 * math::sin(3.0 * px) * math::cos(2.0 * py) + pz;  // K
+        cap(i) = capacity;
+      });
+  ImplicitDiffusion op(m, "temperature", SolverSettings{tolerance, 10000});
+  op.set_diffusivity(exec, k);
+  op.set_film(exec, m.patch("xmin"), 10.0, 313.15);
+  op.set_fixed_value(exec, m.patch("xmax"), 291.15);
+  op.set_fixed_value(exec, m.patch("ymin"), 283.15);
+  op.set_zero_flux(exec, m.patch("ymax"));
+  op.set_zero_flux(exec, m.patch("zmin"));
+  op.set_film(exec, m.patch("zmax"), 3.0, 300.0);
+  op.net_inflow(exec, ustar, inflow);
+  Kokkos::parallel_for(
+      "granflow::test::manufactured_rhs", Kokkos::RangePolicy<Exec>(exec, 0, n),
+      KOKKOS_LAMBDA(Index i) { rhs(i) = cap(i) * ustar(i) - inflow(i); });
+  Kokkos::deep_copy(exec, u, 290.0);  // initial guess far from u*
+  Manufactured r;
+  r.stats = op.solve(exec, cap, rhs, u);
+  auto uh = Kokkos::create_mirror_view_and_copy(HostMemSpace(), u);
+  auto sh = Kokkos::create_mirror_view_and_copy(HostMemSpace(), ustar);
+  Real err = 0, mag = 0;
+  for (Index i = 0; i < n; ++i) {
+    err = std::max(err, std::fabs(uh(i) - sh(i)));
+    mag = std::max(mag, std::fabs(sh(i)));
+  }
+  r.rel_error = err / mag;
+  return r;
+}
+
+}  // namespace
+
+// Steady (no capacity: the worst-conditioned system the bag sees) and transient (capacity
+// rho c V / dt ~ 1e3 times the conductances) on the default execution space and on the bag's
+// small-mesh space (core/types.hpp; the same as the default one in a Serial build). Measured
+// (Serial, Kokkos Kernels 3.4): errors 3.7e-15 steady (85 CG iterations), 7.4e-16 transient (6).
+TEST(Conduction, ManufacturedSolutionOn3DBox) {
+  for (const Real capacity : {0.0, 1e3}) {
+    const Manufactured d = run_manufactured(ExecSpace(), capacity, 1e-14);
+    const Manufactured s = run_manufactured(SmallExecSpace(), capacity, 1e-14);
+    std::printf("manufactured 3D box, capacity %g: error %.2e (%d CG iterations), small-mesh space %.2e (%d)\n",
+                capacity, d.rel_error, d.stats.iterations, s.rel_error, s.stats.iterations);
+    EXPECT_LT(d.rel_error, 1e-11) << "capacity " << capacity;
+    EXPECT_LT(s.rel_error, 1e-11) << "capacity " << capacity;
+    EXPECT_LT(d.stats.relative_residual, 1e-13);  // 1e-14, or the round-off floor 1e-15 ||b|| / ||r0||
+    EXPECT_GT(d.stats.iterations, 0);
+  }
+  // A looser tolerance must still converge, in fewer iterations.
+  const Manufactured loose = run_manufactured(ExecSpace(), 0.0, 1e-6);
+  const Manufactured tight = run_manufactured(ExecSpace(), 0.0, 1e-14);
+  EXPECT_LT(loose.stats.iterations, tight.stats.iterations);
+  EXPECT_LT(loose.rel_error, 1e-3);
+}
+
+// Non-finite values are reported with the cell: in the right-hand side, and in the initial guess
+// (the right-hand side finite, so the first residual is not).
+TEST(Conduction, NonFiniteValuesNameTheCell) {
+  const Mesh m = build_mesh(line_source(20, 0.0, 1.0, 1.0));
+  const Index n = m.n_owned;
+  ScalarField k("granflow::test::k", n), cap("granflow::test::cap", n), rhs("granflow::test::rhs", n),
+      T("granflow::test::T", n);
+  Kokkos::deep_copy(k, 1.0);
+  Kokkos::deep_copy(cap, 1.0);
+  Kokkos::deep_copy(rhs, 1.0);
+  Kokkos::deep_copy(T, 1.0);
+  ImplicitDiffusion op(m, "temperature");
+  op.set_diffusivity(k);
+  op.set_fixed_value(m.patch("xmin"), 1.0);
+  Kokkos::deep_copy(Kokkos::subview(rhs, 7), std::nan(""));
+  try {
+    op.solve(cap, rhs, T);
+    FAIL() << "expected NumericalError";
+  } catch (const NumericalError& e) {
+    const std::string w = e.what();
+    EXPECT_NE(w.find("right-hand side is not finite in cell 7 at (0.375"), std::string::npos) << w;
+  }
+  Kokkos::deep_copy(rhs, 1.0);
+  Kokkos::deep_copy(Kokkos::subview(T, 12), std::nan(""));
+  try {
+    op.solve(cap, rhs, T);
+    FAIL() << "expected NumericalError";
+  } catch (const NumericalError& e) {
+    const std::string w = e.what();
+    EXPECT_NE(w.find("temperature"), std::string::npos) << w;
+    EXPECT_NE(w.find("not finite in cell 12 at (0.625"), std::string::npos) << w;
   }
 }

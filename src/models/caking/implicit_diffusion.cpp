@@ -1,13 +1,14 @@
-// Implicit diffusion operator and its Jacobi-preconditioned conjugate-gradient solver.
+// Implicit diffusion operator and its Jacobi-preconditioned conjugate-gradient solver, built on
+// Kokkos Kernels (KokkosSparse::CrsMatrix / spmv, KokkosBlas dot, nrm2, axpby, mult: models/linalg.hpp).
 #include "models/caking/implicit_diffusion.hpp"
 
 #include <algorithm>
 #include <cmath>
 #include <sstream>
 
-
 #include "core/error.hpp"
 #include "kernels/diffusion.hpp"
+#include "models/linalg.hpp"
 
 namespace granflow::caking {
 
@@ -23,12 +24,17 @@ void jacobi_inverse(const Exec& exec, Index n, const RowMap& row_map, const Valu
       KOKKOS_LAMBDA(Index i) { inv_diag(i) = 1.0 / values(row_map(i)); });
 }
 
-// p = z + beta p
 template <class Exec>
-void cg_direction(const Exec& exec, Index n, Real beta, const ConstScalarField& z, const ScalarField& p) {
-  Kokkos::parallel_for(
-      GF_LABEL("diffusion::cg_direction"), Kokkos::RangePolicy<Exec>(exec, 0, n),
-      KOKKOS_LAMBDA(Index i) { p(i) = z(i) + beta * p(i); });
+Index first_nonfinite(const Exec& exec, const ConstScalarField& v) {
+  const Index n = static_cast<Index>(v.extent(0));
+  Index bad = n;
+  Kokkos::parallel_reduce(
+      GF_LABEL("diffusion::find_nonfinite"), Kokkos::RangePolicy<Exec>(exec, 0, n),
+      KOKKOS_LAMBDA(Index i, Index & first) {
+        if (!math::isfinite(v(i)) && i < first) first = i;
+      },
+      Kokkos::Min<Index>(bad));
+  return bad;
 }
 }  // namespace
 
@@ -84,46 +90,33 @@ void ImplicitDiffusion::set_film(const Exec& exec, const Patch& p, Real h, Real 
 }
 
 template <class Exec>
+std::string ImplicitDiffusion::where_nonfinite(const Exec& exec, const ConstScalarField& v) const {
+  const Index bad = first_nonfinite(exec, v);
+  if (bad >= n_cells_) return "";
+  std::ostringstream os;
+  os << " in cell " << bad << " at (" << cell_x_(bad, 0) << ", " << cell_x_(bad, 1) << ", " << cell_x_(bad, 2) << ") m";
+  return os.str();
+}
+
+template <class Exec>
 SolveStats ImplicitDiffusion::solve(const Exec& exec, const ConstScalarField& capacity, const ConstScalarField& base_rhs,
                                     const ScalarField& u) {
-  using Policy = Kokkos::RangePolicy<Exec>;
   const Index n = n_cells_;
   kernels::assemble_diffusion_rows(exec, n, n_interior_, row_map_, offsets_, cell_faces_, capacity, cond_, bc_coef_,
                                    values_);
   kernels::add_boundary_rhs(exec, n, n_interior_, offsets_, cell_faces_, bc_coef_, bc_value_, base_rhs, rhs_);
   jacobi_inverse(exec, n, row_map_, values_, inv_diag_);
-  using RowMap = Kokkos::View<const Index*, Layout, MemSpace>;
-  using Entries = RowMap;
-  using Values = ConstScalarField;
-  const RowMap rm = row_map_;
-  const Entries en = entries_;
-  const Values va = values_;
+  // The matrix shares row_map_, entries_ and values_ (no copy): values_ was just assembled.
+  const linalg::CrsMatrix<Exec> A("granflow::diffusion::" + name_, n, n, static_cast<Index>(entries_.extent(0)),
+                                  values_, row_map_, entries_);
 
   SolveStats st;
-  Real bsq = 0;
-  {
-    auto rhs = rhs_;
-    Kokkos::parallel_reduce(
-        GF_LABEL("diffusion::rhs_norm"), Policy(exec, 0, n), KOKKOS_LAMBDA(Index i, Real & a) { a += rhs(i) * rhs(i); },
-        bsq);
-  }
-  const Real bnorm = std::sqrt(bsq);
+  const Real bnorm = linalg::nrm2(exec, rhs_);
   if (!std::isfinite(bnorm)) {
     // Name the first cell whose right-hand side is not finite (NaN/Inf in the state or sources).
-    auto rhs = rhs_;
-    Index bad = n;
-    Kokkos::parallel_reduce(
-        GF_LABEL("diffusion::find_nonfinite"), Policy(exec, 0, n),
-        KOKKOS_LAMBDA(Index i, Index & first) {
-          if (!math::isfinite(rhs(i)) && i < first) first = i;
-        },
-        Kokkos::Min<Index>(bad));
     std::ostringstream os;
-    os << "implicit solve for " << name_ << ": right-hand side is not finite";
-    if (bad < n)
-      os << " in cell " << bad << " at (" << cell_x_(bad, 0) << ", " << cell_x_(bad, 1) << ", " << cell_x_(bad, 2)
-         << ") m";
-    os << " (NaN/Inf in the state or the sources)";
+    os << "implicit solve for " << name_ << ": right-hand side is not finite" << where_nonfinite(exec, rhs_)
+       << " (NaN/Inf in the state or the sources)";
     throw NumericalError(os.str());
   }
   if (bnorm == 0.0) {
@@ -131,33 +124,45 @@ SolveStats ImplicitDiffusion::solve(const Exec& exec, const ConstScalarField& ca
     exec.fence();
     return st;
   }
-  // r = b - A u, z = D^-1 r, p = z; (r.r, r.z)
-  kernels::CgSums s0;
-  Kokkos::parallel_reduce(GF_LABEL("diffusion::cg_start"), Policy(exec, 0, n),
-                          kernels::CgStart<RowMap, Entries, Values>{rm, en, va, rhs_, u, inv_diag_, r_, z_, p_}, s0);
-  Real rnorm = std::sqrt(s0.a);
+  // Jacobi-preconditioned CG (the preconditioner choice: README, "Bag model solver").
+  // r = b - A u, z = D^-1 r, p = z
+  Kokkos::deep_copy(exec, r_, rhs_);
+  linalg::spmv(exec, -1.0, A, u, 1.0, r_);
+  linalg::mult(exec, 0.0, z_, 1.0, inv_diag_, r_);
+  Kokkos::deep_copy(exec, p_, z_);
+  Real rnorm = linalg::nrm2(exec, r_);
+  if (!std::isfinite(rnorm)) {
+    // The right-hand side is finite: the initial guess or the matrix (capacity, conductances) is not.
+    std::ostringstream os;
+    const std::string guess = where_nonfinite(exec, u);
+    os << "implicit solve for " << name_ << ": ";
+    if (!guess.empty())
+      os << "initial guess is not finite" << guess;
+    else
+      os << "initial residual is not finite" << where_nonfinite(exec, r_) << " (NaN/Inf in the capacity or the conductances)";
+    throw NumericalError(os.str());
+  }
   // Converged when the residual has fallen by `tolerance` from that of the initial guess (the
   // previous state): the error is then relative to the change over the step, not to the field's
   // magnitude (T ~ 300 K), so a state at rest stays at rest to round-off. The floor is the
   // round-off level of the right-hand side itself.
   const Real r0 = rnorm;
   const Real target = std::max(settings_.tolerance * r0, 1e-15 * bnorm);
-  Real rz = s0.b;
+  Real rz = linalg::dot(exec, r_, z_);
   int it = 0;
   while (rnorm > target && it < settings_.max_iterations) {
-    Real pap = 0;
-    Kokkos::parallel_reduce(GF_LABEL("diffusion::cg_matvec"), Policy(exec, 0, n),
-                            kernels::CgMatvec<RowMap, Entries, Values>{rm, en, va, p_, ap_}, pap);
-    if (!(pap > 0)) break;  // breakdown (matrix not SPD or p = 0): reported below
+    linalg::spmv(exec, 1.0, A, p_, 0.0, ap_);  // ap = A p
+    const Real pap = linalg::dot(exec, p_, ap_);
+    if (!(pap > 0)) break;  // breakdown (matrix not SPD, p = 0 or not finite): reported below
     const Real alpha = rz / pap;
-    kernels::CgSums s;  // u += alpha p, r -= alpha A p, z = D^-1 r; (r.r, r.z)
-    Kokkos::parallel_reduce(GF_LABEL("diffusion::cg_update"), Policy(exec, 0, n),
-                            kernels::CgUpdate{alpha, p_, ap_, inv_diag_, u, r_, z_}, s);
-    rnorm = std::sqrt(s.a);
+    linalg::axpby(exec, alpha, p_, 1.0, u);     // u += alpha p
+    linalg::axpby(exec, -alpha, ap_, 1.0, r_);  // r -= alpha A p
+    rnorm = linalg::nrm2(exec, r_);
     ++it;
     if (rnorm <= target) break;
-    const Real rz_new = s.b;
-    cg_direction(exec, n, rz_new / rz, z_, p_);  // p = z + beta p
+    linalg::mult(exec, 0.0, z_, 1.0, inv_diag_, r_);  // z = D^-1 r
+    const Real rz_new = linalg::dot(exec, r_, z_);
+    linalg::axpby(exec, 1.0, z_, rz_new / rz, p_);  // p = z + beta p
     rz = rz_new;
   }
   exec.fence();  // u is complete for whatever runs next, on any execution space
@@ -168,6 +173,7 @@ SolveStats ImplicitDiffusion::solve(const Exec& exec, const ConstScalarField& ca
     os << "implicit solve for " << name_ << " did not converge: relative residual " << st.relative_residual
        << " (of the initial residual) after " << it << " CG iterations (tolerance " << settings_.tolerance << ", limit "
        << settings_.max_iterations << ", " << n << " cells)";
+    if (!std::isfinite(rnorm)) os << "; the residual is not finite" << where_nonfinite(exec, r_);
     throw NumericalError(os.str());
   }
   return st;

@@ -1,6 +1,7 @@
 // One implicit (backward-Euler) diffusion operator on a mesh: geometry and the CSR graph built
 // once, face conductances and boundary coefficients refreshed per step, matrix values assembled
-// in a kernel, and a Jacobi-preconditioned CG (kernels/diffusion.hpp) for the SPD system
+// in a kernel, and a Jacobi-preconditioned CG on Kokkos Kernels (KokkosSparse::CrsMatrix, spmv and
+// KokkosBlas BLAS-1 through models/linalg.hpp) for the SPD system
 //   (capacity_i + sum a_f + sum b_f) u_i - sum a_f u_nb = rhs_i + sum b_f u_ext.
 #pragma once
 
@@ -44,7 +45,8 @@ class ImplicitDiffusion {
 
   // Assembles with the given capacity (per cell, e.g. rho c V / dt) and solves for u, using u as
   // the initial guess. `base_rhs` excludes the boundary terms. Throws NumericalError naming the
-  // field, the residual and the iteration count when CG does not converge.
+  // field, the residual and the iteration count when CG does not converge, and the first cell
+  // (index and centroid) when the right-hand side or the residual is not finite.
   SolveStats solve(const ConstScalarField& capacity, const ConstScalarField& base_rhs, const ScalarField& u) {
     return solve(ExecSpace(), capacity, base_rhs, u);
   }
@@ -67,6 +69,10 @@ class ImplicitDiffusion {
   const ScalarField& face_conductance() const { return cond_; }
 
  private:
+  // " in cell i at (x, y, z) m" for the first non-finite entry of v, or "" when there is none.
+  template <class Exec>
+  std::string where_nonfinite(const Exec& exec, const ConstScalarField& v) const;
+
   std::string name_;
   SolverSettings settings_;
   Index n_cells_ = 0, n_interior_ = 0, n_faces_ = 0;
@@ -75,7 +81,7 @@ class ImplicitDiffusion {
   ConstScalarField face_area_;
   Kokkos::View<const Real* [3], Layout, HostMemSpace> cell_x_;  // for messages only
   ScalarField d_own_, d_nb_, cond_, bc_coef_, bc_value_;
-  // CSR matrix (diagonal first in each row).
+  // CSR matrix (diagonal first in each row), wrapped by a KokkosSparse::CrsMatrix in solve().
   Kokkos::View<Index*, Layout, MemSpace> row_map_, entries_;
   ScalarField values_;
   ScalarField rhs_, r_, z_, p_, ap_, inv_diag_;
