@@ -238,6 +238,9 @@ TEST(Conduction, ManufacturedSolutionOn3DBox) {
     EXPECT_LT(s.rel_error, 1e-11) << "capacity " << capacity;
     EXPECT_LT(d.stats.relative_residual, 1e-13);  // 1e-14, or the round-off floor 1e-15 ||b|| / ||r0||
     EXPECT_GT(d.stats.iterations, 0);
+    // CG's convergence rate: 85 and 6 iterations measured; without the conjugate directions
+    // (p = z, preconditioned steepest descent) the steady case needs ~1600.
+    EXPECT_LT(d.stats.iterations, capacity > 0 ? 20 : 200) << "capacity " << capacity;
   }
   // A looser tolerance must still converge, in fewer iterations.
   const Manufactured loose = run_manufactured(ExecSpace(), 0.0, 1e-6);
