@@ -10,10 +10,11 @@ namespace granflow::kernels {
 constexpr Index kGatherBlock = 8;
 
 // q_out = a * q_base + b * (q_stage - dt/V * sum_faces sign * (F + G))   (one SSP-RK stage)
-inline void gather_update(const ExecSpace& exec, const MeshViews& m, const ConstCellField& q_base,
-                          const ConstCellField& q_stage, const Kokkos::View<const Real**, Layout, MemSpace>& F,
-                          const Kokkos::View<const Real**, Layout, MemSpace>& G, Real dt, Real a, Real b_coef,
-                          const CellField& q_out) {
+template <class E>
+inline void gather_update(const E& exec, const MeshViewsIn<MemOf<E>>& m, const ConstCellFieldIn<MemOf<E>>& q_base,
+                          const ConstCellFieldIn<MemOf<E>>& q_stage, const Kokkos::View<const Real**, Layout, MemOf<E>>& F,
+                          const Kokkos::View<const Real**, Layout, MemOf<E>>& G, Real dt, Real a, Real b_coef,
+                          const CellFieldIn<MemOf<E>>& q_out) {
   const Index ncls = static_cast<Index>(q_stage.extent(1));
   const bool has_g = G.extent(0) > 0;
   auto off = m.cell_face_offsets;
@@ -21,7 +22,7 @@ inline void gather_update(const ExecSpace& exec, const MeshViews& m, const Const
   auto sg = m.cell_face_sign;
   auto vol = m.cell_volume;
   Kokkos::parallel_for(
-      GF_LABEL("cell_gather_update"), Kokkos::RangePolicy<ExecSpace>(exec, 0, m.n_owned),
+      GF_LABEL("cell_gather_update"), Kokkos::RangePolicy<E>(exec, 0, m.n_owned),
       KOKKOS_LAMBDA(const Index c) {
         const Real s = dt / vol(c);
         // Classes in blocks of kBlock held in registers, so the CSR map is read once per block

@@ -37,7 +37,8 @@ struct DriftParams {
   Real d[kMaxDriftClasses] = {};  // class diameters [m]
 };
 
-KOKKOS_INLINE_FUNCTION Real face_normal_distance(const MeshViews& m, Index f, Index a, Index b) {
+template <class MV>
+KOKKOS_INLINE_FUNCTION Real face_normal_distance(const MV& m, Index f, Index a, Index b) {
   Real dn = 0;
   for (int d = 0; d < 3; ++d) dn += (m.cell_centroid(b, d) - m.cell_centroid(a, d)) * m.face_normal(f, d);
   return dn > 1e-300 ? dn : 1e-300;
@@ -47,13 +48,14 @@ KOKKOS_INLINE_FUNCTION Real face_normal_distance(const MeshViews& m, Index f, In
 // of the face, A_f (max_pairs |s| + D/dn) [m^3/s], for the exchange CFL. The max (not the sum)
 // over pairs bounds what class i loses, A_f phi_f c_i sum_j |s_ij| c_j <= A_f phi_f c_i max|s|,
 // and does not change when a class is split into equal-size parts.
-inline void drift_exchange(const ExecSpace& exec, const MeshViews& m, const DriftParams p, const ConstCellField& q,
-                           const ConstScalarField& gdot, const FaceField& G, const ScalarField& rate) {
+template <class E>
+inline void drift_exchange(const E& exec, const MeshViewsIn<MemOf<E>>& m, const DriftParams p, const ConstCellFieldIn<MemOf<E>>& q,
+                           const ConstScalarFieldIn<MemOf<E>>& gdot, const FaceFieldIn<MemOf<E>>& G, const ScalarFieldIn<MemOf<E>>& rate) {
   const Index nk = p.n_classes;
   const bool want_rate = rate.extent(0) > 0;
   auto fc = m.face_cells;
   Kokkos::parallel_for(
-      GF_LABEL("drift_exchange"), Kokkos::RangePolicy<ExecSpace>(exec, 0, m.n_interior_faces),
+      GF_LABEL("drift_exchange"), Kokkos::RangePolicy<E>(exec, 0, m.n_interior_faces),
       KOKKOS_LAMBDA(const Index f) {
         const Index A = fc(f, 0), B = fc(f, 1);
         Real phiA = 0, phiB = 0;
@@ -110,14 +112,15 @@ inline void drift_exchange(const ExecSpace& exec, const MeshViews& m, const Drif
 
 // Largest sum over a cell's faces of rate(f) / V [1/s]: dt <= cfl / this keeps every class
 // non-negative under the exchange alone (each class leaves at most c_i phi_f <= f_i per face).
-inline Real drift_rate_max(const ExecSpace& exec, const MeshViews& m, const ConstScalarField& rate) {
+template <class E>
+inline Real drift_rate_max(const E& exec, const MeshViewsIn<MemOf<E>>& m, const ConstScalarFieldIn<MemOf<E>>& rate) {
   auto off = m.cell_face_offsets;
   auto cf = m.cell_faces;
   auto vol = m.cell_volume;
   const Index nint = m.n_interior_faces;
   Real r = 0;
   Kokkos::parallel_reduce(
-      GF_LABEL("drift_rate_max"), Kokkos::RangePolicy<ExecSpace>(exec, 0, m.n_owned),
+      GF_LABEL("drift_rate_max"), Kokkos::RangePolicy<E>(exec, 0, m.n_owned),
       KOKKOS_LAMBDA(const Index c, Real& acc) {
         Real s = 0;
         for (Index j = off(c); j < off(c + 1); ++j)

@@ -30,14 +30,15 @@ KOKKOS_INLINE_FUNCTION Real muscl_face_value(Limiter l, Real qc, Real qd, Real g
 }
 
 // F(f, k) = U(f) * q_face(f, k) on interior faces. `grad` may be empty for Limiter::Upwind.
-inline void interior_flux(const ExecSpace& exec, const MeshViews& m, const ConstScalarField& U,
-                          const ConstCellField& q, const Kokkos::View<const Real** [3], Layout, MemSpace>& grad,
-                          Limiter lim, const FaceField& F) {
+template <class E>
+inline void interior_flux(const E& exec, const MeshViewsIn<MemOf<E>>& m, const ConstScalarFieldIn<MemOf<E>>& U,
+                          const ConstCellFieldIn<MemOf<E>>& q, const Kokkos::View<const Real** [3], Layout, MemOf<E>>& grad,
+                          Limiter lim, const FaceFieldIn<MemOf<E>>& F) {
   const Index ncls = static_cast<Index>(q.extent(1));
   auto fc = m.face_cells;
   auto xc = m.cell_centroid;
   Kokkos::parallel_for(
-      GF_LABEL("face_flux_interior"), Kokkos::RangePolicy<ExecSpace>(exec, 0, m.n_interior_faces),
+      GF_LABEL("face_flux_interior"), Kokkos::RangePolicy<E>(exec, 0, m.n_interior_faces),
       KOKKOS_LAMBDA(const Index f) {
         const Real u = U(f);
         const Index C = u >= 0 ? fc(f, 0) : fc(f, 1);
@@ -52,22 +53,24 @@ inline void interior_flux(const ExecSpace& exec, const MeshViews& m, const Const
 }
 
 // Walls and symmetry planes: no flux of any class.
-inline void zero_flux_patch(const ExecSpace& exec, Index begin, Index end, const FaceField& F) {
+template <class E>
+inline void zero_flux_patch(const E& exec, Index begin, Index end, const FaceFieldIn<MemOf<E>>& F) {
   const Index ncls = static_cast<Index>(F.extent(1));
   Kokkos::parallel_for(
-      GF_LABEL("face_flux_wall"), Kokkos::RangePolicy<ExecSpace>(exec, begin, end), KOKKOS_LAMBDA(const Index f) {
+      GF_LABEL("face_flux_wall"), Kokkos::RangePolicy<E>(exec, begin, end), KOKKOS_LAMBDA(const Index f) {
         for (Index k = 0; k < ncls; ++k) F(f, k) = 0.0;
       });
 }
 
 // Inflow patch: entering flux carries the prescribed fractions q_in; leaving flux the owner's.
-inline void inflow_patch(const ExecSpace& exec, const MeshViews& m, Index begin, Index end, const ConstScalarField& U,
-                         const ConstCellField& q, const Kokkos::View<const Real*, Layout, MemSpace>& q_in,
-                         const FaceField& F) {
+template <class E>
+inline void inflow_patch(const E& exec, const MeshViewsIn<MemOf<E>>& m, Index begin, Index end, const ConstScalarFieldIn<MemOf<E>>& U,
+                         const ConstCellFieldIn<MemOf<E>>& q, const Kokkos::View<const Real*, Layout, MemOf<E>>& q_in,
+                         const FaceFieldIn<MemOf<E>>& F) {
   const Index ncls = static_cast<Index>(q.extent(1));
   auto fc = m.face_cells;
   Kokkos::parallel_for(
-      GF_LABEL("face_flux_inflow"), Kokkos::RangePolicy<ExecSpace>(exec, begin, end), KOKKOS_LAMBDA(const Index f) {
+      GF_LABEL("face_flux_inflow"), Kokkos::RangePolicy<E>(exec, begin, end), KOKKOS_LAMBDA(const Index f) {
         const Real u = U(f);
         for (Index k = 0; k < ncls; ++k) F(f, k) = u * (u < 0 ? q_in(k) : q(fc(f, 0), k));
       });
@@ -75,12 +78,13 @@ inline void inflow_patch(const ExecSpace& exec, const MeshViews& m, Index begin,
 
 // Outflow patch: the owner's fractions leave at the face flux (prescribed by the velocity field);
 // a reversed face flux re-enters with the owner's composition (zero gradient).
-inline void outflow_patch(const ExecSpace& exec, const MeshViews& m, Index begin, Index end, const ConstScalarField& U,
-                          const ConstCellField& q, const FaceField& F) {
+template <class E>
+inline void outflow_patch(const E& exec, const MeshViewsIn<MemOf<E>>& m, Index begin, Index end, const ConstScalarFieldIn<MemOf<E>>& U,
+                          const ConstCellFieldIn<MemOf<E>>& q, const FaceFieldIn<MemOf<E>>& F) {
   const Index ncls = static_cast<Index>(q.extent(1));
   auto fc = m.face_cells;
   Kokkos::parallel_for(
-      GF_LABEL("face_flux_outflow"), Kokkos::RangePolicy<ExecSpace>(exec, begin, end), KOKKOS_LAMBDA(const Index f) {
+      GF_LABEL("face_flux_outflow"), Kokkos::RangePolicy<E>(exec, begin, end), KOKKOS_LAMBDA(const Index f) {
         const Real u = U(f);
         for (Index k = 0; k < ncls; ++k) F(f, k) = u * q(fc(f, 0), k);
       });

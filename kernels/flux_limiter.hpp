@@ -19,15 +19,17 @@ struct FaceEnds {
   Index donor, receiver;  // -1: outside the domain
 };
 
-KOKKOS_INLINE_FUNCTION FaceEnds face_ends(const ConstFaceCellsView& fc, const ConstScalarField& U, Index f) {
+template <class FC, class UV>
+KOKKOS_INLINE_FUNCTION FaceEnds face_ends(const FC& fc, const UV& U, Index f) {
   return U(f) >= 0 ? FaceEnds{fc(f, 0), fc(f, 1)} : FaceEnds{fc(f, 1), fc(f, 0)};
 }
 
 // Returns the smallest beta (1: no class is limited anywhere, the common case).
-inline Real positivity_factors(const ExecSpace& exec, const MeshViews& m, const ConstCellField& q,
-                               const ConstScalarField& U, const Kokkos::View<const Real**, Layout, MemSpace>& F,
-                               const Kokkos::View<const Real**, Layout, MemSpace>& G, Real dt,
-                               const CellField& beta) {
+template <class E>
+inline Real positivity_factors(const E& exec, const MeshViewsIn<MemOf<E>>& m, const ConstCellFieldIn<MemOf<E>>& q,
+                               const ConstScalarFieldIn<MemOf<E>>& U, const Kokkos::View<const Real**, Layout, MemOf<E>>& F,
+                               const Kokkos::View<const Real**, Layout, MemOf<E>>& G, Real dt,
+                               const CellFieldIn<MemOf<E>>& beta) {
   const Index ncls = static_cast<Index>(q.extent(1));
   const bool has_g = G.extent(0) > 0;
   auto off = m.cell_face_offsets;
@@ -36,7 +38,7 @@ inline Real positivity_factors(const ExecSpace& exec, const MeshViews& m, const 
   auto vol = m.cell_volume;
   Real min_beta = 1;
   Kokkos::parallel_reduce(
-      GF_LABEL("limiter_positivity"), Kokkos::RangePolicy<ExecSpace>(exec, 0, m.n_owned),
+      GF_LABEL("limiter_positivity"), Kokkos::RangePolicy<E>(exec, 0, m.n_owned),
       KOKKOS_LAMBDA(const Index c, Real& mb) {
         for (Index k0 = 0; k0 < ncls; k0 += kGatherBlock) {
           const Index nb = ncls - k0 < kGatherBlock ? ncls - k0 : kGatherBlock;
@@ -65,9 +67,10 @@ inline Real positivity_factors(const ExecSpace& exec, const MeshViews& m, const 
 
 // One sweep of the packing fixed point; returns the largest decrease of alpha in this sweep.
 // unit_beta: every beta is 1 (not read); first: alpha_old is taken as 1 everywhere (not read).
-inline Real packing_sweep(const ExecSpace& exec, const MeshViews& m, const ConstCellField& q, const ConstScalarField& U,
-                          const Kokkos::View<const Real**, Layout, MemSpace>& F, const ConstCellField& beta,
-                          const ConstScalarField& alpha_old, const ScalarField& alpha_new, Real phi_max, Real dt,
+template <class E>
+inline Real packing_sweep(const E& exec, const MeshViewsIn<MemOf<E>>& m, const ConstCellFieldIn<MemOf<E>>& q, const ConstScalarFieldIn<MemOf<E>>& U,
+                          const Kokkos::View<const Real**, Layout, MemOf<E>>& F, const ConstCellFieldIn<MemOf<E>>& beta,
+                          const ConstScalarFieldIn<MemOf<E>>& alpha_old, const ScalarFieldIn<MemOf<E>>& alpha_new, Real phi_max, Real dt,
                           bool unit_beta, bool first) {
   const Index ncls = static_cast<Index>(q.extent(1));
   auto off = m.cell_face_offsets;
@@ -76,7 +79,7 @@ inline Real packing_sweep(const ExecSpace& exec, const MeshViews& m, const Const
   auto vol = m.cell_volume;
   Real change = 0;
   Kokkos::parallel_reduce(
-      GF_LABEL("limiter_packing"), Kokkos::RangePolicy<ExecSpace>(exec, 0, m.n_owned),
+      GF_LABEL("limiter_packing"), Kokkos::RangePolicy<E>(exec, 0, m.n_owned),
       KOKKOS_LAMBDA(const Index c, Real& ch) {
         Real phi = 0;
         for (Index k = 0; k < ncls; ++k) phi += q(c, k);
@@ -105,12 +108,13 @@ inline Real packing_sweep(const ExecSpace& exec, const MeshViews& m, const Const
 }
 
 // F(f,k) *= beta(donor,k) * alpha(receiver) on all faces.
-inline void apply_flux_factors(const ExecSpace& exec, const MeshViews& m, const ConstScalarField& U,
-                               const ConstCellField& beta, const ConstScalarField& alpha, const FaceField& F) {
+template <class E>
+inline void apply_flux_factors(const E& exec, const MeshViewsIn<MemOf<E>>& m, const ConstScalarFieldIn<MemOf<E>>& U,
+                               const ConstCellFieldIn<MemOf<E>>& beta, const ConstScalarFieldIn<MemOf<E>>& alpha, const FaceFieldIn<MemOf<E>>& F) {
   const Index ncls = static_cast<Index>(F.extent(1));
   auto fc = m.face_cells;
   Kokkos::parallel_for(
-      GF_LABEL("limiter_apply"), Kokkos::RangePolicy<ExecSpace>(exec, 0, m.n_faces), KOKKOS_LAMBDA(const Index f) {
+      GF_LABEL("limiter_apply"), Kokkos::RangePolicy<E>(exec, 0, m.n_faces), KOKKOS_LAMBDA(const Index f) {
         const FaceEnds e = face_ends(fc, U, f);
         const Real ar = e.receiver >= 0 ? alpha(e.receiver) : 1.0;
         for (Index k = 0; k < ncls; ++k) {

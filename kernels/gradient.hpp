@@ -11,12 +11,14 @@ namespace granflow::kernels {
 
 enum class GradientScheme { GreenGauss, LeastSquares };
 
-KOKKOS_INLINE_FUNCTION Index other_cell(const ConstFaceCellsView& fc, Index f, Index c) {
+template <class FC>
+KOKKOS_INLINE_FUNCTION Index other_cell(const FC& fc, Index f, Index c) {
   return fc(f, 0) == c ? fc(f, 1) : fc(f, 0);
 }
 
-inline void green_gauss_gradient(const ExecSpace& exec, const MeshViews& m, const ConstCellField& q,
-                                 const GradField& grad) {
+template <class E>
+inline void green_gauss_gradient(const E& exec, const MeshViewsIn<MemOf<E>>& m, const ConstCellFieldIn<MemOf<E>>& q,
+                                 const GradFieldIn<MemOf<E>>& grad) {
   const Index ncls = static_cast<Index>(q.extent(1));
   auto off = m.cell_face_offsets;
   auto cf = m.cell_faces;
@@ -28,7 +30,7 @@ inline void green_gauss_gradient(const ExecSpace& exec, const MeshViews& m, cons
   auto xc = m.cell_centroid;
   auto vol = m.cell_volume;
   Kokkos::parallel_for(
-      GF_LABEL("gradient_green_gauss"), Kokkos::RangePolicy<ExecSpace>(exec, 0, m.n_owned),
+      GF_LABEL("gradient_green_gauss"), Kokkos::RangePolicy<E>(exec, 0, m.n_owned),
       KOKKOS_LAMBDA(const Index c) {
         for (Index k = 0; k < ncls; ++k) {
           Real g[3] = {0, 0, 0};
@@ -54,8 +56,9 @@ inline void green_gauss_gradient(const ExecSpace& exec, const MeshViews& m, cons
       });
 }
 
-inline void least_squares_gradient(const ExecSpace& exec, const MeshViews& m, const ConstCellField& q,
-                                   const GradField& grad) {
+template <class E>
+inline void least_squares_gradient(const E& exec, const MeshViewsIn<MemOf<E>>& m, const ConstCellFieldIn<MemOf<E>>& q,
+                                   const GradFieldIn<MemOf<E>>& grad) {
   const Index ncls = static_cast<Index>(q.extent(1));
   auto off = m.cell_face_offsets;
   auto cf = m.cell_faces;
@@ -63,7 +66,7 @@ inline void least_squares_gradient(const ExecSpace& exec, const MeshViews& m, co
   auto xf = m.face_centroid;
   auto xc = m.cell_centroid;
   Kokkos::parallel_for(
-      GF_LABEL("gradient_least_squares"), Kokkos::RangePolicy<ExecSpace>(exec, 0, m.n_owned),
+      GF_LABEL("gradient_least_squares"), Kokkos::RangePolicy<E>(exec, 0, m.n_owned),
       KOKKOS_LAMBDA(const Index c) {
         // Symmetric normal matrix, assembled once per cell and shared by all classes.
         Real a00 = 0, a01 = 0, a02 = 0, a11 = 0, a12 = 0, a22 = 0;
@@ -111,8 +114,9 @@ inline void least_squares_gradient(const ExecSpace& exec, const MeshViews& m, co
       });
 }
 
-inline void cell_gradient(const ExecSpace& exec, GradientScheme s, const MeshViews& m, const ConstCellField& q,
-                          const GradField& grad) {
+template <class E>
+inline void cell_gradient(const E& exec, GradientScheme s, const MeshViewsIn<MemOf<E>>& m, const ConstCellFieldIn<MemOf<E>>& q,
+                          const GradFieldIn<MemOf<E>>& grad) {
   if (s == GradientScheme::GreenGauss)
     green_gauss_gradient(exec, m, q, grad);
   else

@@ -17,9 +17,10 @@ struct FieldCheck {
   int bad_class;
 };
 
+template <class M = MemSpace>
 struct FieldCheckFunctor {
   using value_type = FieldCheck;
-  Kokkos::View<const Real**, Layout, MemSpace> q;
+  Kokkos::View<const Real**, Layout, M> q;
 
   KOKKOS_INLINE_FUNCTION void init(value_type& v) const {
     v.min_value = 1e300;
@@ -74,11 +75,12 @@ struct FieldCheckFunctor {
   KOKKOS_INLINE_FUNCTION void join(value_type& d, const value_type& s) const { join_impl(d, s); }
 };
 
-inline FieldCheck check_fractions(const ExecSpace& exec, const Kokkos::View<const Real**, Layout, MemSpace>& q,
+template <class E>
+inline FieldCheck check_fractions(const E& exec, const Kokkos::View<const Real**, Layout, MemOf<E>>& q,
                                   Index n_owned) {
   FieldCheck r;
-  Kokkos::parallel_reduce(GF_LABEL("guard_fractions"), Kokkos::RangePolicy<ExecSpace>(exec, 0, n_owned),
-                          FieldCheckFunctor{q}, r);
+  Kokkos::parallel_reduce(GF_LABEL("guard_fractions"), Kokkos::RangePolicy<E>(exec, 0, n_owned),
+                          FieldCheckFunctor<MemOf<E>>{q}, r);
   return r;
 }
 

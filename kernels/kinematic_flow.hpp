@@ -57,9 +57,10 @@ KOKKOS_INLINE_FUNCTION void nt_velocity(const NTParams& p, Real x, Real y, Real 
 }
 
 // U*(f) = A_f u_NT(x_f).n_f on every face.
-inline void nt_face_flux(const ExecSpace& exec, const MeshViews& m, const NTParams p, const ScalarField& Ustar) {
+template <class E>
+inline void nt_face_flux(const E& exec, const MeshViewsIn<MemOf<E>>& m, const NTParams p, const ScalarFieldIn<MemOf<E>>& Ustar) {
   Kokkos::parallel_for(
-      GF_LABEL("kinematic_nt_face_flux"), Kokkos::RangePolicy<ExecSpace>(exec, 0, m.n_faces),
+      GF_LABEL("kinematic_nt_face_flux"), Kokkos::RangePolicy<E>(exec, 0, m.n_faces),
       KOKKOS_LAMBDA(const Index f) {
         Real u[3];
         nt_velocity(p, m.face_centroid(f, 0), m.face_centroid(f, 1), m.face_centroid(f, 2), u);
@@ -69,11 +70,12 @@ inline void nt_face_flux(const ExecSpace& exec, const MeshViews& m, const NTPara
 
 // Static flow region of the kinematic model: w_NT >= eps w_NT(axis) at the same height, i.e.
 // r^2 <= s(z) ln(1/eps). Material outside it moves only when the free surface reaches it.
-inline void nt_region(const ExecSpace& exec, const MeshViews& m, const NTParams p, Real eps,
-                      const Kokkos::View<int*, Layout, MemSpace>& region) {
+template <class E>
+inline void nt_region(const E& exec, const MeshViewsIn<MemOf<E>>& m, const NTParams p, Real eps,
+                      const Kokkos::View<int*, Layout, MemOf<E>>& region) {
   const Real l = -math::log(eps);
   Kokkos::parallel_for(
-      GF_LABEL("kinematic_nt_region"), Kokkos::RangePolicy<ExecSpace>(exec, 0, m.n_local), KOKKOS_LAMBDA(const Index c) {
+      GF_LABEL("kinematic_nt_region"), Kokkos::RangePolicy<E>(exec, 0, m.n_local), KOKKOS_LAMBDA(const Index c) {
         const Real x = m.cell_centroid(c, 0), y = m.cell_centroid(c, 1), z = m.cell_centroid(c, 2);
         region(c) = (x * x + y * y) <= nt_spread(p, z) * l ? 1 : 0;
       });
@@ -81,14 +83,15 @@ inline void nt_region(const ExecSpace& exec, const MeshViews& m, const NTParams 
 
 // Per-cell vertical extent and the neighbours straight above/below (across the face whose
 // outward normal is most nearly +z / -z, |n_z| >= 0.5; -1 if none).
-inline void column_geometry(const ExecSpace& exec, const MeshViews& m, const ScalarField& z_bot, const ScalarField& z_top,
-                            const IndexView& up, const IndexView& down) {
+template <class E>
+inline void column_geometry(const E& exec, const MeshViewsIn<MemOf<E>>& m, const ScalarFieldIn<MemOf<E>>& z_bot, const ScalarFieldIn<MemOf<E>>& z_top,
+                            const IndexViewIn<MemOf<E>>& up, const IndexViewIn<MemOf<E>>& down) {
   auto off = m.cell_face_offsets;
   auto cf = m.cell_faces;
   auto sg = m.cell_face_sign;
   auto fc = m.face_cells;
   Kokkos::parallel_for(
-      GF_LABEL("kinematic_column_geometry"), Kokkos::RangePolicy<ExecSpace>(exec, 0, m.n_local),
+      GF_LABEL("kinematic_column_geometry"), Kokkos::RangePolicy<E>(exec, 0, m.n_local),
       KOKKOS_LAMBDA(const Index c) {
         Real lo = 1e300, hi = -1e300, best_up = 0.5, best_dn = -0.5;
         Index u = -1, d = -1;
@@ -110,16 +113,18 @@ inline void column_geometry(const ExecSpace& exec, const MeshViews& m, const Sca
       });
 }
 
-KOKKOS_INLINE_FUNCTION Real cell_phi(const ConstCellField& q, Index c) {
+template <class QV>
+KOKKOS_INLINE_FUNCTION Real cell_phi(const QV& q, Index c) {
   Real s = 0;
   for (Index k = 0; k < static_cast<Index>(q.extent(1)); ++k) s += q(c, k);
   return s;
 }
 
 // phi per cell.
-inline void cell_phi_field(const ExecSpace& exec, Index n, const ConstCellField& q, const ScalarField& phi) {
+template <class E>
+inline void cell_phi_field(const E& exec, Index n, const ConstCellFieldIn<MemOf<E>>& q, const ScalarFieldIn<MemOf<E>>& phi) {
   Kokkos::parallel_for(
-      GF_LABEL("kinematic_phi"), Kokkos::RangePolicy<ExecSpace>(exec, 0, n),
+      GF_LABEL("kinematic_phi"), Kokkos::RangePolicy<E>(exec, 0, n),
       KOKKOS_LAMBDA(const Index c) { phi(c) = cell_phi(q, c); });
 }
 
@@ -133,38 +138,39 @@ struct FlowThresholds {
 // phi/phi_flow) h (settled material rests at the bottom of a cell) of the topmost cell of the
 // contiguous material above a non-empty cell, or of the first non-empty cell below an empty one
 // (the floor if none). Pointer jumping; `ptr` and `tmp` are work arrays. Returns the sweeps.
-inline int column_surface(const ExecSpace& exec, const MeshViews& m, const FlowThresholds th, const ConstScalarField& phi,
-                          const ConstScalarField& z_bot, const ConstScalarField& z_top, const ConstIndexView& up,
-                          const ConstIndexView& down, const IndexView& ptr, const IndexView& tmp, const ScalarField& e) {
+template <class E>
+inline int column_surface(const E& exec, const MeshViewsIn<MemOf<E>>& m, const FlowThresholds th, const ConstScalarFieldIn<MemOf<E>>& phi,
+                          const ConstScalarFieldIn<MemOf<E>>& z_bot, const ConstScalarFieldIn<MemOf<E>>& z_top, const ConstIndexViewIn<MemOf<E>>& up,
+                          const ConstIndexViewIn<MemOf<E>>& down, const IndexViewIn<MemOf<E>>& ptr, const IndexViewIn<MemOf<E>>& tmp, const ScalarFieldIn<MemOf<E>>& e) {
   const Index n = m.n_local;
   // Empty cells follow `down` to the first non-empty cell; non-empty cells follow `up` while the
   // cell above has material, to the top of their contiguous material column.
   Kokkos::parallel_for(
-      GF_LABEL("kinematic_column_init"), Kokkos::RangePolicy<ExecSpace>(exec, 0, n), KOKKOS_LAMBDA(const Index c) {
+      GF_LABEL("kinematic_column_init"), Kokkos::RangePolicy<E>(exec, 0, n), KOKKOS_LAMBDA(const Index c) {
         if (phi(c) <= th.phi_min)
           ptr(c) = down(c) >= 0 ? down(c) : c;
         else
           ptr(c) = (up(c) >= 0 && phi(up(c)) > th.phi_min) ? up(c) : c;
       });
   int sweeps = 0;
-  IndexView a = ptr, b = tmp;
+  IndexViewIn<MemOf<E>> a = ptr, b = tmp;
   for (; sweeps < 64; ++sweeps) {
     int changed = 0;
     Kokkos::parallel_reduce(
-        GF_LABEL("kinematic_column_jump"), Kokkos::RangePolicy<ExecSpace>(exec, 0, n),
+        GF_LABEL("kinematic_column_jump"), Kokkos::RangePolicy<E>(exec, 0, n),
         KOKKOS_LAMBDA(const Index c, int& ch) {
           const Index nx = a(a(c));
           b(c) = nx;
           if (nx != a(c)) ch = 1;
         },
         Kokkos::Max<int>(changed));
-    IndexView t = a;
+    IndexViewIn<MemOf<E>> t = a;
     a = b;
     b = t;
     if (!changed) break;
   }
   Kokkos::parallel_for(
-      GF_LABEL("kinematic_column_height"), Kokkos::RangePolicy<ExecSpace>(exec, 0, n), KOKKOS_LAMBDA(const Index c) {
+      GF_LABEL("kinematic_column_height"), Kokkos::RangePolicy<E>(exec, 0, n), KOKKOS_LAMBDA(const Index c) {
         const Index t = a(c);
         const Real fill = math::min(1.0, phi(t) / th.phi_flow);
         e(c) = z_bot(t) + (phi(t) <= th.phi_min ? 0.0 : fill) * (z_top(t) - z_bot(t));
@@ -177,12 +183,13 @@ inline int column_surface(const ExecSpace& exec, const MeshViews& m, const FlowT
 // sum over the column of min(1, phi/phi_flow) h (material falling down the channel or hanging
 // above a gap counts with what it would fill), one thread per column (cells bottom-up in
 // all_cells, columns delimited by all_off). Written to every cell of the column and to height(k).
-inline void column_height(const ExecSpace& exec, const FlowThresholds th, const ConstIndexView& all_off,
-                          const ConstIndexView& all_cells, const ConstScalarField& phi, const ConstScalarField& z_bot,
-                          const ConstScalarField& z_top, const ScalarField& height, const ScalarField& e) {
+template <class E>
+inline void column_height(const E& exec, const FlowThresholds th, const ConstIndexViewIn<MemOf<E>>& all_off,
+                          const ConstIndexViewIn<MemOf<E>>& all_cells, const ConstScalarFieldIn<MemOf<E>>& phi, const ConstScalarFieldIn<MemOf<E>>& z_bot,
+                          const ConstScalarFieldIn<MemOf<E>>& z_top, const ScalarFieldIn<MemOf<E>>& height, const ScalarFieldIn<MemOf<E>>& e) {
   const Index ncol = static_cast<Index>(all_off.extent(0)) - 1;
   Kokkos::parallel_for(
-      GF_LABEL("kinematic_column_height"), Kokkos::RangePolicy<ExecSpace>(exec, 0, ncol), KOKKOS_LAMBDA(const Index k) {
+      GF_LABEL("kinematic_column_height"), Kokkos::RangePolicy<E>(exec, 0, ncol), KOKKOS_LAMBDA(const Index k) {
         const Index b = all_off(k), t = all_off(k + 1);
         if (b == t) return;
         Real h = z_bot(all_cells(b));
@@ -202,12 +209,13 @@ inline void column_height(const ExecSpace& exec, const FlowThresholds th, const 
 // surface lets column k stand at: material above it avalanches towards the channel. Columns are
 // processed level by level from the roots (lvl_cols sorted by tree depth, level L in
 // lvl_off(L)..lvl_off(L+1)); e(k) = height(k), the column heights of column_height.
-inline void repose_envelope(const ExecSpace& exec, const ConstScalarField& col_tan, const std::vector<Index>& lvl_off,
-                            const ConstIndexView& lvl_cols, const ConstIndexView& col_parent,
-                            const ConstScalarField& col_dist, const ConstScalarField& height, const ScalarField& env) {
+template <class E>
+inline void repose_envelope(const E& exec, const ConstScalarFieldIn<MemOf<E>>& col_tan, const std::vector<Index>& lvl_off,
+                            const ConstIndexViewIn<MemOf<E>>& lvl_cols, const ConstIndexViewIn<MemOf<E>>& col_parent,
+                            const ConstScalarFieldIn<MemOf<E>>& col_dist, const ConstScalarFieldIn<MemOf<E>>& height, const ScalarFieldIn<MemOf<E>>& env) {
   for (std::size_t L = 0; L + 1 < lvl_off.size(); ++L) {
     Kokkos::parallel_for(
-        GF_LABEL("kinematic_repose_envelope"), Kokkos::RangePolicy<ExecSpace>(exec, lvl_off[L], lvl_off[L + 1]),
+        GF_LABEL("kinematic_repose_envelope"), Kokkos::RangePolicy<E>(exec, lvl_off[L], lvl_off[L + 1]),
         KOKKOS_LAMBDA(const Index i) {
           const Index k = lvl_cols(i);
           const Real ek = height(k);
@@ -244,17 +252,18 @@ struct SurfaceParams {
 //    above env. Without it a slope steeper than the repose angle only relaxes by neighbour
 //    exchanges, one column per step, so a crater N columns wide needs ~N^2 steps to reach the
 //    angle of repose and the discharge time grows with the resolution.
-inline void surface_rates(const ExecSpace& exec, const MeshViews& m, const FlowThresholds th, const SurfaceParams sp,
-                          const ConstScalarField& phi, const ConstScalarField& e, const ConstScalarField& z_bot,
-                          const ConstScalarField& z_top, const ConstIndexView& up,
-                          const Kokkos::View<const int*, Layout, MemSpace>& channel_face,
-                          const Kokkos::View<const int*, Layout, MemSpace>& channel_cell,
-                          const ConstScalarField& pass_on, Real dt_prev, const ConstIndexView& col_of_cell,
-                          const ConstIndexView& col_parent, const ConstScalarField& env, const ScalarField& Js,
-                          const ScalarField& vmax) {
+template <class E>
+inline void surface_rates(const E& exec, const MeshViewsIn<MemOf<E>>& m, const FlowThresholds th, const SurfaceParams sp,
+                          const ConstScalarFieldIn<MemOf<E>>& phi, const ConstScalarFieldIn<MemOf<E>>& e, const ConstScalarFieldIn<MemOf<E>>& z_bot,
+                          const ConstScalarFieldIn<MemOf<E>>& z_top, const ConstIndexViewIn<MemOf<E>>& up,
+                          const Kokkos::View<const int*, Layout, MemOf<E>>& channel_face,
+                          const Kokkos::View<const int*, Layout, MemOf<E>>& channel_cell,
+                          const ConstScalarFieldIn<MemOf<E>>& pass_on, Real dt_prev, const ConstIndexViewIn<MemOf<E>>& col_of_cell,
+                          const ConstIndexViewIn<MemOf<E>>& col_parent, const ConstScalarFieldIn<MemOf<E>>& env, const ScalarFieldIn<MemOf<E>>& Js,
+                          const ScalarFieldIn<MemOf<E>>& vmax) {
   auto fc = m.face_cells;
   Kokkos::parallel_for(
-      GF_LABEL("kinematic_surface_rates"), Kokkos::RangePolicy<ExecSpace>(exec, 0, m.n_faces),
+      GF_LABEL("kinematic_surface_rates"), Kokkos::RangePolicy<E>(exec, 0, m.n_faces),
       KOKKOS_LAMBDA(const Index f) {
         Js(f) = 0.0;
         vmax(f) = 1e300;
@@ -319,24 +328,26 @@ inline void surface_rates(const ExecSpace& exec, const MeshViews& m, const FlowT
 // the ghosts' lambda and mu between them): each avalanche moves at most vmax(f); lambda(c) scales
 // what c gives (at most theta of its content, theta/2 in a channel cell), mu(c) what it takes (at
 // most its room to phi_flow, half of it in a channel cell); then Js(f) *= lambda(donor) mu(receiver).
-inline void surface_slope_cap(const ExecSpace& exec, const MeshViews& m, Real dt, const ConstScalarField& vmax,
-                              const ScalarField& Js) {
+template <class E>
+inline void surface_slope_cap(const E& exec, const MeshViewsIn<MemOf<E>>& m, Real dt, const ConstScalarFieldIn<MemOf<E>>& vmax,
+                              const ScalarFieldIn<MemOf<E>>& Js) {
   Kokkos::parallel_for(
-      GF_LABEL("kinematic_surface_slope_cap"), Kokkos::RangePolicy<ExecSpace>(exec, 0, m.n_interior_faces),
+      GF_LABEL("kinematic_surface_slope_cap"), Kokkos::RangePolicy<E>(exec, 0, m.n_interior_faces),
       KOKKOS_LAMBDA(const Index f) {
         const Real cap = vmax(f) / dt;
         if (math::fabs(Js(f)) > cap) Js(f) = Js(f) > 0 ? cap : -cap;
       });
 }
 
-inline void surface_give_factor(const ExecSpace& exec, const MeshViews& m, Real dt, Real theta, const ConstScalarField& phi,
-                                const Kokkos::View<const int*, Layout, MemSpace>& channel_cell,
-                                const ConstScalarField& Js, const ScalarField& lambda) {
+template <class E>
+inline void surface_give_factor(const E& exec, const MeshViewsIn<MemOf<E>>& m, Real dt, Real theta, const ConstScalarFieldIn<MemOf<E>>& phi,
+                                const Kokkos::View<const int*, Layout, MemOf<E>>& channel_cell,
+                                const ConstScalarFieldIn<MemOf<E>>& Js, const ScalarFieldIn<MemOf<E>>& lambda) {
   auto off = m.cell_face_offsets;
   auto cf = m.cell_faces;
   auto sg = m.cell_face_sign;
   Kokkos::parallel_for(
-      GF_LABEL("kinematic_surface_lambda"), Kokkos::RangePolicy<ExecSpace>(exec, 0, m.n_local),
+      GF_LABEL("kinematic_surface_lambda"), Kokkos::RangePolicy<E>(exec, 0, m.n_local),
       KOKKOS_LAMBDA(const Index c) {
         Real out = 0;
         for (Index j = off(c); j < off(c + 1); ++j) out += math::max(sg(j) * Js(cf(j)), 0.0);
@@ -345,15 +356,16 @@ inline void surface_give_factor(const ExecSpace& exec, const MeshViews& m, Real 
       });
 }
 
-inline void surface_take_factor(const ExecSpace& exec, const MeshViews& m, const FlowThresholds th, Real dt,
-                                const ConstScalarField& phi, const Kokkos::View<const int*, Layout, MemSpace>& channel_cell,
-                                const ConstScalarField& Js, const ConstScalarField& lambda, const ScalarField& mu) {
+template <class E>
+inline void surface_take_factor(const E& exec, const MeshViewsIn<MemOf<E>>& m, const FlowThresholds th, Real dt,
+                                const ConstScalarFieldIn<MemOf<E>>& phi, const Kokkos::View<const int*, Layout, MemOf<E>>& channel_cell,
+                                const ConstScalarFieldIn<MemOf<E>>& Js, const ConstScalarFieldIn<MemOf<E>>& lambda, const ScalarFieldIn<MemOf<E>>& mu) {
   auto off = m.cell_face_offsets;
   auto cf = m.cell_faces;
   auto sg = m.cell_face_sign;
   auto fc = m.face_cells;
   Kokkos::parallel_for(
-      GF_LABEL("kinematic_surface_mu"), Kokkos::RangePolicy<ExecSpace>(exec, 0, m.n_local),
+      GF_LABEL("kinematic_surface_mu"), Kokkos::RangePolicy<E>(exec, 0, m.n_local),
       KOKKOS_LAMBDA(const Index c) {
         Real in = 0;
         for (Index j = off(c); j < off(c + 1); ++j) {
@@ -369,11 +381,12 @@ inline void surface_take_factor(const ExecSpace& exec, const MeshViews& m, const
       });
 }
 
-inline void surface_apply_factors(const ExecSpace& exec, const MeshViews& m, const ConstScalarField& lambda,
-                                  const ConstScalarField& mu, const ScalarField& Js) {
+template <class E>
+inline void surface_apply_factors(const E& exec, const MeshViewsIn<MemOf<E>>& m, const ConstScalarFieldIn<MemOf<E>>& lambda,
+                                  const ConstScalarFieldIn<MemOf<E>>& mu, const ScalarFieldIn<MemOf<E>>& Js) {
   auto fc = m.face_cells;
   Kokkos::parallel_for(
-      GF_LABEL("kinematic_surface_apply"), Kokkos::RangePolicy<ExecSpace>(exec, 0, m.n_interior_faces),
+      GF_LABEL("kinematic_surface_apply"), Kokkos::RangePolicy<E>(exec, 0, m.n_interior_faces),
       KOKKOS_LAMBDA(const Index f) {
         const Real u = Js(f);
         if (u == 0.0) return;
@@ -388,17 +401,18 @@ inline void surface_apply_factors(const ExecSpace& exec, const MeshViews& m, con
 //           j_{k-1} + surface outflow of k-1 + room of k-1 / dt - surface inflow of k-1),
 // so no cell gives more than theta of its content and none overfills. Writes Jc on the column
 // faces (solids m^3/s, owner -> neighbour) and the cell's downward rate in jdown.
-inline void channel_flux(const ExecSpace& exec, const MeshViews& m, const FlowThresholds th, Real dt, Real theta,
-                         const ConstIndexView& col_off, const ConstIndexView& col_cells, const ConstIndexView& col_face,
-                         const ConstScalarField& col_rate, const ConstScalarField& phi, const ConstScalarField& Js,
-                         const ScalarField& Jc, const ScalarField& jdown) {
+template <class E>
+inline void channel_flux(const E& exec, const MeshViewsIn<MemOf<E>>& m, const FlowThresholds th, Real dt, Real theta,
+                         const ConstIndexViewIn<MemOf<E>>& col_off, const ConstIndexViewIn<MemOf<E>>& col_cells, const ConstIndexViewIn<MemOf<E>>& col_face,
+                         const ConstScalarFieldIn<MemOf<E>>& col_rate, const ConstScalarFieldIn<MemOf<E>>& phi, const ConstScalarFieldIn<MemOf<E>>& Js,
+                         const ScalarFieldIn<MemOf<E>>& Jc, const ScalarFieldIn<MemOf<E>>& jdown) {
   auto off = m.cell_face_offsets;
   auto cf = m.cell_faces;
   auto sg = m.cell_face_sign;
   auto fc = m.face_cells;
   const Index ncol = static_cast<Index>(col_off.extent(0)) - 1;
   Kokkos::parallel_for(
-      GF_LABEL("kinematic_channel_flux"), Kokkos::RangePolicy<ExecSpace>(exec, 0, ncol), KOKKOS_LAMBDA(const Index k) {
+      GF_LABEL("kinematic_channel_flux"), Kokkos::RangePolicy<E>(exec, 0, ncol), KOKKOS_LAMBDA(const Index k) {
         const Real q = col_rate(k);
         Real jprev = 0, slack = 0;
         for (Index i = col_off(k); i < col_off(k + 1); ++i) {
@@ -426,17 +440,18 @@ inline void channel_flux(const ExecSpace& exec, const MeshViews& m, const FlowTh
 // the packed-bulk rate Ub = J / phi_flow; J = Js + Jc (its channel and surface parts in packed
 // bulk are Jc / phi_flow and Js / phi_flow, made on demand). Flow state per cell: 1 channel cell
 // passing material on, 2 moved by a surface flux, 0 stagnant or empty.
-inline void combine_flux(const ExecSpace& exec, const MeshViews& m, const FlowThresholds th,
-                         const ConstScalarField& phi, const ConstScalarField& Js, const ConstScalarField& Jc,
-                         const ConstScalarField& jdown, const Kokkos::View<const int*, Layout, MemSpace>& channel_cell,
-                         const ScalarField& UT, const ScalarField& Ub,
-                         const Kokkos::View<int*, Layout, MemSpace>& state, const ScalarField& pass_on) {
+template <class E>
+inline void combine_flux(const E& exec, const MeshViewsIn<MemOf<E>>& m, const FlowThresholds th,
+                         const ConstScalarFieldIn<MemOf<E>>& phi, const ConstScalarFieldIn<MemOf<E>>& Js, const ConstScalarFieldIn<MemOf<E>>& Jc,
+                         const ConstScalarFieldIn<MemOf<E>>& jdown, const Kokkos::View<const int*, Layout, MemOf<E>>& channel_cell,
+                         const ScalarFieldIn<MemOf<E>>& UT, const ScalarFieldIn<MemOf<E>>& Ub,
+                         const Kokkos::View<int*, Layout, MemOf<E>>& state, const ScalarFieldIn<MemOf<E>>& pass_on) {
   auto sg = m.cell_face_sign;
   auto fc = m.face_cells;
   auto off = m.cell_face_offsets;
   auto cf = m.cell_faces;
   Kokkos::parallel_for(
-      GF_LABEL("kinematic_combine_flux"), Kokkos::RangePolicy<ExecSpace>(exec, 0, m.n_faces),
+      GF_LABEL("kinematic_combine_flux"), Kokkos::RangePolicy<E>(exec, 0, m.n_faces),
       KOKKOS_LAMBDA(const Index f) {
         const Real u = Js(f) + Jc(f);
         const Index d = (u >= 0 || fc(f, 1) < 0) ? fc(f, 0) : fc(f, 1);
@@ -445,7 +460,7 @@ inline void combine_flux(const ExecSpace& exec, const MeshViews& m, const FlowTh
         Ub(f) = u / th.phi_flow;
       });
   Kokkos::parallel_for(
-      GF_LABEL("kinematic_flow_state"), Kokkos::RangePolicy<ExecSpace>(exec, 0, m.n_local), KOKKOS_LAMBDA(const Index c) {
+      GF_LABEL("kinematic_flow_state"), Kokkos::RangePolicy<E>(exec, 0, m.n_local), KOKKOS_LAMBDA(const Index c) {
         Real out = 0;
         for (Index j = off(c); j < off(c + 1); ++j) out += math::max(sg(j) * (Js(cf(j)) + Jc(cf(j))), 0.0);
         pass_on(c) = out;
@@ -462,15 +477,16 @@ inline void combine_flux(const ExecSpace& exec, const MeshViews& m, const FlowTh
 
 // Largest |sum_f sign J| / sum_f |J| over full channel cells with a full channel cell above (the
 // discrete divergence of the bulk flux in full flowing material).
-inline Real max_full_divergence(const ExecSpace& exec, const MeshViews& m, const FlowThresholds th,
-                                const ConstScalarField& U, const ConstScalarField& phi,
-                                const Kokkos::View<const int*, Layout, MemSpace>& channel_cell, const ConstIndexView& up) {
+template <class E>
+inline Real max_full_divergence(const E& exec, const MeshViewsIn<MemOf<E>>& m, const FlowThresholds th,
+                                const ConstScalarFieldIn<MemOf<E>>& U, const ConstScalarFieldIn<MemOf<E>>& phi,
+                                const Kokkos::View<const int*, Layout, MemOf<E>>& channel_cell, const ConstIndexViewIn<MemOf<E>>& up) {
   auto off = m.cell_face_offsets;
   auto cf = m.cell_faces;
   auto sg = m.cell_face_sign;
   Real r = 0;
   Kokkos::parallel_reduce(
-      GF_LABEL("kinematic_divergence"), Kokkos::RangePolicy<ExecSpace>(exec, 0, m.n_owned),
+      GF_LABEL("kinematic_divergence"), Kokkos::RangePolicy<E>(exec, 0, m.n_owned),
       KOKKOS_LAMBDA(const Index c, Real& acc) {
         if (!channel_cell(c) || phi(c) < th.phi_full || up(c) < 0 || phi(up(c)) < th.phi_full) return;
         Real s = 0, a = 0;
@@ -488,14 +504,15 @@ inline Real max_full_divergence(const ExecSpace& exec, const MeshViews& m, const
 // Largest desired outflow rate per content, sum_out |J| / (phi_flow V) [1/s] over the channel rate
 // and the settling (floor-face) rates, for the bulk CFL. Avalanches are left out: they are capped
 // per step by the slope-restoring volume and the donor's budget instead.
-inline Real desired_rate_max(const ExecSpace& exec, const MeshViews& m, const FlowThresholds th, const ConstScalarField& Js,
-                             const ConstScalarField& cell_rate, Real lateral_nz) {
+template <class E>
+inline Real desired_rate_max(const E& exec, const MeshViewsIn<MemOf<E>>& m, const FlowThresholds th, const ConstScalarFieldIn<MemOf<E>>& Js,
+                             const ConstScalarFieldIn<MemOf<E>>& cell_rate, Real lateral_nz) {
   auto off = m.cell_face_offsets;
   auto cf = m.cell_faces;
   auto sg = m.cell_face_sign;
   Real r = 0;
   Kokkos::parallel_reduce(
-      GF_LABEL("kinematic_bulk_rate"), Kokkos::RangePolicy<ExecSpace>(exec, 0, m.n_owned),
+      GF_LABEL("kinematic_bulk_rate"), Kokkos::RangePolicy<E>(exec, 0, m.n_owned),
       KOKKOS_LAMBDA(const Index c, Real& acc) {
         Real out = cell_rate(c);
         for (Index j = off(c); j < off(c + 1); ++j)
@@ -509,13 +526,14 @@ inline Real desired_rate_max(const ExecSpace& exec, const MeshViews& m, const Fl
 
 // Cell velocity from the face fluxes, u_c = (1/V) sum_f sign U_f (x_f - x_c) (exact for a uniform
 // field on a closed cell), zero outside flowing cells.
-inline void cell_velocity(const ExecSpace& exec, const MeshViews& m, const ConstScalarField& U,
-                          const Kokkos::View<const int*, Layout, MemSpace>& state, const VecField& u) {
+template <class E>
+inline void cell_velocity(const E& exec, const MeshViewsIn<MemOf<E>>& m, const ConstScalarFieldIn<MemOf<E>>& U,
+                          const Kokkos::View<const int*, Layout, MemOf<E>>& state, const VecFieldIn<MemOf<E>>& u) {
   auto off = m.cell_face_offsets;
   auto cf = m.cell_faces;
   auto sg = m.cell_face_sign;
   Kokkos::parallel_for(
-      GF_LABEL("kinematic_cell_velocity"), Kokkos::RangePolicy<ExecSpace>(exec, 0, m.n_local),
+      GF_LABEL("kinematic_cell_velocity"), Kokkos::RangePolicy<E>(exec, 0, m.n_local),
       KOKKOS_LAMBDA(const Index c) {
         Real v[3] = {0, 0, 0};
         if (state(c) > 0)
@@ -531,14 +549,15 @@ inline void cell_velocity(const ExecSpace& exec, const MeshViews& m, const Const
 // the two cells; boundary faces: the owner's tangential velocity, i.e. slip walls and symmetry),
 // then max with the surface-flow shear rate sum_side |Uav| / (2 V) (one-cell-thick surface layer),
 // Uav = Js / phi_flow the surface flux in packed bulk.
-inline void shear_rate(const ExecSpace& exec, const MeshViews& m, const ConstVecField& u, const ConstScalarField& Js,
-                       Real phi_flow, Real lateral_nz, const ScalarField& gdot) {
+template <class E>
+inline void shear_rate(const E& exec, const MeshViewsIn<MemOf<E>>& m, const ConstVecFieldIn<MemOf<E>>& u, const ConstScalarFieldIn<MemOf<E>>& Js,
+                       Real phi_flow, Real lateral_nz, const ScalarFieldIn<MemOf<E>>& gdot) {
   auto off = m.cell_face_offsets;
   auto cf = m.cell_faces;
   auto sg = m.cell_face_sign;
   auto fc = m.face_cells;
   Kokkos::parallel_for(
-      GF_LABEL("kinematic_shear_rate"), Kokkos::RangePolicy<ExecSpace>(exec, 0, m.n_owned), KOKKOS_LAMBDA(const Index c) {
+      GF_LABEL("kinematic_shear_rate"), Kokkos::RangePolicy<E>(exec, 0, m.n_owned), KOKKOS_LAMBDA(const Index c) {
         Real g[3][3] = {{0, 0, 0}, {0, 0, 0}, {0, 0, 0}};
         Real av = 0;
         for (Index j = off(c); j < off(c + 1); ++j) {

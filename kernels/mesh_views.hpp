@@ -5,20 +5,24 @@
 
 namespace granflow {
 
-struct MeshViews {
-  ConstScalarField cell_volume;
-  ConstVecField cell_centroid;
-  ConstScalarField face_area;
-  ConstVecField face_normal;
-  ConstVecField face_centroid;
-  ConstFaceCellsView face_cells;
-  ConstIndexView cell_face_offsets;
-  ConstIndexView cell_faces;
-  Kokkos::View<const Real*, Layout, MemSpace> cell_face_sign;
+// M: the memory space of the Views (core/types.hpp, MemOf); MeshViews is the default one.
+template <class M>
+struct MeshViewsIn {
+  ConstScalarFieldIn<M> cell_volume;
+  ConstVecFieldIn<M> cell_centroid;
+  ConstScalarFieldIn<M> face_area;
+  ConstVecFieldIn<M> face_normal;
+  ConstVecFieldIn<M> face_centroid;
+  ConstFaceCellsViewIn<M> face_cells;
+  ConstIndexViewIn<M> cell_face_offsets;
+  ConstIndexViewIn<M> cell_faces;
+  ConstScalarFieldIn<M> cell_face_sign;
   Index n_owned = 0;
   Index n_local = 0;
   Index n_faces = 0;
   Index n_interior_faces = 0;
 };
+
+using MeshViews = MeshViewsIn<MemSpace>;
 
 }  // namespace granflow

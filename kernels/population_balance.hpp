@@ -10,8 +10,12 @@
 namespace granflow::kernels {
 
 // Operators (op, i, j): X(op) maps class j to class i; lower triangular (class 0 coarsest).
-using BreakageOperators = Kokkos::View<Real***, Layout, MemSpace>;
-using ConstBreakageOperators = Kokkos::View<const Real***, Layout, MemSpace>;
+template <class M>
+using BreakageOperatorsIn = Kokkos::View<Real***, Layout, M>;
+template <class M>
+using ConstBreakageOperatorsIn = Kokkos::View<const Real***, Layout, M>;
+using BreakageOperators = BreakageOperatorsIn<MemSpace>;
+using ConstBreakageOperators = ConstBreakageOperatorsIn<MemSpace>;
 
 // Row i of X m for one item, with X given by any 3-index accessor (View) and m by a 2-index one.
 // Only j <= i contributes (lower triangular), summed in increasing j: the same order everywhere,
@@ -34,14 +38,15 @@ KOKKOS_INLINE_FUNCTION void breakage_apply_local(int n, const Real* x, const Rea
 
 // m_out(e, i) = sum_{j<=i} X(op_of_item(e), i, j) m_in(e, j) over items x classes.
 // m_out must not alias m_in.
-inline void apply_breakage(const ExecSpace& exec, const ConstBreakageOperators& x, const ConstIndexView& op_of_item,
-                           const ConstCellField& m_in, const CellField& m_out) {
+template <class E>
+inline void apply_breakage(const E& exec, const ConstBreakageOperatorsIn<MemOf<E>>& x, const ConstIndexViewIn<MemOf<E>>& op_of_item,
+                           const ConstCellFieldIn<MemOf<E>>& m_in, const CellFieldIn<MemOf<E>>& m_out) {
   const int n_items = static_cast<int>(m_in.extent(0));
   const int n_classes = static_cast<int>(m_in.extent(1));
   // One thread per (item, class), items fastest: consecutive threads read consecutive items of
   // the LayoutLeft fields.
   Kokkos::parallel_for(
-      GF_LABEL("population_balance_apply"), Kokkos::RangePolicy<ExecSpace>(exec, 0, n_items * n_classes),
+      GF_LABEL("population_balance_apply"), Kokkos::RangePolicy<E>(exec, 0, n_items * n_classes),
       KOKKOS_LAMBDA(const int idx) {
         const int e = idx % n_items;
         const int i = idx / n_items;
@@ -52,12 +57,13 @@ inline void apply_breakage(const ExecSpace& exec, const ConstBreakageOperators& 
 // Breakage source per unit time: S(e, i) = rate(e) * ((X m)(e, i) - m(e, i)), rate in 1/s (the
 // frequency of breakage events, e.g. proportional to the shear work in a bin cell). Sums to zero
 // over classes to round-off because every column of X sums to 1.
-inline void breakage_source(const ExecSpace& exec, const ConstBreakageOperators& x, const ConstIndexView& op_of_item,
-                            const ConstScalarField& rate, const ConstCellField& m, const CellField& source) {
+template <class E>
+inline void breakage_source(const E& exec, const ConstBreakageOperatorsIn<MemOf<E>>& x, const ConstIndexViewIn<MemOf<E>>& op_of_item,
+                            const ConstScalarFieldIn<MemOf<E>>& rate, const ConstCellFieldIn<MemOf<E>>& m, const CellFieldIn<MemOf<E>>& source) {
   const int n_items = static_cast<int>(m.extent(0));
   const int n_classes = static_cast<int>(m.extent(1));
   Kokkos::parallel_for(
-      GF_LABEL("population_balance_source"), Kokkos::RangePolicy<ExecSpace>(exec, 0, n_items * n_classes),
+      GF_LABEL("population_balance_source"), Kokkos::RangePolicy<E>(exec, 0, n_items * n_classes),
       KOKKOS_LAMBDA(const int idx) {
         const int e = idx % n_items;
         const int i = idx / n_items;

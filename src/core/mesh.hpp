@@ -6,6 +6,7 @@
 #include <array>
 #include <functional>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 #include "core/types.hpp"
@@ -91,12 +92,28 @@ struct Mesh {
     return MeshViews{cell_volume, cell_centroid, face_area, face_normal, face_centroid, face_cells,
                      cell_face_offsets, cell_faces, cell_face_sign, n_owned, n_local, n_faces, n_interior_faces};
   }
+  // The same Views in memory space M: these when M is MemSpace (no copy), otherwise copies made
+  // there (per-backend tests on an execution space that cannot reach MemSpace, tests/backends.hpp).
+  template <class M>
+  MeshViewsIn<M> views_in() const;
   const Patch* find_patch(const std::string& name) const;
   const Patch& patch(const std::string& name) const;  // throws MeshError naming the patches
   Real total_volume() const;
   // Bytes held by the mesh Views on the device (for the memory-per-cell report).
   std::size_t device_bytes() const;
 };
+
+template <class M>
+MeshViewsIn<M> Mesh::views_in() const {
+  if constexpr (std::is_same_v<M, MemSpace>) {
+    return views();
+  } else {
+    auto c = [](const auto& v) { return Kokkos::create_mirror_view_and_copy(M(), v); };
+    return MeshViewsIn<M>{c(cell_volume), c(cell_centroid), c(face_area), c(face_normal), c(face_centroid),
+                          c(face_cells), c(cell_face_offsets), c(cell_faces), c(cell_face_sign), n_owned, n_local,
+                          n_faces, n_interior_faces};
+  }
+}
 
 // Builds faces (matched by sorted node keys), orientation, geometry, patches and the CSR map.
 // Throws MeshError naming the cell for inverted or degenerate cells, open cells, faces shared by

@@ -21,20 +21,55 @@ using Index = int;  // cells/faces per rank: < 2^31
 template <class T>
 using DeviceView = Kokkos::View<T, Layout, MemSpace>;
 
-using ScalarField = Kokkos::View<Real*, Layout, MemSpace>;       // one value per cell or face
-using CellField = Kokkos::View<Real**, Layout, MemSpace>;        // (cell, class)
-using FaceField = Kokkos::View<Real**, Layout, MemSpace>;        // (face, class)
-using VecField = Kokkos::View<Real* [3], Layout, MemSpace>;      // (cell or face, xyz)
-using GradField = Kokkos::View<Real** [3], Layout, MemSpace>;    // (cell, class, xyz)
-using IndexView = Kokkos::View<Index*, Layout, MemSpace>;
-using FaceCellsView = Kokkos::View<Index* [2], Layout, MemSpace>;  // owner, neighbour (<0: boundary)
-using SignView = Kokkos::View<Real*, Layout, MemSpace>;          // +1 owner, -1 neighbour
+// The field Views of memory space M: kernels and the models the per-backend tests instantiate
+// (tests/backends.hpp) take an execution space E and use M = MemOf<E>, so a kernel launched on
+// E only touches memory E reaches. The plain aliases below are these with M = MemSpace (the
+// same types), which is what production code uses.
+template <class E>
+using MemOf = typename E::memory_space;
+template <class M>
+using ScalarFieldIn = Kokkos::View<Real*, Layout, M>;
+template <class M>
+using CellFieldIn = Kokkos::View<Real**, Layout, M>;
+template <class M>
+using FaceFieldIn = Kokkos::View<Real**, Layout, M>;
+template <class M>
+using VecFieldIn = Kokkos::View<Real* [3], Layout, M>;
+template <class M>
+using GradFieldIn = Kokkos::View<Real** [3], Layout, M>;
+template <class M>
+using IndexViewIn = Kokkos::View<Index*, Layout, M>;
+template <class M>
+using FaceCellsViewIn = Kokkos::View<Index* [2], Layout, M>;
+template <class M>
+using ConstScalarFieldIn = Kokkos::View<const Real*, Layout, M>;
+template <class M>
+using ConstCellFieldIn = Kokkos::View<const Real**, Layout, M>;
+template <class M>
+using ConstFaceFieldIn = Kokkos::View<const Real**, Layout, M>;
+template <class M>
+using ConstGradFieldIn = Kokkos::View<const Real** [3], Layout, M>;
+template <class M>
+using ConstVecFieldIn = Kokkos::View<const Real* [3], Layout, M>;
+template <class M>
+using ConstIndexViewIn = Kokkos::View<const Index*, Layout, M>;
+template <class M>
+using ConstFaceCellsViewIn = Kokkos::View<const Index* [2], Layout, M>;
 
-using ConstScalarField = Kokkos::View<const Real*, Layout, MemSpace>;
-using ConstCellField = Kokkos::View<const Real**, Layout, MemSpace>;
-using ConstVecField = Kokkos::View<const Real* [3], Layout, MemSpace>;
-using ConstIndexView = Kokkos::View<const Index*, Layout, MemSpace>;
-using ConstFaceCellsView = Kokkos::View<const Index* [2], Layout, MemSpace>;
+using ScalarField = ScalarFieldIn<MemSpace>;        // one value per cell or face
+using CellField = CellFieldIn<MemSpace>;            // (cell, class)
+using FaceField = FaceFieldIn<MemSpace>;            // (face, class)
+using VecField = VecFieldIn<MemSpace>;              // (cell or face, xyz)
+using GradField = GradFieldIn<MemSpace>;            // (cell, class, xyz)
+using IndexView = IndexViewIn<MemSpace>;
+using FaceCellsView = FaceCellsViewIn<MemSpace>;    // owner, neighbour (<0: boundary)
+using SignView = Kokkos::View<Real*, Layout, MemSpace>;  // +1 owner, -1 neighbour
+
+using ConstScalarField = ConstScalarFieldIn<MemSpace>;
+using ConstCellField = ConstCellFieldIn<MemSpace>;
+using ConstVecField = ConstVecFieldIn<MemSpace>;
+using ConstIndexView = ConstIndexViewIn<MemSpace>;
+using ConstFaceCellsView = ConstFaceCellsViewIn<MemSpace>;
 
 using CellPolicy = Kokkos::RangePolicy<ExecSpace>;
 

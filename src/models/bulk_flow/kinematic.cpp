@@ -49,6 +49,10 @@ KinematicOptions read_kinematic_options(const CaseNode& b, Real d_mean, Real rep
 
 namespace {
 ScalarField zeros(const char* label, Index n) { return ScalarField(std::string("granflow::kinematic::") + label, n); }
+template <class M>
+ScalarFieldIn<M> zeros_in(const char* label, Index n) {
+  return ScalarFieldIn<M>(std::string("granflow::kinematic::") + label, n);
+}
 }  // namespace
 
 ColumnTopology build_column_topology(const Mesh& mesh, const KinematicOptions& opt, Real sector) {
@@ -232,21 +236,24 @@ std::vector<int> column_partition(const Mesh& whole, const ColumnTopology& topo,
   return partition_groups(whole, topo.column_of_cell, topo.columns(), nparts, method, channel_cells);
 }
 
-KinematicFlow::KinematicFlow(const Mesh& mesh, KinematicOptions opt, Real phi_flow, Real Q_full, Real sector)
-    : mesh_(mesh), mv_(mesh.views()), opt_(std::move(opt)) {
+template <class E>
+KinematicFlowT<E>::KinematicFlowT(const Mesh& mesh, KinematicOptions opt, Real phi_flow, Real Q_full, Real sector)
+    : mesh_(mesh), mv_(mesh.template views_in<M>()), opt_(std::move(opt)) {
   Q_mesh_ = Q_full * sector;
   setup(build_column_topology(mesh, opt_, sector), phi_flow);
 }
 
-KinematicFlow::KinematicFlow(const Mesh& mesh, KinematicOptions opt, Real phi_flow, Real Q_full, Real sector,
+template <class E>
+KinematicFlowT<E>::KinematicFlowT(const Mesh& mesh, KinematicOptions opt, Real phi_flow, Real Q_full, Real sector,
                              const ColumnTopology& topo, FlowParallel par)
-    : mesh_(mesh), mv_(mesh.views()), par_(par), opt_(std::move(opt)) {
+    : mesh_(mesh), mv_(mesh.template views_in<M>()), par_(par), opt_(std::move(opt)) {
   if (parallel() && (!par_.halo || !par_.dec)) throw Error("KinematicFlow: a decomposed run needs its halo and decomposition");
   Q_mesh_ = Q_full * sector;
   setup(topo, phi_flow);
 }
 
-void KinematicFlow::setup(const ColumnTopology& topo, Real phi_flow) {
+template <class E>
+void KinematicFlowT<E>::setup(const ColumnTopology& topo, Real phi_flow) {
   th_.phi_flow = phi_flow;
   th_.phi_full = phi_flow * (1.0 - 1e-6);
   th_.phi_min = 1e-9 * phi_flow;
@@ -257,32 +264,32 @@ void KinematicFlow::setup(const ColumnTopology& topo, Real phi_flow) {
   auto gid_cell = [&](Index c) { return par_.dec ? par_.dec->cell_gid[c] : c; };
   auto gid_face = [&](Index f) { return par_.dec ? par_.dec->face_gid[f] : f; };
 
-  ExecSpace exec;
-  Js_ = zeros("surface_rate", nf);
-  Jc_ = zeros("channel_rate", nf);
-  vmax_ = zeros("avalanche_volume_cap", nf);
-  Ub_ = zeros("packed_flux", nf);
-  UT_ = zeros("transport_flux", nf);
-  phi_ = zeros("phi", nc);
-  gdot_ = zeros("shear_rate", nc);
-  gdot_next_ = zeros("shear_rate_next", nc);
-  e_ = zeros("column_surface", nc);
-  z_bot_ = zeros("z_bot", nc);
-  z_top_ = zeros("z_top", nc);
-  lambda_ = zeros("outflow_cap", nc);
-  mu_ = zeros("inflow_cap", nc);
-  jdown_ = zeros("channel_down", nc);
-  pass_ = zeros("passed_on", nc);
-  cell_rate_ = zeros("channel_cell_rate", nc);
-  up_ = IndexView("granflow::kinematic::up", nc);
-  down_ = IndexView("granflow::kinematic::down", nc);
-  ptr_ = IndexView("granflow::kinematic::ptr", nc);
-  tmp_ = IndexView("granflow::kinematic::tmp", nc);
-  u_ = VecField("granflow::kinematic::cell_velocity", nc);
-  u_next_ = VecField("granflow::kinematic::cell_velocity_next", nc);
-  state_ = Kokkos::View<int*, Layout, MemSpace>("granflow::kinematic::state", nc);
-  chan_cell_ = Kokkos::View<int*, Layout, MemSpace>("granflow::kinematic::channel_cell", nc);
-  chan_face_ = Kokkos::View<int*, Layout, MemSpace>("granflow::kinematic::channel_face", nf);
+  E exec;
+  Js_ = zeros_in<M>("surface_rate", nf);
+  Jc_ = zeros_in<M>("channel_rate", nf);
+  vmax_ = zeros_in<M>("avalanche_volume_cap", nf);
+  Ub_ = zeros_in<M>("packed_flux", nf);
+  UT_ = zeros_in<M>("transport_flux", nf);
+  phi_ = zeros_in<M>("phi", nc);
+  gdot_ = zeros_in<M>("shear_rate", nc);
+  gdot_next_ = zeros_in<M>("shear_rate_next", nc);
+  e_ = zeros_in<M>("column_surface", nc);
+  z_bot_ = zeros_in<M>("z_bot", nc);
+  z_top_ = zeros_in<M>("z_top", nc);
+  lambda_ = zeros_in<M>("outflow_cap", nc);
+  mu_ = zeros_in<M>("inflow_cap", nc);
+  jdown_ = zeros_in<M>("channel_down", nc);
+  pass_ = zeros_in<M>("passed_on", nc);
+  cell_rate_ = zeros_in<M>("channel_cell_rate", nc);
+  up_ = IndexViewIn<M>("granflow::kinematic::up", nc);
+  down_ = IndexViewIn<M>("granflow::kinematic::down", nc);
+  ptr_ = IndexViewIn<M>("granflow::kinematic::ptr", nc);
+  tmp_ = IndexViewIn<M>("granflow::kinematic::tmp", nc);
+  u_ = VecFieldIn<M>("granflow::kinematic::cell_velocity", nc);
+  u_next_ = VecFieldIn<M>("granflow::kinematic::cell_velocity_next", nc);
+  state_ = Kokkos::View<int*, Layout, M>("granflow::kinematic::state", nc);
+  chan_cell_ = Kokkos::View<int*, Layout, M>("granflow::kinematic::channel_cell", nc);
+  chan_face_ = Kokkos::View<int*, Layout, M>("granflow::kinematic::channel_face", nf);
   // A ghost holds only its faces shared with owned cells: its vertical extent comes from its owner.
   kernels::column_geometry(exec, mv_, z_bot_, z_top_, up_, down_);
   refresh(z_bot_);
@@ -350,7 +357,7 @@ void KinematicFlow::setup(const ColumnTopology& topo, Real phi_flow) {
                                         " belongs to no vertical column of cells)");
   // Ghosts' columns and channel flags from their owners.
   {
-    ScalarField a = zeros("exchange_column", nc), b = zeros("exchange_channel", nc);
+    ScalarFieldIn<M> a = zeros_in<M>("exchange_column", nc), b = zeros_in<M>("exchange_channel", nc);
     auto ha = Kokkos::create_mirror_view(a);
     auto hb = Kokkos::create_mirror_view(b);
     for (Index c = 0; c < nc; ++c) {
@@ -372,7 +379,7 @@ void KinematicFlow::setup(const ColumnTopology& topo, Real phi_flow) {
   // Host vector -> new device View of the same element type (Index or Real).
   auto to_device = [](const char* l, const auto& v) {
     using T = typename std::decay_t<decltype(v)>::value_type;
-    Kokkos::View<T*, Layout, MemSpace> d(std::string("granflow::kinematic::") + l, v.size());
+    Kokkos::View<T*, Layout, M> d(std::string("granflow::kinematic::") + l, v.size());
     auto h = Kokkos::create_mirror_view(d);
     for (std::size_t i = 0; i < v.size(); ++i) h(i) = v[i];
     Kokkos::deep_copy(d, h);
@@ -393,11 +400,11 @@ void KinematicFlow::setup(const ColumnTopology& topo, Real phi_flow) {
   col_rate_ = to_device("col_rate", qcol);
   col_dist_ = to_device("col_parent_distance", topo.parent_distance);
   col_tan_ = to_device("col_parent_slope", topo.parent_slope);
-  env_ = zeros("repose_envelope", topo.parent.size());
-  col_height_ = zeros("column_height", topo.parent.size());
+  env_ = zeros_in<M>("repose_envelope", topo.parent.size());
+  col_height_ = zeros_in<M>("column_height", topo.parent.size());
   // Under MPI the own columns' heights go to every rank in rank order; gather_order_ says where.
   if (parallel()) {
-    own_height_ = zeros("own_column_height", col_gid_host_.size());
+    own_height_ = zeros_in<M>("own_column_height", col_gid_host_.size());
     std::vector<double> mine(col_gid_host_.begin(), col_gid_host_.end());
     const std::vector<double> all = par_.comm->allgatherv(mine);
     if (all.size() != topo.bottom_cell.size()) throw Error("KinematicFlow: the ranks' columns do not cover the mesh");
@@ -422,7 +429,8 @@ void KinematicFlow::setup(const ColumnTopology& topo, Real phi_flow) {
   }
 }
 
-std::size_t KinematicFlow::device_bytes() const {
+template <class E>
+std::size_t KinematicFlowT<E>::device_bytes() const {
   return sizeof(Real) * (Js_.span() * 5 + phi_.span() * 11 + u_.span() * 2 + col_dist_.span() * 4 +
                          (parallel() ? own_height_.span() : 0)) +
          sizeof(Index) * (up_.span() * 4 + col_cells_.span() * 2 + col_of_cell_.span() + col_parent_.span() +
@@ -432,41 +440,48 @@ std::size_t KinematicFlow::device_bytes() const {
 
 namespace {
 // The flow state as a floating cell field (checkpoints carry cell fields as doubles), and back.
-ScalarField state_as_real(const Kokkos::View<int*, Layout, MemSpace>& st) {
-  ScalarField r(Kokkos::view_alloc(std::string("granflow::kinematic::state_real"), Kokkos::WithoutInitializing),
+template <class E>
+ScalarFieldIn<MemOf<E>> state_as_real(const Kokkos::View<int*, Layout, MemOf<E>>& st) {
+  ScalarFieldIn<MemOf<E>> r(Kokkos::view_alloc(std::string("granflow::kinematic::state_real"), Kokkos::WithoutInitializing),
                 st.extent(0));
   Kokkos::parallel_for(
-      GF_LABEL("kinematic_state_to_real"), CellPolicy(0, static_cast<Index>(st.extent(0))),
+      GF_LABEL("kinematic_state_to_real"), Kokkos::RangePolicy<E>(0, static_cast<Index>(st.extent(0))),
       KOKKOS_LAMBDA(const Index c) { r(c) = static_cast<Real>(st(c)); });
   return r;
 }
-void state_from_real(const ScalarField& r, const Kokkos::View<int*, Layout, MemSpace>& st) {
+template <class E>
+void state_from_real(const ScalarFieldIn<MemOf<E>>& r, const Kokkos::View<int*, Layout, MemOf<E>>& st) {
   Kokkos::parallel_for(
-      GF_LABEL("kinematic_state_from_real"), CellPolicy(0, static_cast<Index>(st.extent(0))),
+      GF_LABEL("kinematic_state_from_real"), Kokkos::RangePolicy<E>(0, static_cast<Index>(st.extent(0))),
       KOKKOS_LAMBDA(const Index c) { st(c) = static_cast<int>(r(c)); });
 }
 // rate / phi_flow on every face (a new View).
-ScalarField packed(const char* label, const ConstScalarField& rate, const Real phi_flow) {
-  ScalarField r(Kokkos::view_alloc(std::string("granflow::kinematic::") + label, Kokkos::WithoutInitializing),
+template <class E>
+ScalarFieldIn<MemOf<E>> packed(const char* label, const ConstScalarFieldIn<MemOf<E>>& rate, const Real phi_flow) {
+  ScalarFieldIn<MemOf<E>> r(Kokkos::view_alloc(std::string("granflow::kinematic::") + label, Kokkos::WithoutInitializing),
                 rate.extent(0));
   Kokkos::parallel_for(
-      GF_LABEL("kinematic_packed_rate"), CellPolicy(0, static_cast<Index>(rate.extent(0))),
+      GF_LABEL("kinematic_packed_rate"), Kokkos::RangePolicy<E>(0, static_cast<Index>(rate.extent(0))),
       KOKKOS_LAMBDA(const Index f) { r(f) = rate(f) / phi_flow; });
   return r;
 }
 // Ghost cells' free surface from their columns' heights (owned cells have it from column_height).
-void ghost_surface(const Index begin, const Index end, const ConstIndexView& col_of_cell, const ConstScalarField& h,
-                   const ScalarField& e) {
+template <class E>
+void ghost_surface(const Index begin, const Index end, const ConstIndexViewIn<MemOf<E>>& col_of_cell, const ConstScalarFieldIn<MemOf<E>>& h,
+                   const ScalarFieldIn<MemOf<E>>& e) {
   Kokkos::parallel_for(
-      GF_LABEL("kinematic_ghost_surface"), CellPolicy(begin, end),
+      GF_LABEL("kinematic_ghost_surface"), Kokkos::RangePolicy<E>(begin, end),
       KOKKOS_LAMBDA(const Index c) { e(c) = h(col_of_cell(c)); });
 }
 }  // namespace
 
-ScalarField KinematicFlow::kinematic_flux() const { return packed("kinematic_flux", Jc_, th_.phi_flow); }
-ScalarField KinematicFlow::surface_flux() const { return packed("surface_flux", Js_, th_.phi_flow); }
+template <class E>
+ScalarFieldIn<MemOf<E>> KinematicFlowT<E>::kinematic_flux() const { return packed<E>("kinematic_flux", Jc_, th_.phi_flow); }
+template <class E>
+ScalarFieldIn<MemOf<E>> KinematicFlowT<E>::surface_flux() const { return packed<E>("surface_flux", Js_, th_.phi_flow); }
 
-void KinematicFlow::save(CheckpointState& s, const std::string& prefix) const {
+template <class E>
+void KinematicFlowT<E>::save(CheckpointState& s, const std::string& prefix) const {
   s.put(prefix + "dt_prev", dt_prev_);
   auto cells = [&](const std::string& key, const auto& v) {
     if (par_.comm && par_.dec)
@@ -477,10 +492,11 @@ void KinematicFlow::save(CheckpointState& s, const std::string& prefix) const {
   cells("velocity", u_next_);
   cells("shear_rate", gdot_next_);
   cells("passed_on", pass_);
-  cells("state", state_as_real(state_));
+  cells("state", state_as_real<E>(state_));
 }
 
-void KinematicFlow::restore(const CheckpointState& s, const std::string& prefix) {
+template <class E>
+void KinematicFlowT<E>::restore(const CheckpointState& s, const std::string& prefix) {
   dt_prev_ = s.real(prefix + "dt_prev");
   auto cells = [&](const std::string& key, const auto& v) {
     if (par_.comm && par_.dec)
@@ -491,13 +507,14 @@ void KinematicFlow::restore(const CheckpointState& s, const std::string& prefix)
   cells("velocity", u_next_);
   cells("shear_rate", gdot_next_);
   cells("passed_on", pass_);
-  ScalarField st = zeros("state_restore", state_.extent(0));
+  ScalarFieldIn<M> st = zeros_in<M>("state_restore", state_.extent(0));
   cells("state", st);
-  state_from_real(st, state_);
+  state_from_real<E>(st, state_);
 }
 
-FlowStats KinematicFlow::update(const ConstCellField& q) {
-  ExecSpace exec;
+template <class E>
+FlowStats KinematicFlowT<E>::update(const ConstCellFieldIn<M>& q) {
+  E exec;
   kernels::cell_phi_field(exec, mesh_.n_local, q, phi_);
   kernels::column_height(exec, th_, all_off_, all_cells_, phi_, z_bot_, z_top_, own_height_, e_);
   if (parallel()) {
@@ -508,7 +525,7 @@ FlowStats KinematicFlow::update(const ConstCellField& q) {
     auto hc = Kokkos::create_mirror_view(col_height_);
     for (std::size_t i = 0; i < all.size(); ++i) hc(gather_order_[i]) = all[i];
     Kokkos::deep_copy(col_height_, hc);
-    ghost_surface(mesh_.n_owned, mesh_.n_local, col_of_cell_, col_height_, e_);
+    ghost_surface<E>(mesh_.n_owned, mesh_.n_local, col_of_cell_, col_height_, e_);
   }
   kernels::repose_envelope(exec, col_tan_, lvl_off_, lvl_cols_, col_parent_, col_dist_, col_height_, env_);
   kernels::surface_rates(exec, mv_, th_, opt_.surface, phi_, e_, z_bot_, z_top_, up_, chan_face_, chan_cell_, pass_,
@@ -521,8 +538,9 @@ FlowStats KinematicFlow::update(const ConstCellField& q) {
   return last_;
 }
 
-void KinematicFlow::build_step_flux(Real dt, Real theta) {
-  ExecSpace exec;
+template <class E>
+void KinematicFlowT<E>::build_step_flux(Real dt, Real theta) {
+  E exec;
   // Budgets: a ghost's give and take factors come from its owner (they sum over all its faces).
   kernels::surface_slope_cap(exec, mv_, dt, vmax_, Js_);
   kernels::surface_give_factor(exec, mv_, dt, theta, phi_, chan_cell_, Js_, lambda_);
@@ -538,7 +556,7 @@ void KinematicFlow::build_step_flux(Real dt, Real theta) {
   auto s = state_;
   Index nfl = 0, ns = 0;
   Kokkos::parallel_reduce(
-      GF_LABEL("kinematic_count"), CellPolicy(0, mesh_.n_owned),
+      GF_LABEL("kinematic_count"), Kokkos::RangePolicy<E>(0, mesh_.n_owned),
       KOKKOS_LAMBDA(const Index c, Index& a, Index& b) {
         a += s(c) > 0 ? 1 : 0;
         b += s(c) == 2 ? 1 : 0;
@@ -558,5 +576,9 @@ void KinematicFlow::build_step_flux(Real dt, Real theta) {
   kernels::shear_rate(exec, mv_, u_next_, Js_, th_.phi_flow, opt_.surface.lateral_nz, gdot_next_);
   refresh(gdot_next_);
 }
+
+#define GRANFLOW_KINEMATIC_INSTANTIATE(S) template class KinematicFlowT<S>;
+GRANFLOW_FOR_EACH_EXEC_SPACE(GRANFLOW_KINEMATIC_INSTANTIATE)
+#undef GRANFLOW_KINEMATIC_INSTANTIATE
 
 }  // namespace granflow

@@ -15,9 +15,12 @@
 #pragma once
 
 #include <string>
+#include <type_traits>
 #include <vector>
 
 #include "core/comm.hpp"
+#include "core/error.hpp"
+#include "core/exec_spaces.hpp"
 #include "core/halo.hpp"
 #include "core/mesh.hpp"
 #include "core/partition.hpp"
@@ -95,39 +98,44 @@ struct FlowStats {
   Index channel_columns = 0;
 };
 
-class KinematicFlow {
+// E: the execution space of the flow kernels (ExecSpace in production: `KinematicFlow`), M its
+// memory space; instantiated for every space of the build (core/exec_spaces.hpp) for the
+// per-backend tests (tests/physics/test_bulk_flow.cpp). A decomposed run needs M = MemSpace.
+template <class E>
+class KinematicFlowT {
  public:
+  using M = MemOf<E>;
   // Q_full: volume rate of packed bulk for the full bin [m^3/s]; `sector` = mesh volume / full
   // bin volume (sin(a)/(2 pi) for a wedge of angle a, ~1 for a 3D mesh). A whole mesh on one rank.
-  KinematicFlow(const Mesh& mesh, KinematicOptions opt, Real phi_flow, Real Q_full, Real sector);
+  KinematicFlowT(const Mesh& mesh, KinematicOptions opt, Real phi_flow, Real Q_full, Real sector);
   // A rank's local mesh of a run decomposed by column_partition, with the whole mesh's topology.
   // Under MPI the ghost values every kernel reads are exchanged where they are made, the column
   // heights are shared by one allgather per update and the reductions are global, so every owned
   // value is bitwise the one of the 1-rank run. update() needs the fractions' ghosts current.
-  KinematicFlow(const Mesh& mesh, KinematicOptions opt, Real phi_flow, Real Q_full, Real sector,
+  KinematicFlowT(const Mesh& mesh, KinematicOptions opt, Real phi_flow, Real Q_full, Real sector,
                 const ColumnTopology& topo, FlowParallel par);
 
   // From the fractions q: phi, the free surface per column, the desired surface rates (for the
   // CFL), and the velocity and shear rate of the last step's fluxes.
-  FlowStats update(const ConstCellField& q);
+  FlowStats update(const ConstCellFieldIn<M>& q);
   // Builds the step's face fluxes for dt (after update()): every cell gives at most theta of its
   // content and none fills beyond phi_flow.
   void build_step_flux(Real dt, Real theta);
   const FlowStats& stats() const { return last_; }
 
   // Transport face flux [m^3/s] for granflow::Transport (solids rate / phi_donor).
-  const ScalarField& transport_flux() const { return UT_; }
+  const ScalarFieldIn<M>& transport_flux() const { return UT_; }
   // Packed-bulk volume rates [m^3/s] of the last step: channel part and surface part.
   // (Made on demand from the step's solids rates: new Views, for checks and debugging.)
-  ScalarField kinematic_flux() const;
-  ScalarField surface_flux() const;
-  const ScalarField& shear_rate() const { return gdot_; }
-  const VecField& cell_velocity() const { return u_; }
-  const ScalarField& phi() const { return phi_; }
+  ScalarFieldIn<M> kinematic_flux() const;
+  ScalarFieldIn<M> surface_flux() const;
+  const ScalarFieldIn<M>& shear_rate() const { return gdot_; }
+  const VecFieldIn<M>& cell_velocity() const { return u_; }
+  const ScalarFieldIn<M>& phi() const { return phi_; }
   // 0 stagnant/empty, 1 channel cell passing material on, 2 moved by a surface flux (last step).
-  const Kokkos::View<int*, Layout, MemSpace>& state() const { return state_; }
-  const Kokkos::View<int*, Layout, MemSpace>& channel_cells() const { return chan_cell_; }
-  const ScalarField& column_surface() const { return e_; }
+  const Kokkos::View<int*, Layout, M>& state() const { return state_; }
+  const Kokkos::View<int*, Layout, M>& channel_cells() const { return chan_cell_; }
+  const ScalarFieldIn<M>& column_surface() const { return e_; }
   // Largest desired outflow per content [1/s] (bulk CFL: dt <= cfl / rate).
   Real bulk_rate() const { return rate_max_; }
   Real outlet_rate() const { return Q_mesh_; }  // packed m^3/s through the mesh's outlet
@@ -145,27 +153,37 @@ class KinematicFlow {
   bool parallel() const { return par_.comm && par_.comm->parallel(); }
   template <class V>
   void refresh(const V& v) const {
-    if (parallel()) par_.halo->exchange(v);
+    if constexpr (std::is_same_v<M, MemSpace>) {
+      if (parallel()) par_.halo->exchange(v);
+    } else if (parallel()) {
+      throw Error("KinematicFlow: a decomposed run needs the default memory space");
+    }
   }
 
   const Mesh& mesh_;
-  MeshViews mv_;
+  MeshViewsIn<M> mv_;
   FlowParallel par_;
   KinematicOptions opt_;
   kernels::FlowThresholds th_;
   Real Q_mesh_ = 0, rate_max_ = 0, dt_prev_ = 0;
   FlowStats last_;
-  ScalarField Js_, Jc_, vmax_, Ub_, UT_;
-  ScalarField phi_, gdot_, e_, z_bot_, z_top_, lambda_, mu_, jdown_, pass_, cell_rate_, col_rate_;
-  IndexView up_, down_, ptr_, tmp_, col_off_, col_cells_, col_face_, all_off_, all_cells_;
+  ScalarFieldIn<M> Js_, Jc_, vmax_, Ub_, UT_;
+  ScalarFieldIn<M> phi_, gdot_, e_, z_bot_, z_top_, lambda_, mu_, jdown_, pass_, cell_rate_, col_rate_;
+  IndexViewIn<M> up_, down_, ptr_, tmp_, col_off_, col_cells_, col_face_, all_off_, all_cells_;
   // Repose envelope on the tree of all columns (roots: the channel columns).
-  IndexView col_of_cell_, col_parent_, lvl_cols_, col_gid_;
+  IndexViewIn<M> col_of_cell_, col_parent_, lvl_cols_, col_gid_;
   std::vector<Index> lvl_off_;
   std::vector<Index> col_gid_host_, gather_order_;  // own columns' global ids; every rank's, in rank order
-  ScalarField col_dist_, col_tan_, env_, col_height_, own_height_;
-  VecField u_, u_next_;
-  ScalarField gdot_next_;
-  Kokkos::View<int*, Layout, MemSpace> state_, chan_cell_, chan_face_;
+  ScalarFieldIn<M> col_dist_, col_tan_, env_, col_height_, own_height_;
+  VecFieldIn<M> u_, u_next_;
+  ScalarFieldIn<M> gdot_next_;
+  Kokkos::View<int*, Layout, M> state_, chan_cell_, chan_face_;
 };
+
+#define GRANFLOW_KINEMATIC_EXTERN(S) extern template class KinematicFlowT<S>;
+GRANFLOW_FOR_EACH_EXEC_SPACE(GRANFLOW_KINEMATIC_EXTERN)
+#undef GRANFLOW_KINEMATIC_EXTERN
+
+using KinematicFlow = KinematicFlowT<ExecSpace>;
 
 }  // namespace granflow

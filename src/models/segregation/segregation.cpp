@@ -23,8 +23,9 @@ SegregationOptions read_segregation_options(const CaseNode& s) {
   return o;
 }
 
-Segregation::Segregation(const Mesh& mesh, const std::vector<Real>& diameters, SegregationOptions opt)
-    : mesh_(mesh), mv_(mesh.views()) {
+template <class E>
+SegregationT<E>::SegregationT(const Mesh& mesh, const std::vector<Real>& diameters, SegregationOptions opt)
+    : mesh_(mesh), mv_(mesh.template views_in<M>()) {
   const int nk = static_cast<int>(diameters.size());
   if (nk > kernels::kMaxDriftClasses)
     throw InputError("classes: segregation supports at most " + std::to_string(kernels::kMaxDriftClasses) +
@@ -42,25 +43,32 @@ Segregation::Segregation(const Mesh& mesh, const std::vector<Real>& diameters, S
     p_.d[k] = diameters[k];
   }
   active_ = nk > 1 && (opt.percolation || opt.shear || opt.diffusion);
-  G_ = FaceField(GF_LABEL("segregation_exchange"), active_ ? mesh.n_faces : 0, nk);
-  rate_ = ScalarField(GF_LABEL("segregation_rate"), mesh.n_faces);
+  G_ = FaceFieldIn<M>(GF_LABEL("segregation_exchange"), active_ ? mesh.n_faces : 0, nk);
+  rate_ = ScalarFieldIn<M>(GF_LABEL("segregation_rate"), mesh.n_faces);
 }
 
-void Segregation::exchange(const ConstCellField& q, const FaceField& G, const ScalarField& rate) const {
+template <class E>
+void SegregationT<E>::exchange(const ConstCellFieldIn<M>& q, const FaceFieldIn<M>& G, const ScalarFieldIn<M>& rate) const {
   if (gdot_.extent(0) == 0) throw Error("Segregation: set_shear_rate() was not called");
-  kernels::drift_exchange(ExecSpace(), mv_, p_, q, gdot_, G, rate);
+  kernels::drift_exchange(E(), mv_, p_, q, gdot_, G, rate);
 }
 
-Transport::ExchangeHook Segregation::hook() {
+template <class E>
+typename TransportT<E>::ExchangeHook SegregationT<E>::hook() {
   if (!active_) return nullptr;
-  return [this](const ConstCellField& q, const FaceField& G) { exchange(q, G); };
+  return [this](const ConstCellFieldIn<M>& q, const FaceFieldIn<M>& G) { exchange(q, G); };
 }
 
-Real Segregation::stable_dt(const ConstCellField& q, Real cfl) {
+template <class E>
+Real SegregationT<E>::stable_dt(const ConstCellFieldIn<M>& q, Real cfl) {
   if (!active_) return 1e300;
   exchange(q, G_, rate_);
-  const Real r = kernels::drift_rate_max(ExecSpace(), mv_, rate_);
+  const Real r = kernels::drift_rate_max(E(), mv_, rate_);
   return r > 0 ? cfl / r : 1e300;
 }
+
+#define GRANFLOW_SEGREGATION_INSTANTIATE(S) template class SegregationT<S>;
+GRANFLOW_FOR_EACH_EXEC_SPACE(GRANFLOW_SEGREGATION_INSTANTIATE)
+#undef GRANFLOW_SEGREGATION_INSTANTIATE
 
 }  // namespace granflow

@@ -35,30 +35,41 @@ struct SegregationOptions {
 // diffusion: {enabled, C_D}}`; every key has the default above.
 SegregationOptions read_segregation_options(const CaseNode& seg);
 
-class Segregation {
+// E: the execution space of the drift kernels (ExecSpace in production: `Segregation`), M its
+// memory space; instantiated for every space of the build (core/exec_spaces.hpp) for the
+// per-backend tests (tests/physics/test_segregation.cpp).
+template <class E>
+class SegregationT {
  public:
+  using M = MemOf<E>;
   // Diameters per class [m]; gravity along -z.
-  Segregation(const Mesh& mesh, const std::vector<Real>& diameters, SegregationOptions opt);
+  SegregationT(const Mesh& mesh, const std::vector<Real>& diameters, SegregationOptions opt);
 
   // The shear rate the drifts use until the next call (cells, 1/s).
-  void set_shear_rate(const ConstScalarField& gdot) { gdot_ = gdot; }
+  void set_shear_rate(const ConstScalarFieldIn<M>& gdot) { gdot_ = gdot; }
   // Exchange hook for Transport::step (empty when every mechanism is off or only one class).
-  Transport::ExchangeHook hook();
+  typename TransportT<E>::ExchangeHook hook();
   bool active() const { return active_; }
   // Largest dt [s] keeping the exchange of every class within its content, for state q.
-  Real stable_dt(const ConstCellField& q, Real cfl);
+  Real stable_dt(const ConstCellFieldIn<M>& q, Real cfl);
   // Fills G for state q (interior faces) -- what the hook does, exposed for tests.
-  void exchange(const ConstCellField& q, const FaceField& G, const ScalarField& rate = ScalarField()) const;
+  void exchange(const ConstCellFieldIn<M>& q, const FaceFieldIn<M>& G, const ScalarFieldIn<M>& rate = ScalarFieldIn<M>()) const;
   const kernels::DriftParams& params() const { return p_; }
 
  private:
   const Mesh& mesh_;
-  MeshViews mv_;
+  MeshViewsIn<M> mv_;
   kernels::DriftParams p_;
   bool active_ = false;
-  ConstScalarField gdot_;
-  FaceField G_;
-  ScalarField rate_;
+  ConstScalarFieldIn<M> gdot_;
+  FaceFieldIn<M> G_;
+  ScalarFieldIn<M> rate_;
 };
+
+#define GRANFLOW_SEGREGATION_EXTERN(S) extern template class SegregationT<S>;
+GRANFLOW_FOR_EACH_EXEC_SPACE(GRANFLOW_SEGREGATION_EXTERN)
+#undef GRANFLOW_SEGREGATION_EXTERN
+
+using Segregation = SegregationT<ExecSpace>;
 
 }  // namespace granflow

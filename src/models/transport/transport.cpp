@@ -2,6 +2,7 @@
 #include "models/transport/transport.hpp"
 
 #include <sstream>
+#include <type_traits>
 
 #include "core/comm.hpp"
 #include "core/compensated_sum.hpp"
@@ -18,12 +19,22 @@ namespace transport_detail {
 // Sum of F(f, k) over faces [begin, end). A free function: nvcc rejects device lambdas in private
 // member functions such as Transport::stage.
 // Compensated, so the patch sums of a decomposed run match the 1-rank ones to ~1e-16.
-Real face_range_sum(const ExecSpace& exec, const FaceField& F, int k, Index begin, Index end) {
+template <class E>
+Real face_range_sum(const E& exec, const FaceFieldIn<MemOf<E>>& F, int k, Index begin, Index end) {
   CompensatedSum s;
   Kokkos::parallel_reduce(
-      GF_LABEL("boundary_flux_sum"), CellPolicy(exec, begin, end),
+      GF_LABEL("boundary_flux_sum"), Kokkos::RangePolicy<E>(exec, begin, end),
       KOKKOS_LAMBDA(const Index f, CompensatedSum& acc) { acc.add(F(f, k)); }, NeumaierSum<>(s));
   return s.value();
+}
+// The halo exchanges Views of the default memory space; a Transport on another space (a test
+// instance, tests/backends.hpp) runs on one rank only (set_parallel refuses it).
+template <class V>
+void halo_exchange(const Halo* halo, const V& v) {
+  if constexpr (std::is_same_v<typename V::memory_space, MemSpace>)
+    halo->exchange(v);
+  else
+    throw Error("Transport: halo exchange needs fields in the default memory space");
 }
 }  // namespace transport_detail
 
@@ -79,22 +90,23 @@ std::vector<PatchBC> read_boundaries(const CaseNode& b, const Mesh& mesh, int n_
   return out;
 }
 
-Transport::Transport(const Mesh& mesh, int n_classes, TransportOptions opt, std::vector<PatchBC> bcs, bool with_exchange)
-    : mesh_(mesh), mv_(mesh.views()), ncls_(n_classes), opt_(opt), bcs_(std::move(bcs)) {
+template <class E>
+TransportT<E>::TransportT(const Mesh& mesh, int n_classes, TransportOptions opt, std::vector<PatchBC> bcs, bool with_exchange)
+    : mesh_(mesh), mv_(mesh.template views_in<M>()), ncls_(n_classes), opt_(opt), bcs_(std::move(bcs)) {
   if (bcs_.size() != mesh.patches.size()) throw Error("Transport: one boundary condition per patch is needed");
   const auto noinit = Kokkos::WithoutInitializing;
-  F_ = FaceField(Kokkos::view_alloc(GF_LABEL("face_flux"), noinit), mesh.n_faces, ncls_);
-  if (with_exchange) G_ = FaceField(GF_LABEL("exchange_flux"), mesh.n_faces, ncls_);
+  F_ = FaceFieldIn<M>(Kokkos::view_alloc(GF_LABEL("face_flux"), noinit), mesh.n_faces, ncls_);
+  if (with_exchange) G_ = FaceFieldIn<M>(GF_LABEL("exchange_flux"), mesh.n_faces, ncls_);
   if (opt_.limiter != kernels::Limiter::Upwind)
-    grad_ = GradField(Kokkos::view_alloc(GF_LABEL("fraction_gradient"), noinit), mesh.n_local, ncls_);
-  q1_ = CellField(Kokkos::view_alloc(GF_LABEL("rk_stage1"), noinit), mesh.n_local, ncls_);
-  if (opt_.rk_order >= 3) q2_ = CellField(Kokkos::view_alloc(GF_LABEL("rk_stage2"), noinit), mesh.n_local, ncls_);
-  beta_ = CellField(Kokkos::view_alloc(GF_LABEL("limiter_beta"), noinit), mesh.n_local, ncls_);
-  alpha_a_ = ScalarField(Kokkos::view_alloc(GF_LABEL("limiter_alpha_a"), noinit), mesh.n_local);
-  alpha_b_ = ScalarField(Kokkos::view_alloc(GF_LABEL("limiter_alpha_b"), noinit), mesh.n_local);
+    grad_ = GradFieldIn<M>(Kokkos::view_alloc(GF_LABEL("fraction_gradient"), noinit), mesh.n_local, ncls_);
+  q1_ = CellFieldIn<M>(Kokkos::view_alloc(GF_LABEL("rk_stage1"), noinit), mesh.n_local, ncls_);
+  if (opt_.rk_order >= 3) q2_ = CellFieldIn<M>(Kokkos::view_alloc(GF_LABEL("rk_stage2"), noinit), mesh.n_local, ncls_);
+  beta_ = CellFieldIn<M>(Kokkos::view_alloc(GF_LABEL("limiter_beta"), noinit), mesh.n_local, ncls_);
+  alpha_a_ = ScalarFieldIn<M>(Kokkos::view_alloc(GF_LABEL("limiter_alpha_a"), noinit), mesh.n_local);
+  alpha_b_ = ScalarFieldIn<M>(Kokkos::view_alloc(GF_LABEL("limiter_alpha_b"), noinit), mesh.n_local);
   outflow_.assign(mesh.patches.size(), std::vector<double>(ncls_, 0.0));
   for (std::size_t p = 0; p < bcs_.size(); ++p) {
-    Kokkos::View<Real*, Layout, MemSpace> v(GF_LABEL("inflow_fractions"), ncls_);
+    Kokkos::View<Real*, Layout, M> v(GF_LABEL("inflow_fractions"), ncls_);
     if (bcs_[p].kind == BCKind::Inflow) {
       auto h = Kokkos::create_mirror_view(v);
       for (int k = 0; k < ncls_; ++k) h(k) = bcs_[p].inflow_fractions[k];
@@ -104,8 +116,10 @@ Transport::Transport(const Mesh& mesh, int n_classes, TransportOptions opt, std:
   }
 }
 
-void Transport::set_parallel(const Comm* comm, const Halo* halo, const Decomposition* dec) {
+template <class E>
+void TransportT<E>::set_parallel(const Comm* comm, const Halo* halo, const Decomposition* dec) {
   if (!comm || !halo || !dec) throw Error("Transport::set_parallel: communicator, halo and decomposition are needed");
+  if constexpr (!std::is_same_v<M, MemSpace>) throw Error("Transport::set_parallel: only on the default memory space");
   if (static_cast<Index>(dec->cell_gid.size()) != mesh_.n_local)
     throw Error("Transport::set_parallel: the decomposition is not the one of this mesh");
   comm_ = comm;
@@ -113,19 +127,21 @@ void Transport::set_parallel(const Comm* comm, const Halo* halo, const Decomposi
   dec_ = dec;
 }
 
-std::size_t Transport::device_bytes() const {
+template <class E>
+std::size_t TransportT<E>::device_bytes() const {
   return sizeof(Real) * (F_.span() + G_.span() + grad_.span() + q1_.span() + q2_.span() + beta_.span() +
                          alpha_a_.span() + alpha_b_.span());
 }
 
-Real Transport::stable_dt(const ConstScalarField& U) const {
+template <class E>
+Real TransportT<E>::stable_dt(const ConstScalarFieldIn<M>& U) const {
   auto off = mv_.cell_face_offsets;
   auto cf = mv_.cell_faces;
   auto sg = mv_.cell_face_sign;
   auto vol = mv_.cell_volume;
   Real rate = 0;  // max over cells of outflow / volume [1/s]
   Kokkos::parallel_reduce(
-      GF_LABEL("transport_stable_dt"), CellPolicy(exec_, 0, mv_.n_owned),
+      GF_LABEL("transport_stable_dt"), Kokkos::RangePolicy<E>(exec_, 0, mv_.n_owned),
       KOKKOS_LAMBDA(const Index c, Real& r) {
         Real out = 0;
         for (Index j = off(c); j < off(c + 1); ++j) out += math::max(sg(j) * U(cf(j)), 0.0);
@@ -137,13 +153,14 @@ Real Transport::stable_dt(const ConstScalarField& U) const {
   return rate > 0 ? opt_.cfl / rate : 1e300;
 }
 
-void Transport::stage(const ConstCellField& q_base, const ConstCellField& q_in, Real a, Real b, Real weight, Real dt,
-                      const ConstScalarField& U, const ExchangeHook& hook, const CellField& q_out) {
+template <class E>
+void TransportT<E>::stage(const ConstCellFieldIn<M>& q_base, const ConstCellFieldIn<M>& q_in, Real a, Real b, Real weight, Real dt,
+                      const ConstScalarFieldIn<M>& U, const ExchangeHook& hook, const CellFieldIn<M>& q_out) {
   // q_in's ghosts are current (step() exchanges each stage's input); gradients are computed for
   // owned cells and exchanged, since the face values of owned/ghost faces read the ghost's.
   if (opt_.limiter != kernels::Limiter::Upwind) {
     kernels::cell_gradient(exec_, opt_.gradient, mv_, q_in, grad_);
-    if (parallel()) halo_->exchange(grad_);
+    if (parallel()) transport_detail::halo_exchange(halo_, grad_);
   }
   kernels::interior_flux(exec_, mv_, U, q_in, grad_, opt_.limiter, F_);
   for (std::size_t p = 0; p < bcs_.size(); ++p) {
@@ -170,11 +187,11 @@ void Transport::stage(const ConstCellField& q_base, const ConstCellField& q_in, 
   const bool unit_beta = min_beta >= 1.0;
   bool beta_fresh = !parallel();
   if (!unit_beta && !beta_fresh) {
-    halo_->exchange(beta_);
+    transport_detail::halo_exchange(halo_, beta_);
     beta_fresh = true;
   }
   int sweeps = 0;
-  ScalarField a_old = alpha_a_, a_new = alpha_b_;
+  ScalarFieldIn<M> a_old = alpha_a_, a_new = alpha_b_;
   bool limited = !unit_beta;
   bool alpha_fresh = !parallel();
   for (; sweeps < opt_.max_limiter_sweeps; ++sweeps) {
@@ -189,7 +206,7 @@ void Transport::stage(const ConstCellField& q_base, const ConstCellField& q_in, 
     // cascade through sweep after sweep.
     if (change <= 1e-13) break;
     if (parallel()) {  // the next sweep reads alpha at ghost receivers
-      halo_->exchange(a_old);
+      transport_detail::halo_exchange(halo_, a_old);
       alpha_fresh = true;
     }
   }
@@ -197,8 +214,8 @@ void Transport::stage(const ConstCellField& q_base, const ConstCellField& q_in, 
   // Nothing limited anywhere (the usual case): the fluxes stand as computed.
   if (limited) {
     ++limited_stages_;
-    if (!beta_fresh) halo_->exchange(beta_);
-    if (!alpha_fresh) halo_->exchange(a_old);
+    if (!beta_fresh) transport_detail::halo_exchange(halo_, beta_);
+    if (!alpha_fresh) transport_detail::halo_exchange(halo_, a_old);
     kernels::apply_flux_factors(exec_, mv_, U, beta_, a_old, F_);
   }
   // Boundary accounting with the stage's weight in the RK combination.
@@ -231,13 +248,14 @@ void Transport::stage(const ConstCellField& q_base, const ConstCellField& q_in, 
   kernels::gather_update(exec_, mv_, q_base, q_in, F_, G_, dt, a, b, q_out);
 }
 
-void Transport::step(const CellField& q, const ConstScalarField& U, Real dt, const ExchangeHook& hook,
+template <class E>
+void TransportT<E>::step(const CellFieldIn<M>& q, const ConstScalarFieldIn<M>& U, Real dt, const ExchangeHook& hook,
                      bool ghosts_current) {
   if (!(dt > 0)) throw NumericalError("transport: time step must be > 0, got " + std::to_string(dt));
   // Each stage's input has current ghosts (the gather writes owned cells only).
   bool skip = ghosts_current;
-  auto fresh = [&](const CellField& v) {
-    if (parallel() && !skip) halo_->exchange(v);  // the first call is for q itself
+  auto fresh = [&](const CellFieldIn<M>& v) {
+    if (parallel() && !skip) transport_detail::halo_exchange(halo_, v);  // the first call is for q itself
     skip = false;
   };
   switch (opt_.rk_order) {
@@ -264,13 +282,15 @@ void Transport::step(const CellField& q, const ConstScalarField& U, Real dt, con
   ++steps_;
 }
 
-void Transport::save(CheckpointState& s, const std::string& prefix) const {
+template <class E>
+void TransportT<E>::save(CheckpointState& s, const std::string& prefix) const {
   s.put(prefix + "boundary_outflow", outflow_, static_cast<std::size_t>(ncls_));
   s.put(prefix + "steps", steps_);
   s.put(prefix + "limited_stages", limited_stages_);
 }
 
-void Transport::restore(const CheckpointState& s, const std::string& prefix) {
+template <class E>
+void TransportT<E>::restore(const CheckpointState& s, const std::string& prefix) {
   auto t = s.table(prefix + "boundary_outflow");
   if (t.size() != outflow_.size() || (!t.empty() && t[0].size() != static_cast<std::size_t>(ncls_)))
     throw Error("checkpoint: boundary outflow table does not match the mesh patches and classes");
@@ -279,7 +299,8 @@ void Transport::restore(const CheckpointState& s, const std::string& prefix) {
   limited_stages_ = s.has(prefix + "limited_stages") ? s.integer(prefix + "limited_stages") : 0;
 }
 
-Transport::Bounds Transport::check(const ConstCellField& q, Real time, const std::string& field) const {
+template <class E>
+typename TransportT<E>::Bounds TransportT<E>::check(const ConstCellFieldIn<M>& q, Real time, const std::string& field) const {
   const kernels::FieldCheck r = kernels::check_fractions(exec_, q, mv_.n_owned);
   // What the message needs of each finding: value, global cell, class, centroid. Across ranks
   // every rank combines all ranks' findings the same way (the 1-rank preference: lowest cell id on
@@ -339,13 +360,14 @@ Transport::Bounds Transport::check(const ConstCellField& q, Real time, const std
   return Bounds{lo.value, hi.value};
 }
 
-std::vector<double> Transport::class_volumes(const ConstCellField& q) const {
+template <class E>
+std::vector<double> TransportT<E>::class_volumes(const ConstCellFieldIn<M>& q) const {
   std::vector<double> v(ncls_, 0.0);
   auto vol = mv_.cell_volume;
   for (int k = 0; k < ncls_; ++k) {
     CompensatedSum s;
     Kokkos::parallel_reduce(
-        GF_LABEL("class_volume"), CellPolicy(exec_, 0, mv_.n_owned),
+        GF_LABEL("class_volume"), Kokkos::RangePolicy<E>(exec_, 0, mv_.n_owned),
         KOKKOS_LAMBDA(const Index c, CompensatedSum& acc) { acc.add(q(c, k) * vol(c)); }, NeumaierSum<>(s));
     v[k] = s.value();
   }
@@ -354,5 +376,9 @@ std::vector<double> Transport::class_volumes(const ConstCellField& q) const {
   if (parallel()) v = comm_->sum_ordered(v);
   return v;
 }
+
+#define GRANFLOW_TRANSPORT_INSTANTIATE(S) template class TransportT<S>;
+GRANFLOW_FOR_EACH_EXEC_SPACE(GRANFLOW_TRANSPORT_INSTANTIATE)
+#undef GRANFLOW_TRANSPORT_INSTANTIATE
 
 }  // namespace granflow

@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "core/exec_spaces.hpp"
 #include "core/mesh.hpp"
 #include "io/case.hpp"
 #include "io/checkpoint.hpp"
@@ -40,13 +41,19 @@ TransportOptions read_transport_options(const CaseNode& transport, Real default_
 // back-like patches listed as symmetry. Unknown patch names are errors naming the mesh patches.
 std::vector<PatchBC> read_boundaries(const CaseNode& boundaries, const Mesh& mesh, int n_classes, Real phi_max);
 
-class Transport {
+// E: the execution space the kernels run on (ExecSpace in production: `Transport`); its memory
+// space M holds the work arrays and the fields passed in. Instantiated for every space of the
+// build (core/exec_spaces.hpp) so the tests run on each (tests/physics/test_transport.cpp).
+template <class E>
+class TransportT {
  public:
+  using exec_space = E;
+  using M = MemOf<E>;
   // Fills G (faces x classes, zeroed before the call) with volume-neutral exchange fluxes [m^3/s]
   // for the stage state q; interior faces only.
-  using ExchangeHook = std::function<void(const ConstCellField& q, const FaceField& G)>;
+  using ExchangeHook = std::function<void(const ConstCellFieldIn<M>& q, const FaceFieldIn<M>& G)>;
 
-  Transport(const Mesh& mesh, int n_classes, TransportOptions opt, std::vector<PatchBC> bcs, bool with_exchange);
+  TransportT(const Mesh& mesh, int n_classes, TransportOptions opt, std::vector<PatchBC> bcs, bool with_exchange);
 
   // Runs on a rank's local mesh: ghosts of the state, gradients and limiter factors are refreshed
   // through `halo` before they are read, dt and the limiter's global decisions are reduced over
@@ -59,10 +66,10 @@ class Transport {
   void set_parallel(const Comm* comm, const Halo* halo, const Decomposition* dec);
 
   // Largest dt with the configured CFL on the bulk flux U.
-  Real stable_dt(const ConstScalarField& U) const;
+  Real stable_dt(const ConstScalarFieldIn<M>& U) const;
   // Advances q by dt. Throws NumericalError if the guard finds NaN, f < 0 or sum f > phi_max.
   // ghosts_current: the caller refreshed q's ghosts since q last changed (skips that exchange).
-  void step(const CellField& q, const ConstScalarField& U, Real dt, const ExchangeHook& hook = nullptr,
+  void step(const CellFieldIn<M>& q, const ConstScalarFieldIn<M>& U, Real dt, const ExchangeHook& hook = nullptr,
             bool ghosts_current = false);
   // Throws NumericalError naming field, cell, class, position and time; otherwise returns the
   // smallest fraction and the largest packing (sum over classes) it found.
@@ -70,12 +77,12 @@ class Transport {
     Real min_fraction = 0;
     Real max_packing = 0;
   };
-  Bounds check(const ConstCellField& q, Real time, const std::string& field) const;
+  Bounds check(const ConstCellFieldIn<M>& q, Real time, const std::string& field) const;
 
   // Cumulative volume of each class that left the domain through each patch [m^3] (negative:
   // entered), indexed [patch][class], over all steps so far.
   const std::vector<std::vector<double>>& boundary_outflow() const { return outflow_; }
-  std::vector<double> class_volumes(const ConstCellField& q) const;  // sum_c q V per class
+  std::vector<double> class_volumes(const ConstCellFieldIn<M>& q) const;  // sum_c q V per class
   const TransportOptions& options() const { return opt_; }
   std::size_t device_bytes() const;
   long steps() const { return steps_; }
@@ -88,8 +95,8 @@ class Transport {
   void restore(const CheckpointState& s, const std::string& prefix);
 
  private:
-  void stage(const ConstCellField& q_base, const ConstCellField& q_in, Real a, Real b, Real weight, Real dt,
-             const ConstScalarField& U, const ExchangeHook& hook, const CellField& q_out);
+  void stage(const ConstCellFieldIn<M>& q_base, const ConstCellFieldIn<M>& q_in, Real a, Real b, Real weight, Real dt,
+             const ConstScalarFieldIn<M>& U, const ExchangeHook& hook, const CellFieldIn<M>& q_out);
 
   bool parallel() const { return halo_ != nullptr; }
 
@@ -97,20 +104,27 @@ class Transport {
   const Comm* comm_ = nullptr;
   const Halo* halo_ = nullptr;
   const Decomposition* dec_ = nullptr;
-  MeshViews mv_;
+  MeshViewsIn<M> mv_;
   int ncls_;
   TransportOptions opt_;
   std::vector<PatchBC> bcs_;
-  std::vector<Kokkos::View<Real*, Layout, MemSpace>> inflow_views_;
-  FaceField F_, G_;
-  GradField grad_;
-  CellField q1_, q2_, beta_;
-  ScalarField alpha_a_, alpha_b_;
+  std::vector<Kokkos::View<Real*, Layout, M>> inflow_views_;
+  FaceFieldIn<M> F_, G_;
+  GradFieldIn<M> grad_;
+  CellFieldIn<M> q1_, q2_, beta_;
+  ScalarFieldIn<M> alpha_a_, alpha_b_;
   std::vector<std::vector<double>> outflow_;
   long steps_ = 0;
   int last_sweeps_ = 0;
   long limited_stages_ = 0;
-  ExecSpace exec_;
+  E exec_;
 };
+
+#define GRANFLOW_TRANSPORT_EXTERN(S) extern template class TransportT<S>;
+GRANFLOW_FOR_EACH_EXEC_SPACE(GRANFLOW_TRANSPORT_EXTERN)
+#undef GRANFLOW_TRANSPORT_EXTERN
+
+// The production transport: the default execution space.
+using Transport = TransportT<ExecSpace>;
 
 }  // namespace granflow
