@@ -25,7 +25,8 @@ foreach(label IN LISTS _granflow_test_labels)
     get_filename_component(name ${src} NAME_WE)
     add_executable(${name} ${src} $<TARGET_OBJECTS:granflow_test_main>)
     target_link_libraries(${name} PRIVATE granflow_scenes GTest::gtest granflow_warnings ${HDF5_C_LIBRARIES})
-    target_include_directories(${name} PRIVATE ${HDF5_INCLUDE_DIRS})
+    # tests/backends.hpp: the per-backend type list.
+    target_include_directories(${name} PRIVATE ${HDF5_INCLUDE_DIRS} ${CMAKE_CURRENT_SOURCE_DIR})
     target_compile_definitions(${name} PRIVATE GRANFLOW_TEST_DATA="${GRANFLOW_TEST_DATA}"
                                                GRANFLOW_CASES="${GRANFLOW_CASES}"
                                                GRANFLOW_BINARY="$<TARGET_FILE:granflow>")

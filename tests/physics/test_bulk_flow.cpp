@@ -7,6 +7,7 @@
 
 #include <cmath>
 
+#include "backends.hpp"
 #include "core/bin_mesh.hpp"
 #include "core/error.hpp"
 #include "core/partition.hpp"
@@ -16,13 +17,15 @@ using namespace granflow;
 
 namespace {
 
-CellField full_bin(const Mesh& m, Real phi) {
-  CellField q("q", m.n_local, 2);
+template <class M>
+CellFieldIn<M> full_bin(const Mesh& m, Real phi) {
+  CellFieldIn<M> q("q", m.n_local, 2);
   Kokkos::deep_copy(q, 0.5 * phi);
   return q;
 }
 
-Real patch_sum(const Mesh& m, const ScalarField& U, const std::string& name) {
+template <class V>
+Real patch_sum(const Mesh& m, const V& U, const std::string& name) {
   auto h = Kokkos::create_mirror_view_and_copy(HostMemSpace(), U);
   const Patch& p = m.patch(name);
   Real s = 0;
@@ -30,12 +33,13 @@ Real patch_sum(const Mesh& m, const ScalarField& U, const std::string& name) {
   return s;
 }
 
+template <class E>
 void check_channel(const Mesh& m, Real sector) {
   KinematicOptions o;
   o.B0_m = 0.009;
   const Real phi = 0.64 * (1 - 1e-3);
-  KinematicFlow flow(m, o, phi, 2.8e-3, sector);
-  CellField q = full_bin(m, phi);
+  KinematicFlowT<E> flow(m, o, phi, 2.8e-3, sector);
+  CellFieldIn<MemOf<E>> q = full_bin<MemOf<E>>(m, phi);
   flow.update(q);
   const Real dt = 0.5 / flow.bulk_rate();
   flow.build_step_flux(dt, 0.7);
@@ -73,6 +77,10 @@ void check_channel(const Mesh& m, Real sector) {
   }
 }
 
+// The channel model on every execution space of the build (tests/backends.hpp): BulkFlow/Serial.*
+template <class E>
+struct BulkFlow : ::testing::Test {};
+TYPED_TEST_SUITE(BulkFlow, granflow_test::ExecSpaces, granflow_test::SpaceName);
 }  // namespace
 
 TEST(BulkFlow, NeddermanTuzunSatisfiesContinuity) {
@@ -98,12 +106,12 @@ TEST(BulkFlow, NeddermanTuzunSatisfiesContinuity) {
     }
 }
 
-TEST(BulkFlow, ChannelDivergenceFreeWedge) {
+TYPED_TEST(BulkFlow, ChannelDivergenceFreeWedge) {
   WedgeBinSpec w;
   w.nr = 12;
   w.nz = 30;
   Mesh m = build_mesh(wedge_bin_source(w));
-  check_channel(m, std::sin(5.0 * M_PI / 180) / (2 * M_PI));
+  check_channel<TypeParam>(m, std::sin(5.0 * M_PI / 180) / (2 * M_PI));
 }
 
 namespace {
@@ -121,9 +129,9 @@ Real full_bin_sector(const Mesh& m) { return m.total_volume() / (M_PI * 0.275 * 
 
 }  // namespace
 
-TEST(BulkFlow, ChannelDivergenceFreeCylinder) {
+TYPED_TEST(BulkFlow, ChannelDivergenceFreeCylinder) {
   Mesh m = build_mesh(cylinder_bin_source(small_cylinder_spec()));
-  check_channel(m, full_bin_sector(m));
+  check_channel<TypeParam>(m, full_bin_sector(m));
 }
 
 // The column topology of a 3D bin: every cell in exactly one column of nz cells, the tree's roots
@@ -193,4 +201,46 @@ TEST(BulkFlow, BeverlooClosedForm) {
   const Real q = beverloo_volume_rate(0.58, 1.5, 0.075, 3.6e-3);
   EXPECT_NEAR(q, 0.58 * std::sqrt(9.81) * std::pow(0.075 - 5.4e-3, 2.5), 1e-15);
   EXPECT_THROW(beverloo_volume_rate(0.58, 1.5, 0.005, 3.6e-3), std::domain_error);
+}
+
+// The channel and surface kernels gather per face or per cell in a fixed order (kernels/
+// kinematic_flow.hpp) and reduce only with max/sum of integers, so one step's fluxes are the same
+// bits on every space of the build: compared against the first space.
+namespace {
+template <class E>
+std::vector<Real> step_flux_on(const Mesh& m) {
+  KinematicOptions o;
+  o.B0_m = 0.009;
+  const Real phi = 0.64 * (1 - 1e-3);
+  KinematicFlowT<E> flow(m, o, phi, 2.8e-3, full_bin_sector(m));
+  CellFieldIn<MemOf<E>> q = full_bin<MemOf<E>>(m, phi);
+  flow.update(q);
+  flow.build_step_flux(0.5 / flow.bulk_rate(), 0.7);
+  std::vector<Real> out;
+  for (const auto* v : {&flow.transport_flux(), &flow.shear_rate(), &flow.column_surface()}) {
+    auto h = granflow_test::host(*v);
+    out.insert(out.end(), h.data(), h.data() + h.extent(0));
+  }
+  return out;
+}
+}  // namespace
+
+TEST(BulkFlowAcrossSpaces, StepFluxesMatchTheFirstSpaceBitwise) {
+  Mesh m = build_mesh(cylinder_bin_source(small_cylinder_spec()));
+  std::vector<std::vector<Real>> runs;
+  std::vector<std::string> names;
+  granflow_test::for_each_space([&](auto space) {
+    names.push_back(decltype(space)::name());
+    runs.push_back(step_flux_on<decltype(space)>(m));
+  });
+  Real largest = 0;
+  for (Real v : runs[0]) largest = std::max(largest, std::fabs(v));
+  ASSERT_GT(largest, 0.0) << "the step moved nothing: nothing to compare";
+  GRANFLOW_SKIP_IF_ONE_SPACE();  // the run above is made (and checked) in every build
+  for (std::size_t s = 1; s < runs.size(); ++s) {
+    ASSERT_EQ(runs[s].size(), runs[0].size());
+    std::size_t differ = 0;
+    for (std::size_t i = 0; i < runs[0].size(); ++i) differ += runs[s][i] != runs[0][i] ? 1 : 0;
+    EXPECT_EQ(differ, 0u) << names[s] << " against " << names[0] << ": values not bitwise equal";
+  }
 }

@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <vector>
 
+#include "backends.hpp"
 #include "core/error.hpp"
 #include "core/generators.hpp"
 #include "core/mesh.hpp"
@@ -25,26 +26,28 @@ struct Slab {
 
 // alpha = 1 (k = 1, rho c = 1), T0 = 0, T(x=0) = 1 for t > 0, adiabatic far end at x = 1;
 // backward Euler with dt = 0.5 h^2 so the O(dt) time error scales like h^2 too.
+template <class E>
 Slab run_slab(const Mesh& m, Real h, Real t_end) {
+  const E exec;
   const Index n = m.n_owned;
   ImplicitDiffusion op(m, "temperature");
   ScalarField k("granflow::test::k", n), cap("granflow::test::cap", n), rhs("granflow::test::rhs", n),
       T("granflow::test::T", n), Told("granflow::test::Told", n), inflow("granflow::test::inflow", n);
   Kokkos::deep_copy(k, 1.0);
-  op.set_diffusivity(k);
-  op.set_fixed_value(m.patch("xmin"), 1.0);
+  op.set_diffusivity(exec, k);
+  op.set_fixed_value(exec, m.patch("xmin"), 1.0);
   const int steps = static_cast<int>(std::ceil(t_end / (0.5 * h * h)));
   const Real dt = t_end / steps;
   auto vol = m.cell_volume;
   Kokkos::parallel_for(
-      "granflow::test::cap", CellPolicy(0, n), KOKKOS_LAMBDA(Index i) { cap(i) = vol(i) / dt; });
+      "granflow::test::cap", Kokkos::RangePolicy<E>(exec, 0, n), KOKKOS_LAMBDA(Index i) { cap(i) = vol(i) / dt; });
   Real heat_in = 0;
   for (int s = 0; s < steps; ++s) {
     Kokkos::deep_copy(Told, T);
     Kokkos::parallel_for(
-        "granflow::test::rhs", CellPolicy(0, n), KOKKOS_LAMBDA(Index i) { rhs(i) = cap(i) * Told(i); });
-    op.solve(cap, rhs, T);
-    heat_in += dt * op.boundary_inflow(T);
+        "granflow::test::rhs", Kokkos::RangePolicy<E>(exec, 0, n), KOKKOS_LAMBDA(Index i) { rhs(i) = cap(i) * Told(i); });
+    op.solve(exec, cap, rhs, T);
+    heat_in += dt * op.boundary_inflow(exec, T);
   }
   Slab r;
   auto Th = Kokkos::create_mirror_view_and_copy(HostMemSpace(), T);
@@ -61,13 +64,19 @@ Slab run_slab(const Mesh& m, Real h, Real t_end) {
 
 // value_in where cell_region == region, value_out elsewhere. Not inline in a TEST: nvcc rejects
 // device lambdas in gtest's private TestBody.
+template <class E>
 void fill_by_region(const Mesh& m, int region, Real value_in, Real value_out, const ScalarField& f) {
   auto reg = m.cell_region;
   Kokkos::parallel_for(
-      "granflow::test::fill_by_region", CellPolicy(0, m.n_owned),
+      "granflow::test::fill_by_region", Kokkos::RangePolicy<E>(0, m.n_owned),
       KOKKOS_LAMBDA(Index i) { f(i) = reg(i) == region ? value_in : value_out; });
 }
 
+// The solver on every execution space of the build that reaches the default memory space (the
+// operator's Views are typed on MemSpace; tests/backends.hpp): Conduction/Serial.*, ...
+template <class E>
+struct Conduction : ::testing::Test {};
+TYPED_TEST_SUITE(Conduction, granflow_test::ExecSpacesOnDefaultMemory, granflow_test::SpaceName);
 }  // namespace
 
 // L-infinity error at t = 0.01 (penetration 2 sqrt(t) = 0.2, the far end at x = 1 sees
@@ -75,12 +84,13 @@ void fill_by_region(const Mesh& m, int region, Real value_in, Real value_out, co
 // 1.63e-2, 4.07e-3, 1.01e-3, 2.53e-4 for n = 25..200: order 2.0); a first-order boundary
 // treatment (e.g. the half-cell distance taken as h) gives errors of ~1e-2 at h = 0.01.
 // The energy balance here uses the solved field directly, so it closes to the CG tolerance.
-TEST(Conduction, ErfcSemiInfiniteSlabSecondOrder) {
+TYPED_TEST(Conduction, ErfcSemiInfiniteSlabSecondOrder) {
+  using E = TypeParam;
   const Real t_end = 0.01;
   std::vector<Real> err;
   for (Index n : {25, 50, 100, 200}) {
     const Mesh m = build_mesh(line_source(n, 0.0, 1.0, 1.0));
-    const Slab s = run_slab(m, 1.0 / n, t_end);
+    const Slab s = run_slab<E>(m, 1.0 / n, t_end);
     err.push_back(s.linf);
     std::printf("erfc slab: n = %d  Linf = %.4e  energy balance = %.2e\n", n, s.linf, s.energy_error);
     EXPECT_LT(s.energy_error, 1e-9) << "energy balance vs boundary heat flow, n = " << n;
@@ -95,14 +105,15 @@ TEST(Conduction, ErfcSemiInfiniteSlabSecondOrder) {
 
 // The same solution on a 2D box (cells 100 x 4) with the step on xmin: the face-based operator
 // must give the 1D answer (the y faces carry no flux) with the same error as the line.
-TEST(Conduction, ErfcOnBoxMeshMatchesLine) {
+TYPED_TEST(Conduction, ErfcOnBoxMeshMatchesLine) {
+  using E = TypeParam;
   BoxSpec b;
   b.n = {100, 4, 1};
   b.hi = {1.0, 0.2, 0.05};
   const Mesh box = build_mesh(box_source(b));
   const Mesh line = build_mesh(line_source(100, 0.0, 1.0, 1.0));
-  const Slab sb = run_slab(box, 0.01, 0.01);
-  const Slab sl = run_slab(line, 0.01, 0.01);
+  const Slab sb = run_slab<E>(box, 0.01, 0.01);
+  const Slab sl = run_slab<E>(line, 0.01, 0.01);
   EXPECT_LT(sb.linf, 2e-3);
   EXPECT_NEAR(sb.linf, sl.linf, 1e-9);
   EXPECT_LT(sb.energy_error, 1e-9);
@@ -112,7 +123,9 @@ TEST(Conduction, ErfcOnBoxMeshMatchesLine) {
 // (h = 10) outside at 40 C and 18 C fixed inside: the series resistances give the exact flux
 // q = 22 / (1/10 + 0.005/0.33 + 0.095/0.13) and a piecewise-linear profile, which the two-point
 // flux with the series face mean reproduces to round-off on any mesh aligned with the interface.
-TEST(Conduction, SeriesWallWithFilmIsExact) {
+TYPED_TEST(Conduction, SeriesWallWithFilmIsExact) {
+  using E = TypeParam;
+  const E exec;
   MeshSource src = line_source(40, 0.0, 0.1, 1.0);  // 2.5 mm cells: the interface at 5 mm is a face
   src.region_names = {"bulk", "wall"};
   src.cell_region.assign(40, 0);
@@ -122,14 +135,14 @@ TEST(Conduction, SeriesWallWithFilmIsExact) {
   const Index n = m.n_owned;
   ScalarField k("granflow::test::k", n), cap("granflow::test::cap", n), rhs("granflow::test::rhs", n),
       T("granflow::test::T", n);
-  fill_by_region(m, 1, 0.33, 0.13, k);
+  fill_by_region<E>(m, 1, 0.33, 0.13, k);
   ImplicitDiffusion op(m, "temperature", SolverSettings{1e-14, 10000});
-  op.set_diffusivity(k);
-  op.set_film(m.patch("xmin"), 10.0, 40.0);
-  op.set_fixed_value(m.patch("xmax"), 18.0);
+  op.set_diffusivity(exec, k);
+  op.set_film(exec, m.patch("xmin"), 10.0, 40.0);
+  op.set_fixed_value(exec, m.patch("xmax"), 18.0);
   Kokkos::deep_copy(cap, 0.0);  // steady state: no capacity
   Kokkos::deep_copy(rhs, 0.0);
-  const SolveStats st = op.solve(cap, rhs, T);
+  const SolveStats st = op.solve(exec, cap, rhs, T);
   EXPECT_GT(st.iterations, 0);
   const Real q = 22.0 / (1.0 / 10 + 0.005 / 0.33 + 0.095 / 0.13);
   EXPECT_NEAR(op.boundary_inflow(m.patch("xmin"), T), q, 1e-10 * q);
@@ -143,7 +156,9 @@ TEST(Conduction, SeriesWallWithFilmIsExact) {
   }
 }
 
-TEST(Conduction, NonConvergedSolveThrowsWithResidualAndIterations) {
+TYPED_TEST(Conduction, NonConvergedSolveThrowsWithResidualAndIterations) {
+  using E = TypeParam;
+  const E exec;
   const Mesh m = build_mesh(line_source(200, 0.0, 1.0, 1.0));
   const Index n = m.n_owned;
   ScalarField k("granflow::test::k", n), cap("granflow::test::cap", n), rhs("granflow::test::rhs", n),
@@ -152,10 +167,10 @@ TEST(Conduction, NonConvergedSolveThrowsWithResidualAndIterations) {
   Kokkos::deep_copy(cap, 1e-6);
   Kokkos::deep_copy(rhs, 0.0);
   ImplicitDiffusion op(m, "temperature", SolverSettings{1e-12, 3});
-  op.set_diffusivity(k);
-  op.set_fixed_value(m.patch("xmin"), 1.0);
+  op.set_diffusivity(exec, k);
+  op.set_fixed_value(exec, m.patch("xmin"), 1.0);
   try {
-    op.solve(cap, rhs, T);
+    op.solve(exec, cap, rhs, T);
     FAIL() << "expected NumericalError";
   } catch (const NumericalError& e) {
     const std::string w = e.what();

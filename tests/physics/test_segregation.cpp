@@ -7,10 +7,13 @@
 #include <cmath>
 #include <random>
 
+#include "backends.hpp"
 #include "core/generators.hpp"
 #include "models/segregation/segregation.hpp"
 #include "models/transport/transport.hpp"
 
+// A named namespace: the suite Segregation below hides granflow::Segregation inside it.
+namespace segregation_tests {
 using namespace granflow;
 
 namespace {
@@ -25,14 +28,16 @@ Mesh column(Index n) {
   return build_mesh(box_source(b));
 }
 
-ScalarField uniform(Index n, Real v) {
-  ScalarField s("gdot", n);
+template <class M>
+ScalarFieldIn<M> uniform(Index n, Real v) {
+  ScalarFieldIn<M> s("gdot", n);
   Kokkos::deep_copy(s, v);
   return s;
 }
 
-CellField fill(const Mesh& m, const std::vector<Real>& c) {
-  CellField q("q", m.n_local, static_cast<int>(c.size()));
+template <class M>
+CellFieldIn<M> fill(const Mesh& m, const std::vector<Real>& c) {
+  CellFieldIn<M> q("q", m.n_local, static_cast<int>(c.size()));
   auto h = Kokkos::create_mirror_view(q);
   for (Index i = 0; i < m.n_local; ++i)
     for (std::size_t k = 0; k < c.size(); ++k) h(i, k) = kPhi * c[k];
@@ -49,9 +54,10 @@ TransportOptions opts() {
 }
 
 // Runs segregation alone (no bulk flow) to time t_end; checks bounds every step.
-void run(const Mesh& m, CellField& q, Segregation& seg, Real t_end) {
-  Transport tr(m, static_cast<int>(q.extent(1)), opts(), std::vector<PatchBC>(m.patches.size()), true);
-  ScalarField U("U", m.n_faces);
+template <class E>
+void run(const Mesh& m, CellFieldIn<MemOf<E>>& q, SegregationT<E>& seg, Real t_end) {
+  TransportT<E> tr(m, static_cast<int>(q.extent(1)), opts(), std::vector<PatchBC>(m.patches.size()), true);
+  ScalarFieldIn<MemOf<E>> U("U", m.n_faces);
   Real t = 0;
   while (t < t_end) {
     const Real dt = std::min(seg.stable_dt(q, 0.4), t_end - t);
@@ -86,14 +92,16 @@ struct Logistic {
 };
 
 // L1 error (relative to the inventory) of the steady coarse concentration on n cells.
+template <class E>
 Real logistic_error(Index n) {
+  using M = MemOf<E>;
   Mesh m = column(n);
   SegregationOptions o;
   o.shear = false;
-  Segregation seg(m, {kDs, kDl}, o);
-  const ScalarField g = uniform(m.n_local, 10.0);
+  SegregationT<E> seg(m, {kDs, kDl}, o);
+  const ScalarFieldIn<M> g = uniform<M>(m.n_local, 10.0);
   seg.set_shear_rate(g);
-  CellField q = fill(m, {0.5, 0.5});
+  CellFieldIn<M> q = fill<M>(m, {0.5, 0.5});
   // Segregation speed S gdot = 4.7 mm/s crosses the 20 mm column in ~4 s; 12 s is steady.
   run(m, q, seg, 12.0);
   auto h = Kokkos::create_mirror_view_and_copy(HostMemSpace(), q);
@@ -117,27 +125,36 @@ Real logistic_error(Index n) {
   return err / 0.5;
 }
 
+// One suite per execution space of the build (tests/backends.hpp): Segregation/Serial.*, ...
+template <class E>
+struct Segregation : ::testing::Test {};
+TYPED_TEST_SUITE(Segregation, granflow_test::ExecSpaces, granflow_test::SpaceName);
+
 }  // namespace
 
-TEST(Segregation, LogisticEquilibriumConverges) {
+TYPED_TEST(Segregation, LogisticEquilibriumConverges) {
+  using E = TypeParam;
+  using M = MemOf<E>;
   // First-order upwinded exchange: the L1 error falls roughly linearly with the cell size. The
   // bound 0.05 at 64 cells (dz = 0.23 lambda) is a few times the measured error, and each
   // doubling must cut the error by at least 1.5x (order >= 0.58), so a wrong lambda (a
   // factor 2 in C_D or C_S) or a sign error fails.
-  const Real e32 = logistic_error(32), e64 = logistic_error(64), e128 = logistic_error(128);
+  const Real e32 = logistic_error<E>(32), e64 = logistic_error<E>(64), e128 = logistic_error<E>(128);
   std::printf("logistic L1 error: 32 cells %.4g, 64 cells %.4g, 128 cells %.4g\n", e32, e64, e128);
   EXPECT_LT(e64, 0.05);
   EXPECT_GT(e32 / e64, 1.5);
   EXPECT_GT(e64 / e128, 1.5);
 }
 
-TEST(Segregation, CoarseRisesAndMechanismsSwitchOff) {
+TYPED_TEST(Segregation, CoarseRisesAndMechanismsSwitchOff) {
+  using E = TypeParam;
+  using M = MemOf<E>;
   Mesh m = column(20);
-  const ScalarField g = uniform(m.n_local, 10.0);
+  const ScalarFieldIn<M> g = uniform<M>(m.n_local, 10.0);
   auto top_coarse = [&](SegregationOptions o) {
-    Segregation seg(m, {kDs, kDl}, o);
+    SegregationT<E> seg(m, {kDs, kDl}, o);
     seg.set_shear_rate(g);
-    CellField q = fill(m, {0.5, 0.5});
+    CellFieldIn<M> q = fill<M>(m, {0.5, 0.5});
     run(m, q, seg, 1.0);
     auto h = Kokkos::create_mirror_view_and_copy(HostMemSpace(), q);
     Real zt = -1, ct = 0;
@@ -161,9 +178,11 @@ TEST(Segregation, CoarseRisesAndMechanismsSwitchOff) {
   EXPECT_NEAR(top_coarse(dif), 0.5, 1e-14);  // diffusion of a uniform mixture does nothing
 }
 
-TEST(Segregation, ShearInducedDriftMovesCoarseToHighShear) {
+TYPED_TEST(Segregation, ShearInducedDriftMovesCoarseToHighShear) {
+  using E = TypeParam;
+  using M = MemOf<E>;
   Mesh m = column(20);
-  ScalarField g("gdot", m.n_local);
+  ScalarFieldIn<M> g("gdot", m.n_local);
   auto hg = Kokkos::create_mirror_view(g);
   for (Index c = 0; c < m.n_local; ++c) hg(c) = 1.0 + 50.0 * m.cell_centroid_host(c, 2) / kL;  // rises with z
   Kokkos::deep_copy(g, hg);
@@ -173,9 +192,9 @@ TEST(Segregation, ShearInducedDriftMovesCoarseToHighShear) {
     o.diffusion = false;
     o.shear = on;
     o.C_K = 1.0;
-    Segregation seg(m, {kDs, kDl}, o);
+    SegregationT<E> seg(m, {kDs, kDl}, o);
     seg.set_shear_rate(g);
-    CellField q = fill(m, {0.5, 0.5});
+    CellFieldIn<M> q = fill<M>(m, {0.5, 0.5});
     run(m, q, seg, 0.5);
     auto h = Kokkos::create_mirror_view_and_copy(HostMemSpace(), q);
     Real zc = 0, s = 0;
@@ -189,13 +208,15 @@ TEST(Segregation, ShearInducedDriftMovesCoarseToHighShear) {
   EXPECT_NEAR(coarse_centre(false), 0.5 * kL, 1e-15);  // switched off: nothing moves
 }
 
-TEST(Segregation, ExchangeIsVolumeNeutralAndZeroForEqualSizes) {
+TYPED_TEST(Segregation, ExchangeIsVolumeNeutralAndZeroForEqualSizes) {
+  using E = TypeParam;
+  using M = MemOf<E>;
   Mesh m = column(30);
   std::mt19937 rng(7);
   std::uniform_real_distribution<Real> u(0.0, 1.0);
-  CellField q("q", m.n_local, 3);
+  CellFieldIn<M> q("q", m.n_local, 3);
   auto h = Kokkos::create_mirror_view(q);
-  ScalarField g("gdot", m.n_local);
+  ScalarFieldIn<M> g("gdot", m.n_local);
   auto hg = Kokkos::create_mirror_view(g);
   for (Index c = 0; c < m.n_local; ++c) {
     Real a = u(rng), b = u(rng), d = u(rng), s = a + b + d, phi = 0.64 * u(rng);
@@ -207,9 +228,9 @@ TEST(Segregation, ExchangeIsVolumeNeutralAndZeroForEqualSizes) {
   Kokkos::deep_copy(q, h);
   Kokkos::deep_copy(g, hg);
   {
-    Segregation seg(m, {1e-3, 2e-3, 4e-3}, SegregationOptions{});
+    SegregationT<E> seg(m, {1e-3, 2e-3, 4e-3}, SegregationOptions{});
     seg.set_shear_rate(g);
-    FaceField G("G", m.n_faces, 3);
+    FaceFieldIn<M> G("G", m.n_faces, 3);
     seg.exchange(q, G);
     auto hG = Kokkos::create_mirror_view_and_copy(HostMemSpace(), G);
     Real worst = 0, scale = 0;
@@ -223,30 +244,32 @@ TEST(Segregation, ExchangeIsVolumeNeutralAndZeroForEqualSizes) {
   {
     SegregationOptions o;
     o.diffusion = false;  // diffusion mixes equal sizes (no segregation), drifts must vanish
-    Segregation seg(m, {3e-3, 3e-3, 3e-3}, o);
+    SegregationT<E> seg(m, {3e-3, 3e-3, 3e-3}, o);
     seg.set_shear_rate(g);
-    FaceField G("G", m.n_faces, 3);
+    FaceFieldIn<M> G("G", m.n_faces, 3);
     seg.exchange(q, G);
     auto hG = Kokkos::create_mirror_view_and_copy(HostMemSpace(), G);
     for (Index f = 0; f < m.n_faces; ++f)
       for (int k = 0; k < 3; ++k) ASSERT_EQ(hG(f, k), 0.0);
   }
   {
-    Segregation one(m, {3e-3}, SegregationOptions{});
+    SegregationT<E> one(m, {3e-3}, SegregationOptions{});
     EXPECT_FALSE(one.active());  // a single class has no drift at all
     EXPECT_FALSE(static_cast<bool>(one.hook()));
   }
 }
 
-TEST(Segregation, EqualSizeClassesBehaveLikeOne) {
+TYPED_TEST(Segregation, EqualSizeClassesBehaveLikeOne) {
+  using E = TypeParam;
+  using M = MemOf<E>;
   Mesh m = column(24);
-  const ScalarField g = uniform(m.n_local, 10.0);
+  const ScalarFieldIn<M> g = uniform<M>(m.n_local, 10.0);
   SegregationOptions o;
-  Segregation two(m, {kDs, kDl}, o), three(m, {kDs, kDl, kDl}, o);
+  SegregationT<E> two(m, {kDs, kDl}, o), three(m, {kDs, kDl, kDl}, o);
   two.set_shear_rate(g);
   three.set_shear_rate(g);
-  CellField q2 = fill(m, {0.5, 0.5});
-  CellField q3 = fill(m, {0.5, 0.2, 0.3});
+  CellFieldIn<M> q2 = fill<M>(m, {0.5, 0.5});
+  CellFieldIn<M> q3 = fill<M>(m, {0.5, 0.2, 0.3});
   run(m, q2, two, 2.0);
   run(m, q3, three, 2.0);
   auto h2 = Kokkos::create_mirror_view_and_copy(HostMemSpace(), q2);
@@ -260,3 +283,5 @@ TEST(Segregation, EqualSizeClassesBehaveLikeOne) {
   // nothing beyond round-off (the time steps agree too: the rates do not depend on the split).
   EXPECT_LT(worst, 1e-12);
 }
+
+}  // namespace segregation_tests

@@ -5,8 +5,11 @@
 #include <cmath>
 
 #include "core/generators.hpp"
+#include "backends.hpp"
 #include "models/transport/transport.hpp"
 
+// A named namespace: the suite Transport below hides granflow::Transport inside it.
+namespace transport_tests {
 using namespace granflow;
 
 namespace {
@@ -21,10 +24,10 @@ void set_bc(std::vector<PatchBC>& b, const Mesh& m, const std::string& name, BCK
   b[p - m.patches.data()] = PatchBC{k, fr};
 }
 
-// U = u(x_f).n A for a velocity field given on the host.
-template <class F>
-ScalarField face_flux(const Mesh& m, F u) {
-  ScalarField U("U", m.n_faces);
+// U = u(x_f).n A for a velocity field given on the host, in memory space M.
+template <class M, class F>
+ScalarFieldIn<M> face_flux(const Mesh& m, F u) {
+  ScalarFieldIn<M> U("U", m.n_faces);
   auto h = Kokkos::create_mirror_view(U);
   auto xf = Kokkos::create_mirror_view_and_copy(HostMemSpace(), m.face_centroid);
   auto n = Kokkos::create_mirror_view_and_copy(HostMemSpace(), m.face_normal);
@@ -37,9 +40,9 @@ ScalarField face_flux(const Mesh& m, F u) {
   return U;
 }
 
-template <class F>
-CellField cell_field(const Mesh& m, int nk, F init) {
-  CellField q("q", m.n_local, nk);
+template <class M, class F>
+CellFieldIn<M> cell_field(const Mesh& m, int nk, F init) {
+  CellFieldIn<M> q("q", m.n_local, nk);
   auto h = Kokkos::create_mirror_view(q);
   for (Index c = 0; c < m.n_local; ++c)
     for (int k = 0; k < nk; ++k) h(c, k) = init(m.cell_centroid_host(c, 0), m.cell_centroid_host(c, 1), k);
@@ -68,10 +71,11 @@ auto rotation = [](Real x, Real y, Real) { return std::array<Real, 3>{-2 * M_PI 
 // Face fluxes of a cellular vortex from its streamfunction psi = sin(pi x) sin(pi y) / pi on a
 // uniform n x n box of thickness 1/n: U = difference of psi between the face's end points, so the
 // field is discretely divergence-free and has no flux through the walls.
-ScalarField vortex_flux(const Mesh& m, Index n) {
+template <class M>
+ScalarFieldIn<M> vortex_flux(const Mesh& m, Index n) {
   auto psi = [](Real x, Real y) { return std::sin(M_PI * x) * std::sin(M_PI * y) / M_PI; };
   const Real h = 1.0 / n;
-  ScalarField U("U", m.n_faces);
+  ScalarFieldIn<M> U("U", m.n_faces);
   auto hu = Kokkos::create_mirror_view(U);
   auto xf = Kokkos::create_mirror_view_and_copy(HostMemSpace(), m.face_centroid);
   auto nn = Kokkos::create_mirror_view_and_copy(HostMemSpace(), m.face_normal);
@@ -88,14 +92,21 @@ ScalarField vortex_flux(const Mesh& m, Index n) {
   return U;
 }
 
+// One suite per execution space of the build (tests/backends.hpp): Transport/Serial.*, ...
+template <class E>
+struct Transport : ::testing::Test {};
+TYPED_TEST_SUITE(Transport, granflow_test::ExecSpaces, granflow_test::SpaceName);
+
 }  // namespace
 
-TEST(Transport, UniformFieldStaysUniformInDivergenceFreeFlow) {
+TYPED_TEST(Transport, UniformFieldStaysUniformInDivergenceFreeFlow) {
+  using E = TypeParam;
+  using M = MemOf<E>;
   Mesh m = square(24);
   for (auto lim : {kernels::Limiter::Upwind, kernels::Limiter::VanLeer, kernels::Limiter::Superbee}) {
-    Transport tr(m, 2, opts(lim, 3, 0.9), all_walls(m), false);
-    CellField q = cell_field(m, 2, [](Real, Real, int k) { return k == 0 ? 0.3 : 0.2; });
-    ScalarField U = vortex_flux(m, 24);
+    TransportT<E> tr(m, 2, opts(lim, 3, 0.9), all_walls(m), false);
+    CellFieldIn<M> q = cell_field<M>(m, 2, [](Real, Real, int k) { return k == 0 ? 0.3 : 0.2; });
+    ScalarFieldIn<M> U = vortex_flux<M>(m, 24);
     const Real dt = tr.stable_dt(U);
     for (int s = 0; s < 200; ++s) tr.step(q, U, dt);
     auto h = Kokkos::create_mirror_view_and_copy(HostMemSpace(), q);
@@ -105,18 +116,20 @@ TEST(Transport, UniformFieldStaysUniformInDivergenceFreeFlow) {
   }
 }
 
-TEST(Transport, ConservesEveryClassWithInflowAndOutflowOver1000Steps) {
+TYPED_TEST(Transport, ConservesEveryClassWithInflowAndOutflowOver1000Steps) {
+  using E = TypeParam;
+  using M = MemOf<E>;
   Mesh m = square(20);
   auto bcs = all_walls(m);
   set_bc(bcs, m, "xmin", BCKind::Inflow, {0.1, 0.4, 0.0});
   set_bc(bcs, m, "ymin", BCKind::Inflow, {0.5, 0.0, 0.1});
   set_bc(bcs, m, "xmax", BCKind::Outflow);
   set_bc(bcs, m, "ymax", BCKind::Outflow);
-  Transport tr(m, 3, opts(kernels::Limiter::VanLeer, 2, 0.9), bcs, false);
-  CellField q = cell_field(m, 3, [](Real x, Real y, int k) {
+  TransportT<E> tr(m, 3, opts(kernels::Limiter::VanLeer, 2, 0.9), bcs, false);
+  CellFieldIn<M> q = cell_field<M>(m, 3, [](Real x, Real y, int k) {
     return (x < 0.5) == (y < 0.4) ? (k == 0 ? 0.3 : 0.1) : (k == 2 ? 0.6 : 0.0);
   });
-  ScalarField U = face_flux(m, [](Real, Real, Real) { return std::array<Real, 3>{0.7, 0.4, 0}; });
+  ScalarFieldIn<M> U = face_flux<M>(m, [](Real, Real, Real) { return std::array<Real, 3>{0.7, 0.4, 0}; });
   const auto v0 = tr.class_volumes(q);
   const Real dt = tr.stable_dt(U);
   for (int s = 0; s < 1000; ++s) tr.step(q, U, dt);
@@ -131,17 +144,19 @@ TEST(Transport, ConservesEveryClassWithInflowAndOutflowOver1000Steps) {
   EXPECT_GT(std::fabs(v1[0] - v0[0]), 1e-3);
 }
 
-TEST(Transport, BoundsHoldAtCfl099WithDiscontinuousAndConvergingFlow) {
+TYPED_TEST(Transport, BoundsHoldAtCfl099WithDiscontinuousAndConvergingFlow) {
+  using E = TypeParam;
+  using M = MemOf<E>;
   Mesh m = square(32);
   for (auto lim : {kernels::Limiter::Upwind, kernels::Limiter::Minmod, kernels::Limiter::VanLeer, kernels::Limiter::Superbee})
     for (int rk : {1, 2, 3}) {
-      Transport tr(m, 2, opts(lim, rk, 0.99), all_walls(m), false);
+      TransportT<E> tr(m, 2, opts(lim, rk, 0.99), all_walls(m), false);
       // A full (phi_max) block next to empty cells, pushed into a wall by a converging flow:
       // without the packing limiter the cells at the wall would overfill.
-      CellField q = cell_field(m, 2, [](Real x, Real y, int k) {
+      CellFieldIn<M> q = cell_field<M>(m, 2, [](Real x, Real y, int k) {
         return (x > 0.3 && x < 0.7 && y > 0.2 && y < 0.8) ? (k == 0 ? 0.64 : 0.0) : (k == 1 ? 0.1 : 0.0);
       });
-      ScalarField U = face_flux(m, [](Real x, Real y, Real) { return std::array<Real, 3>{1.0, 0.5 * std::sin(6 * y), 0}; });
+      ScalarFieldIn<M> U = face_flux<M>(m, [](Real x, Real y, Real) { return std::array<Real, 3>{1.0, 0.5 * std::sin(6 * y), 0}; });
       const Real dt = tr.stable_dt(U);
       const auto v_init = tr.class_volumes(q);
       ASSERT_NO_THROW(for (int s = 0; s < 150; ++s) tr.step(q, U, dt)) << "limiter " << static_cast<int>(lim) << " rk " << rk;
@@ -163,19 +178,21 @@ TEST(Transport, BoundsHoldAtCfl099WithDiscontinuousAndConvergingFlow) {
 
 namespace {
 // L1 error on x in [0.4, 1] of a smooth monotone profile advected at u = 1 to t = 0.3.
+template <class E>
 Real advect_profile_error(Index n, kernels::Limiter lim, int rk) {
+  using M = MemOf<E>;
   Mesh m = build_mesh(line_source(n, 0.0, 1.0, 1.0));
   auto bcs = all_walls(m);
   auto prof = [](Real x) { return 0.3 + 0.1 * std::tanh((x - 0.35) / 0.08); };
   set_bc(bcs, m, "xmin", BCKind::Inflow, {prof(-1e9)});
   set_bc(bcs, m, "xmax", BCKind::Outflow);
-  Transport tr(m, 1, opts(lim, rk, 0.5), bcs, false);
-  CellField q = cell_field(m, 1, [&](Real x, Real, int) {
+  TransportT<E> tr(m, 1, opts(lim, rk, 0.5), bcs, false);
+  CellFieldIn<M> q = cell_field<M>(m, 1, [&](Real x, Real, int) {
     // Cell average of the profile (5-point Gauss would be overkill: Simpson on the cell).
     const Real h = 1.0 / n;
     return (prof(x - h / 2) + 4 * prof(x) + prof(x + h / 2)) / 6;
   });
-  ScalarField U = face_flux(m, [](Real, Real, Real) { return std::array<Real, 3>{1.0, 0, 0}; });
+  ScalarFieldIn<M> U = face_flux<M>(m, [](Real, Real, Real) { return std::array<Real, 3>{1.0, 0, 0}; });
   const Real T = 0.3;
   Real dt = tr.stable_dt(U);
   const int steps = static_cast<int>(std::ceil(T / dt));
@@ -194,7 +211,8 @@ Real advect_profile_error(Index n, kernels::Limiter lim, int rk) {
 }
 }  // namespace
 
-TEST(Transport, MeasuredOrderOfAccuracy) {
+TYPED_TEST(Transport, MeasuredOrderOfAccuracy) {
+  using E = TypeParam;
   struct Case {
     kernels::Limiter lim;
     int rk;
@@ -203,11 +221,11 @@ TEST(Transport, MeasuredOrderOfAccuracy) {
   // Upwind is first order; MUSCL with a TVD limiter is second order on smooth monotone profiles.
   for (const Case& c : {Case{kernels::Limiter::Upwind, 1, 0.85, 1.15}, Case{kernels::Limiter::VanLeer, 2, 1.8, 2.6},
                         Case{kernels::Limiter::Minmod, 2, 1.8, 2.6}, Case{kernels::Limiter::Superbee, 3, 1.8, 3.0}}) {
-    const Real e1 = advect_profile_error(100, c.lim, c.rk);
-    const Real e2 = advect_profile_error(200, c.lim, c.rk);
-    const Real e3 = advect_profile_error(400, c.lim, c.rk);
+    const Real e1 = advect_profile_error<E>(100, c.lim, c.rk);
+    const Real e2 = advect_profile_error<E>(200, c.lim, c.rk);
+    const Real e3 = advect_profile_error<E>(400, c.lim, c.rk);
     const Real p = std::log2(e2 / e3);
-    RecordProperty("order_" + std::to_string(static_cast<int>(c.lim)), std::to_string(p));
+    this->RecordProperty("order_" + std::to_string(static_cast<int>(c.lim)), std::to_string(p));
     std::printf("limiter %d rk %d: L1 errors %.3e %.3e %.3e, orders %.3f %.3f\n", static_cast<int>(c.lim), c.rk, e1, e2,
                 e3, std::log2(e1 / e2), p);
     EXPECT_GE(p, c.min_order);
@@ -215,7 +233,9 @@ TEST(Transport, MeasuredOrderOfAccuracy) {
   }
 }
 
-TEST(Transport, SolidBodyRotationReturnsTheBlob) {
+TYPED_TEST(Transport, SolidBodyRotationReturnsTheBlob) {
+  using E = TypeParam;
+  using M = MemOf<E>;
   // Cosine bell of radius 0.15 at (0.5, 0.75), one revolution. Documented bounds (README):
   // relative L1 error < 0.26 at 64^2 and < 0.09 at 128^2 with MUSCL/van Leer/SSP-RK2, CFL 0.8
   // (measured 0.236 and 0.073: the bell spans only ~10 and ~19 cells across).
@@ -226,10 +246,10 @@ TEST(Transport, SolidBodyRotationReturnsTheBlob) {
   std::vector<Real> errs;
   for (Index n : {64, 128}) {
     Mesh m = square(n);
-    Transport tr(m, 1, opts(kernels::Limiter::VanLeer, 2, 0.8), all_walls(m), false);
-    CellField q = cell_field(m, 1, bell);
-    CellField q0 = cell_field(m, 1, bell);
-    ScalarField U = face_flux(m, rotation);
+    TransportT<E> tr(m, 1, opts(kernels::Limiter::VanLeer, 2, 0.8), all_walls(m), false);
+    CellFieldIn<M> q = cell_field<M>(m, 1, bell);
+    CellFieldIn<M> q0 = cell_field<M>(m, 1, bell);
+    ScalarFieldIn<M> U = face_flux<M>(m, rotation);
     Real dt = tr.stable_dt(U);
     const int steps = static_cast<int>(std::ceil(1.0 / dt));
     dt = 1.0 / steps;
@@ -248,3 +268,61 @@ TEST(Transport, SolidBodyRotationReturnsTheBlob) {
   EXPECT_LT(errs[1], 0.09);
   EXPECT_GT(errs[0] / errs[1], 2.5) << "error must fall at better than first order with resolution";
 }
+
+// Gather-based kernels promise the same bits on every space (cell_update.hpp: each cell sums its
+// faces in a fixed order; the limiter's reductions are min/max, exact in any order). RK3 steps
+// with MUSCL/superbee, active packing and positivity limiting, inflow and outflow, on each space
+// of the build, against the first space: the fractions bitwise; the boundary outflow sums
+// (compensated sums, whose order follows the space's reduction) to 1e-15 relative.
+namespace {
+struct StepResult {
+  std::vector<Real> q;
+  std::vector<double> outflow;
+  long limited = 0;
+};
+template <class E>
+StepResult steps_on(const Mesh& m) {
+  using M = MemOf<E>;
+  auto bcs = all_walls(m);
+  set_bc(bcs, m, "xmin", BCKind::Inflow, {0.2, 0.4});
+  set_bc(bcs, m, "xmax", BCKind::Outflow);
+  TransportT<E> tr(m, 2, opts(kernels::Limiter::Superbee, 3, 0.99), bcs, false);
+  CellFieldIn<M> q = cell_field<M>(m, 2, [](Real x, Real y, int k) {
+    return (x > 0.3 && x < 0.7 && y > 0.2 && y < 0.8) ? (k == 0 ? 0.64 : 0.0) : (k == 1 ? 0.1 : 0.0);
+  });
+  ScalarFieldIn<M> U = face_flux<M>(m, [](Real x, Real y, Real) { return std::array<Real, 3>{1.0, 0.5 * std::sin(6 * y), 0}; });
+  const Real dt = tr.stable_dt(U);
+  for (int s = 0; s < 20; ++s) tr.step(q, U, dt);
+  StepResult r;
+  auto h = granflow_test::host(q);
+  for (Index c = 0; c < m.n_owned; ++c)
+    for (int k = 0; k < 2; ++k) r.q.push_back(h(c, k));
+  for (const auto& p : tr.boundary_outflow()) r.outflow.insert(r.outflow.end(), p.begin(), p.end());
+  r.limited = tr.limited_stages();
+  return r;
+}
+}  // namespace
+
+TEST(TransportAcrossSpaces, StepsMatchTheFirstSpaceBitwise) {
+  Mesh m = square(24);
+  std::vector<std::string> names;
+  std::vector<StepResult> runs;
+  granflow_test::for_each_space([&](auto space) {
+    names.push_back(decltype(space)::name());
+    runs.push_back(steps_on<decltype(space)>(m));
+  });
+  ASSERT_GT(runs[0].limited, 0) << "the limiter must be active for the comparison to cover it";
+  GRANFLOW_SKIP_IF_ONE_SPACE();  // the runs above are made (and checked) in every build
+  for (std::size_t s = 1; s < runs.size(); ++s) {
+    SCOPED_TRACE(names[s] + " against " + names[0]);
+    EXPECT_EQ(runs[s].limited, runs[0].limited);
+    ASSERT_EQ(runs[s].q.size(), runs[0].q.size());
+    std::size_t differ = 0;
+    for (std::size_t i = 0; i < runs[0].q.size(); ++i) differ += runs[s].q[i] != runs[0].q[i] ? 1 : 0;
+    EXPECT_EQ(differ, 0u) << "values not bitwise equal";
+    for (std::size_t i = 0; i < runs[0].outflow.size(); ++i)
+      EXPECT_NEAR(runs[s].outflow[i], runs[0].outflow[i], 1e-15 * (std::fabs(runs[0].outflow[i]) + 1e-300));
+  }
+}
+
+}  // namespace transport_tests

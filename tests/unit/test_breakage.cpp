@@ -8,6 +8,7 @@
 #include <fstream>
 #include <random>
 
+#include "backends.hpp"
 #include "core/error.hpp"
 #include "kernels/population_balance.hpp"
 #include "models/breakage/breakage_matrix.hpp"
@@ -261,17 +262,26 @@ TEST(Breakage, InputErrorsNameTheFileAndRange) {
   EXPECT_THROW(make_size_classes({5e-3, 2e-3}, {1e-3}, "classes"), InputError);
 }
 
-TEST(PopulationBalance, KernelAppliesOperatorsPerItemAndSourceConservesMass) {
+namespace {
+// The population-balance kernels on every execution space of the build (tests/backends.hpp).
+template <class E>
+struct PopulationBalance : ::testing::Test {};
+TYPED_TEST_SUITE(PopulationBalance, granflow_test::ExecSpaces, granflow_test::SpaceName);
+}  // namespace
+
+TYPED_TEST(PopulationBalance, KernelAppliesOperatorsPerItemAndSourceConservesMass) {
+  using E = TypeParam;
+  using M = MemOf<E>;
   const auto c = paper_classes();
   const int n = c.size(), items = 37;
   VogelPeukertSelection sel{3.0, 0.005, 1.0};
   const auto b = fragment_matrix(c, fragment_forms()[1]);
   std::vector<BreakageMatrix> ops;
   for (double v : {0.0, 8.0, 20.0}) ops.push_back(vogel_peukert_matrix(c, sel, b, std::vector<double>(n, v)));
-  kernels::BreakageOperators x("x", ops.size(), n, n);
-  IndexView op("op", items);
-  CellField m("m", items, n), out("out", items, n), src("src", items, n);
-  ScalarField rate("rate", items);
+  kernels::BreakageOperatorsIn<M> x("x", ops.size(), n, n);
+  IndexViewIn<M> op("op", items);
+  CellFieldIn<M> m("m", items, n), out("out", items, n), src("src", items, n);
+  ScalarFieldIn<M> rate("rate", items);
   auto hx = Kokkos::create_mirror_view(x);
   auto hop = Kokkos::create_mirror_view(op);
   auto hm = Kokkos::create_mirror_view(m);
@@ -288,8 +298,8 @@ TEST(PopulationBalance, KernelAppliesOperatorsPerItemAndSourceConservesMass) {
   Kokkos::deep_copy(op, hop);
   Kokkos::deep_copy(m, hm);
   Kokkos::deep_copy(rate, hr);
-  kernels::apply_breakage(ExecSpace(), x, op, m, out);
-  kernels::breakage_source(ExecSpace(), x, op, rate, m, src);
+  kernels::apply_breakage(E(), x, op, m, out);
+  kernels::breakage_source(E(), x, op, rate, m, src);
   auto ho = Kokkos::create_mirror_view_and_copy(HostMemSpace(), out);
   auto hs = Kokkos::create_mirror_view_and_copy(HostMemSpace(), src);
   for (int e = 0; e < items; ++e) {

@@ -4,6 +4,7 @@
 
 #include <cmath>
 
+#include "backends.hpp"
 #include "core/generators.hpp"
 #include "kernels/cell_update.hpp"
 #include "kernels/face_flux.hpp"
@@ -35,20 +36,28 @@ TEST(Kernels, LimiterFunctionsMatchTheirDefinitions) {
 
 namespace {
 Mesh three_cells() { return build_mesh(line_source(3, 0.0, 3.0, 1.0)); }
+
+// The kernels on every execution space of the build (tests/backends.hpp): Kernels/Serial.*, ...
+template <class E>
+struct Kernels : ::testing::Test {};
+TYPED_TEST_SUITE(Kernels, granflow_test::ExecSpaces, granflow_test::SpaceName);
 }  // namespace
 
-TEST(Kernels, GradientsAreExactForLinearFieldsInTheInterior) {
+TYPED_TEST(Kernels, GradientsAreExactForLinearFieldsInTheInterior) {
+  using E = TypeParam;
+  using M = MemOf<E>;
+  const E exec;
   BoxSpec b;
   b.n = {5, 4, 3};
   b.coords[0] = {0.0, 0.1, 0.35, 0.5, 0.8, 1.0};  // non-uniform spacing
   Mesh m = build_mesh(box_source(b));
-  CellField q("q", m.n_local, 1);
+  CellFieldIn<M> q("q", m.n_local, 1);
   auto h = Kokkos::create_mirror_view(q);
   for (Index c = 0; c < m.n_local; ++c)
     h(c, 0) = 1.0 + 2.0 * m.cell_centroid_host(c, 0) - 3.0 * m.cell_centroid_host(c, 1) + 0.5 * m.cell_centroid_host(c, 2);
   Kokkos::deep_copy(q, h);
-  GradField g("g", m.n_local, 1);
-  kernels::least_squares_gradient(ExecSpace(), m.views(), q, g);
+  GradFieldIn<M> g("g", m.n_local, 1);
+  kernels::least_squares_gradient(exec, m.template views_in<M>(), q, g);
   auto hg = Kokkos::create_mirror_view_and_copy(HostMemSpace(), g);
   for (Index c = 0; c < m.n_owned; ++c) {
     const Real x = m.cell_centroid_host(c, 0), y = m.cell_centroid_host(c, 1), z = m.cell_centroid_host(c, 2);
@@ -59,13 +68,15 @@ TEST(Kernels, GradientsAreExactForLinearFieldsInTheInterior) {
     EXPECT_NEAR(hg(c, 0, 2), 0.5, 1e-12);
   }
   // Green–Gauss with distance-weighted face values is exact for linear fields on uniform meshes.
-  Mesh u = build_mesh(box_source(BoxSpec{{4, 4, 4}, {0, 0, 0}, {1, 1, 1}, {}}));
-  CellField qu("qu", u.n_local, 1);
+  BoxSpec ub;  // set member by member: GCC 12 fails on the aggregate initialiser inside a template
+  ub.n = {4, 4, 4};
+  Mesh u = build_mesh(box_source(ub));
+  CellFieldIn<M> qu("qu", u.n_local, 1);
   auto hu = Kokkos::create_mirror_view(qu);
   for (Index c = 0; c < u.n_local; ++c) hu(c, 0) = 2.0 * u.cell_centroid_host(c, 0) + u.cell_centroid_host(c, 2);
   Kokkos::deep_copy(qu, hu);
-  GradField gu("gu", u.n_local, 1);
-  kernels::green_gauss_gradient(ExecSpace(), u.views(), qu, gu);
+  GradFieldIn<M> gu("gu", u.n_local, 1);
+  kernels::green_gauss_gradient(exec, u.template views_in<M>(), qu, gu);
   auto hgu = Kokkos::create_mirror_view_and_copy(HostMemSpace(), gu);
   for (Index c = 0; c < u.n_owned; ++c) {
     const Real x = u.cell_centroid_host(c, 0), y = u.cell_centroid_host(c, 1), z = u.cell_centroid_host(c, 2);
@@ -76,30 +87,33 @@ TEST(Kernels, GradientsAreExactForLinearFieldsInTheInterior) {
   }
 }
 
-TEST(Kernels, UpwindFluxAndGatherOnThreeCells) {
+TYPED_TEST(Kernels, UpwindFluxAndGatherOnThreeCells) {
+  using E = TypeParam;
+  using M = MemOf<E>;
+  const E exec;
   // Cells of unit volume at x = 0.5, 1.5, 2.5 holding 0.1, 0.4, 0.2; U = 0.5 m^3/s to +x on the two
   // interior faces. Upwind fluxes: 0.05 and 0.2. With dt = 0.1 s, gather gives
   // cell0: 0.1 - 0.1*0.05 = 0.095, cell1: 0.4 + 0.1*(0.05 - 0.2) = 0.385, cell2: 0.2 + 0.1*0.2 = 0.22.
   Mesh m = three_cells();
-  const MeshViews mv = m.views();
+  const MeshViewsIn<M> mv = m.template views_in<M>();
   ASSERT_EQ(m.n_interior_faces, 2);
-  CellField q("q", 3, 1);
+  CellFieldIn<M> q("q", 3, 1);
   auto hq = Kokkos::create_mirror_view(q);
   for (Index c = 0; c < 3; ++c) {
     const Real x = m.cell_centroid_host(c, 0);
     hq(c, 0) = x < 1 ? 0.1 : (x < 2 ? 0.4 : 0.2);
   }
   Kokkos::deep_copy(q, hq);
-  ScalarField U("U", m.n_faces);
+  ScalarFieldIn<M> U("U", m.n_faces);
   auto hu = Kokkos::create_mirror_view(U);
   auto n = Kokkos::create_mirror_view_and_copy(HostMemSpace(), m.face_normal);
   for (Index f = 0; f < m.n_faces; ++f) hu(f) = f < m.n_interior_faces ? 0.5 * n(f, 0) : 0.0;
   Kokkos::deep_copy(U, hu);
-  FaceField F("F", m.n_faces, 1);
-  kernels::interior_flux(ExecSpace(), mv, U, q, GradField(), Limiter::Upwind, F);
-  kernels::zero_flux_patch(ExecSpace(), m.n_interior_faces, m.n_faces, F);
-  CellField out("out", 3, 1);
-  kernels::gather_update(ExecSpace(), mv, q, q, F, FaceField(), 0.1, 0.0, 1.0, out);
+  FaceFieldIn<M> F("F", m.n_faces, 1);
+  kernels::interior_flux(exec, mv, U, q, GradFieldIn<M>(), Limiter::Upwind, F);
+  kernels::zero_flux_patch(exec, m.n_interior_faces, m.n_faces, F);
+  CellFieldIn<M> out("out", 3, 1);
+  kernels::gather_update(exec, mv, q, q, F, FaceFieldIn<M>(), 0.1, 0.0, 1.0, out);
   auto ho = Kokkos::create_mirror_view_and_copy(HostMemSpace(), out);
   for (Index c = 0; c < 3; ++c) {
     const Real x = m.cell_centroid_host(c, 0);
