@@ -1,9 +1,12 @@
 // The per-backend test list: every Kokkos execution space this build has (core/exec_spaces.hpp),
-// as a GoogleTest type list, and a name generator so a typed test reads Suite/Serial.Name,
-// Suite/OpenMP.Name, ... in ctest. A per-backend suite is
+// as a GoogleTest type list. A per-backend suite is
 //   template <class E> struct Transport : ::testing::Test {};
-//   TYPED_TEST_SUITE(Transport, granflow_test::ExecSpaces, granflow_test::SpaceName);
+//   TYPED_TEST_SUITE(Transport, granflow_test::ExecSpaces);
 // and its tests build their fields in MemOf<TypeParam>, the space's own memory (core/types.hpp).
+// GoogleTest names them Transport/0.Name, Transport/1.Name, ...; gtest_discover_tests
+// (tests/CMakeLists.txt) turns that into one ctest test per space carrying the type,
+// Transport.Name<Kokkos::Serial>, Transport.Name<Kokkos::OpenMP>, ... (no name generator: CMake
+// 3.25 only rewrites numbered type indices).
 #pragma once
 
 #include <gtest/gtest.h>
@@ -39,13 +42,6 @@ struct ReachingDefaultMemory<std::tuple<S...>> {
       std::conditional_t<Kokkos::SpaceAccessibility<S, granflow::MemSpace>::accessible, std::tuple<S>, std::tuple<>>()...));
 };
 using ExecSpacesOnDefaultMemory = ToTestTypes<ReachingDefaultMemory<granflow::ExecSpaceTuple>::type>::type;
-
-struct SpaceName {
-  template <class S>
-  static std::string GetName(int) {
-    return S::name();
-  }
-};
 
 // f(space) for every space of the list, in list order (the first is the reference of the
 // cross-space comparisons).

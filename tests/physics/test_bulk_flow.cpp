@@ -77,10 +77,10 @@ void check_channel(const Mesh& m, Real sector) {
   }
 }
 
-// The channel model on every execution space of the build (tests/backends.hpp): BulkFlow/Serial.*
+// The channel model on every execution space of the build (tests/backends.hpp): BulkFlow.Name<Kokkos::Serial>, ...
 template <class E>
 struct BulkFlow : ::testing::Test {};
-TYPED_TEST_SUITE(BulkFlow, granflow_test::ExecSpaces, granflow_test::SpaceName);
+TYPED_TEST_SUITE(BulkFlow, granflow_test::ExecSpaces);
 }  // namespace
 
 TEST(BulkFlow, NeddermanTuzunSatisfiesContinuity) {

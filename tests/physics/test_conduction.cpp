@@ -73,10 +73,10 @@ void fill_by_region(const Mesh& m, int region, Real value_in, Real value_out, co
 }
 
 // The solver on every execution space of the build that reaches the default memory space (the
-// operator's Views are typed on MemSpace; tests/backends.hpp): Conduction/Serial.*, ...
+// operator's Views are typed on MemSpace; tests/backends.hpp): Conduction.Name<Kokkos::Serial>, ...
 template <class E>
 struct Conduction : ::testing::Test {};
-TYPED_TEST_SUITE(Conduction, granflow_test::ExecSpacesOnDefaultMemory, granflow_test::SpaceName);
+TYPED_TEST_SUITE(Conduction, granflow_test::ExecSpacesOnDefaultMemory);
 }  // namespace
 
 // L-infinity error at t = 0.01 (penetration 2 sqrt(t) = 0.2, the far end at x = 1 sees

@@ -125,10 +125,10 @@ Real logistic_error(Index n) {
   return err / 0.5;
 }
 
-// One suite per execution space of the build (tests/backends.hpp): Segregation/Serial.*, ...
+// One suite per execution space of the build (tests/backends.hpp): Segregation.Name<Kokkos::Serial>, ...
 template <class E>
 struct Segregation : ::testing::Test {};
-TYPED_TEST_SUITE(Segregation, granflow_test::ExecSpaces, granflow_test::SpaceName);
+TYPED_TEST_SUITE(Segregation, granflow_test::ExecSpaces);
 
 }  // namespace
 

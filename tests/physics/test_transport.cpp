@@ -92,10 +92,10 @@ ScalarFieldIn<M> vortex_flux(const Mesh& m, Index n) {
   return U;
 }
 
-// One suite per execution space of the build (tests/backends.hpp): Transport/Serial.*, ...
+// One suite per execution space of the build (tests/backends.hpp): Transport.Name<Kokkos::Serial>, ...
 template <class E>
 struct Transport : ::testing::Test {};
-TYPED_TEST_SUITE(Transport, granflow_test::ExecSpaces, granflow_test::SpaceName);
+TYPED_TEST_SUITE(Transport, granflow_test::ExecSpaces);
 
 }  // namespace
 

@@ -266,7 +266,7 @@ namespace {
 // The population-balance kernels on every execution space of the build (tests/backends.hpp).
 template <class E>
 struct PopulationBalance : ::testing::Test {};
-TYPED_TEST_SUITE(PopulationBalance, granflow_test::ExecSpaces, granflow_test::SpaceName);
+TYPED_TEST_SUITE(PopulationBalance, granflow_test::ExecSpaces);
 }  // namespace
 
 TYPED_TEST(PopulationBalance, KernelAppliesOperatorsPerItemAndSourceConservesMass) {

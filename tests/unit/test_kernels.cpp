@@ -37,10 +37,10 @@ TEST(Kernels, LimiterFunctionsMatchTheirDefinitions) {
 namespace {
 Mesh three_cells() { return build_mesh(line_source(3, 0.0, 3.0, 1.0)); }
 
-// The kernels on every execution space of the build (tests/backends.hpp): Kernels/Serial.*, ...
+// The kernels on every execution space of the build (tests/backends.hpp): Kernels.Name<Kokkos::Serial>, ... in ctest
 template <class E>
 struct Kernels : ::testing::Test {};
-TYPED_TEST_SUITE(Kernels, granflow_test::ExecSpaces, granflow_test::SpaceName);
+TYPED_TEST_SUITE(Kernels, granflow_test::ExecSpaces);
 }  // namespace
 
 TYPED_TEST(Kernels, GradientsAreExactForLinearFieldsInTheInterior) {
