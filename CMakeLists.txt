@@ -34,7 +34,14 @@ endif()
 set(GRANFLOW_EXCLUDE_REGEX "" CACHE STRING "Regex of source paths to leave out (developer aid)")
 
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
-include(GranflowKokkos)
+# Default: an installed Kokkos (Debian's 3.4 Serial). GRANFLOW_BUILD_KOKKOS=ON builds Kokkos and
+# Kokkos Kernels 4.6.01 from source with the project instead (presets openmp, cuda).
+option(GRANFLOW_BUILD_KOKKOS "Build Kokkos and Kokkos Kernels 4.6.01 from source (FetchContent)" OFF)
+if(GRANFLOW_BUILD_KOKKOS)
+  include(BundledKokkos)
+else()
+  include(GranflowKokkos)
+endif()
 
 find_package(yaml-cpp REQUIRED)
 find_package(spdlog REQUIRED)
