@@ -134,7 +134,6 @@ TYPED_TEST_SUITE(Segregation, granflow_test::ExecSpaces);
 
 TYPED_TEST(Segregation, LogisticEquilibriumConverges) {
   using E = TypeParam;
-  using M = MemOf<E>;
   // First-order upwinded exchange: the L1 error falls roughly linearly with the cell size. The
   // bound 0.05 at 64 cells (dz = 0.23 lambda) is a few times the measured error, and each
   // doubling must cut the error by at least 1.5x (order >= 0.58), so a wrong lambda (a

@@ -48,7 +48,6 @@ KinematicOptions read_kinematic_options(const CaseNode& b, Real d_mean, Real rep
 }
 
 namespace {
-ScalarField zeros(const char* label, Index n) { return ScalarField(std::string("granflow::kinematic::") + label, n); }
 template <class M>
 ScalarFieldIn<M> zeros_in(const char* label, Index n) {
   return ScalarFieldIn<M>(std::string("granflow::kinematic::") + label, n);
