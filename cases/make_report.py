@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """report.html for a process-chain run: runs each stage's figure script, then writes one
 self-contained HTML page (relative images, no network resources) that sets granflow's results
-beside what the paper reports (seed paper §3, Figures 2-5), with units, tolerances and a status
+beside what the paper reports (Christakis et al. §3, Figures 2-5), with units, tolerances and a status
 mark for every quantity, per-class tables, the figures with captions, and the run's facts.
 
 Usage: make_report.py OUT_DIR   (OUT_DIR holds summary.json and the bin/, conveyor/, bag/ folders)

@@ -1,4 +1,4 @@
-# Moisture-migration caking of granulated sugar stored in a polyethylene bag (seed §3.3, Figure 5):
+# Moisture-migration caking of granulated sugar stored in a polyethylene bag (Christakis et al. §3.3, Figure 5):
 # a 0.6 m strip from the bag-air interface (x = 0) to the centre of a 1.2 m bag, the first 5 mm
 # being the polyethylene wall; 24 h with the ambient first at 40 C, then 10 C (instantaneous
 # switch); impermeable bag (total water constant); initial equilibrium at 18 C and 0.068 % moisture.
@@ -9,8 +9,8 @@ material:
   # particle_diameter_m: 5.0e-4     # overrides the material file (process chain: conveyor outlet PSD)
 
 geometry:
-  length_m: 0.6            # bag radius: bag-air interface to centre (seed §3.3)
-  wall_thickness_m: 0.005  # polyethylene lining (seed §3.3)
+  length_m: 0.6            # bag radius: bag-air interface to centre (Christakis et al. §3.3)
+  wall_thickness_m: 0.005  # polyethylene lining (Christakis et al. §3.3)
   cross_section_m2: 1.0    # strip cross-section (results are per unit area)
 
 mesh:
@@ -21,16 +21,16 @@ mesh:
   first_bulk_cell_m: 1.0e-3
 
 bed:
-  voidage: 0.44              # seed §3.3
+  voidage: 0.44              # Christakis et al. §3.3
 
-wall:                        # LDPE (DESIGN §7)
+wall:                        # LDPE (typical handbook values [est])
   conductivity_w_mk: 0.33
   density_kg_m3: 920
   specific_heat_j_kgk: 1900
 
 initial:
-  temperature_c: 18          # seed §3.3
-  moisture_percent: 0.068    # seed §3.3 (kg water per kg solid, in %)
+  temperature_c: 18          # Christakis et al. §3.3
+  moisture_percent: 0.068    # Christakis et al. §3.3 (kg water per kg solid, in %)
 
 boundaries:
   xmin:                      # outer bag surface
@@ -47,7 +47,7 @@ boundaries:
       start: high
   xmax:                      # bag centre: symmetry
     heat: adiabatic
-  sides:                     # top/bottom of the strip: impermeable and adiabatic (seed §3.3)
+  sides:                     # top/bottom of the strip: impermeable and adiabatic (Christakis et al. §3.3)
     heat: adiabatic
 
 time:

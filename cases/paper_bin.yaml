@@ -1,4 +1,4 @@
-# The paper's core-flow bin (Christakis et al., §3.1; DESIGN §5.3): a flat-bottomed cylinder,
+# The paper's core-flow bin (Christakis et al., §3.1; src/README.md): a flat-bottomed cylinder,
 # 0.55 m x 0.77 m, central orifice 0.075 m, binary mixture 2.6 / 5.2 mm at 1000 kg/m^3, angle of
 # repose 32 deg, filled segregated (62 % fines on the axis, 32 % at the wall, 60 % overall), 5 deg
 # wedge, outflow 2.8e-3 m^3/s. Expected: discharge ~57.6 s (the 32 deg cone geometry), a

@@ -1,5 +1,5 @@
 # Dilute-phase pneumatic conveying with impact degradation: the paper's second process
-# (Christakis et al., seed §2.2 and §3.2). Run: granflow run cases/paper_conveyor.yaml --out out/conveyor
+# (Christakis et al. §2.2 and §3.2). Run: granflow run cases/paper_conveyor.yaml --out out/conveyor
 #
 # From the paper: pipe/bend bore 0.053 m, all bends 90 deg, air 0.041 m3/s at the inlet
 # (18.6 m/s), solids 0.61 kg/s, five classes 5.2-3.9, 3.9-2.6, 2.6-1.3, 1.3-0.5, < 0.5 mm

@@ -1,4 +1,4 @@
-# The paper's complete example (seed §3): a binary mixture discharged from a flat-bottomed bin in
+# The paper's complete example (Christakis et al. §3): a binary mixture discharged from a flat-bottomed bin in
 # core flow, conveyed pneumatically through five 90-degree bends, then stored for 24 h in a
 # polyethylene bag under a 40 C / 10 C day-night cycle. Each stage is an ordinary case file that
 # also runs alone; `set:` overrides a stage's keys (e.g. coarser meshes), exactly like --set.

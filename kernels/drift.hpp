@@ -1,5 +1,5 @@
-// Segregation drift as pairwise, volume-neutral exchange fluxes between size classes (DESIGN
-// §5.2): percolation along gravity, shear-induced segregation up the shear-rate gradient, and
+// Segregation drift as pairwise, volume-neutral exchange fluxes between size classes
+// (src/README.md): percolation along gravity, shear-induced segregation up the shear-rate gradient, and
 // diffusion down concentration gradients. Written per interior face so that sum_k G(f,k) = 0
 // exactly (hence sum_i c_i u_seg,i = 0 and phi is untouched face by face), upwinded on each
 // class's donor so no class can leave a cell it is absent from.

@@ -1,4 +1,4 @@
-// Kernels of the kinematic bulk-flow model of a flat-bottomed bin in core flow (DESIGN §5.1,
+// Kernels of the kinematic bulk-flow model of a flat-bottomed bin in core flow (src/README.md,
 // level 1). Gravity is along -z and the bin axis is the z axis (x = y = 0), as for every bin mesh
 // the framework generates or reads; the mesh is layered (every cell has a neighbour straight above
 // / below, the wedge, the 3D O-grid and extruded Gmsh bins).

@@ -8,7 +8,7 @@ probability S = 1 - exp(-f_mat x (v^2/2 - x_w_min/x)) and a Vogel-Peukert fragme
 Q(y; x) = 1/2 (y/x)^q [1 + tanh((y - y_min)/y_min)], with two "repeat" tests per velocity and
 class whose broken fraction differs by +/- SCATTER (deterministic, to mimic test-to-test scatter so
 that the regression has a non-zero residual), rounded to 4 decimals. The parameters below were
-chosen [est] so that the paper's conveyor (seed §3.2) turns > 90 % of its mass into < 0.5 mm dust,
+chosen [est] so that the paper's conveyor (Christakis et al. §3.2) turns > 90 % of its mass into < 0.5 mm dust,
 the behaviour the paper reports for its (unnamed) material; they describe no real material.
 
 Usage: python3 make_friable_impact_table.py > friable_impact_tests.csv

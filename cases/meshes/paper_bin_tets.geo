@@ -1,4 +1,4 @@
-// The paper's flat-bottomed bin (DESIGN 5.3: D 0.55 m, H 0.77 m, central orifice 0.075 m) as a
+// The paper's flat-bottomed bin (Christakis et al. §3.1: D 0.55 m, H 0.77 m, central orifice 0.075 m) as a
 // tet mesh whose physical surfaces carry the generators' patch names: wall, bottom, orifice, top.
 // gmsh -3 -format msh41 paper_bin_tets.geo -setnumber lc_wall 0.02 -setnumber lc_orifice 0.005
 SetFactory("OpenCASCADE");

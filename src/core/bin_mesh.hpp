@@ -1,4 +1,4 @@
-// Mesh sources for the flat-bottomed cylindrical bin with a central orifice (DESIGN §5.3): the
+// Mesh sources for the flat-bottomed cylindrical bin with a central orifice (src/README.md): the
 // axisymmetric wedge (hexes, prisms on the axis) and the full 3D O-grid (all hexes).
 #pragma once
 

@@ -1,4 +1,4 @@
-// The face-based unstructured finite-volume mesh (DESIGN §3): device Views for geometry and
+// The face-based unstructured finite-volume mesh (src/README.md): device Views for geometry and
 // connectivity, the CSR cell->face map with signs, named boundary patches as contiguous face
 // ranges, and the host-side node connectivity needed for output.
 #pragma once

@@ -118,7 +118,7 @@ class BagStorageScene : public Scene {
   explicit BagStorageScene(const CaseNode& root) {
     read_material(root.child("material"));
     const CaseNode geo = root.child("geometry");
-    // DESIGN §7 / seed §3.3: 0.6 m from the bag-air interface to the centre of a 1.2 m bag,
+    // src/README.md / Christakis et al. §3.3: 0.6 m from the bag-air interface to the centre of a 1.2 m bag,
     // of which 5 mm are the polyethylene wall.
     const Real length = geo.number("length_m", 0.6, Range::positive());
     wall_thickness_ = geo.number("wall_thickness_m", 0.005, Range::positive());
@@ -161,7 +161,7 @@ class BagStorageScene : public Scene {
     const CaseNode bed = root.section("bed");
     RegionProps bulk;
     bulk.name = "bulk";
-    bulk.voidage = bed.number("voidage", 0.44, Range::open_unit());  // seed §3.3
+    bulk.voidage = bed.number("voidage", 0.44, Range::open_unit());  // Christakis et al. §3.3
     bulk.solid_density = solid_density_;
     bulk.conductivity = bed.number("conductivity_w_mk", bed_conductivity_, Range::positive());
     // Effective volumetric heat capacity of the bed: solids only (air adds ~0.05 %).
@@ -170,7 +170,7 @@ class BagStorageScene : public Scene {
     RegionProps w;
     w.name = "wall";
     w.voidage = 0;  // impermeable polyethylene: no vapour, no solids moisture
-    // LDPE: k = 0.33 W/mK, rho = 920 kg/m^3, c = 1900 J/kgK (DESIGN §7, typical handbook values).
+    // LDPE: k = 0.33 W/mK, rho = 920 kg/m^3, c = 1900 J/kgK (typical handbook values [est]).
     w.conductivity = wall.number("conductivity_w_mk", 0.33, Range::positive());
     w.heat_capacity = wall.number("density_kg_m3", 920.0, Range::positive()) *
                       wall.number("specific_heat_j_kgk", 1900.0, Range::positive());
@@ -189,7 +189,7 @@ class BagStorageScene : public Scene {
 
     const CaseNode init = root.child("initial");
     T0_ = init.number("temperature_c", 18.0, Range::between(-50, 150)) + kelvin_offset;
-    X0_ = init.number("moisture_percent", 0.068, Range::between(0, 100)) / 100.0;  // seed §3.3
+    X0_ = init.number("moisture_percent", 0.068, Range::between(0, 100)) / 100.0;  // Christakis et al. §3.3
 
     read_boundaries(root.child("boundaries"));
 
@@ -579,7 +579,7 @@ class BagStorageScene : public Scene {
       HeatBC bc;
       bc.patch = name;
       const std::string heat = p.choice("heat", "adiabatic", {"adiabatic", "fixed", "film"});
-      // The bag is impermeable (seed §3.3): no moisture crosses any boundary.
+      // The bag is impermeable (Christakis et al. §3.3): no moisture crosses any boundary.
       p.choice("moisture", "closed", {"closed"});
       if (heat == "adiabatic") {
         bc.kind = HeatBCKind::Adiabatic;

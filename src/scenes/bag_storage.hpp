@@ -1,5 +1,5 @@
 // The bag_storage scene: moisture-migration caking of bulk solids stored in a bag under a
-// day/night ambient temperature cycle (seed §2.3, §3.3; DESIGN §7).
+// day/night ambient temperature cycle (Christakis et al. §2.3, §3.3; src/README.md).
 #pragma once
 
 #include "scenes/scene.hpp"

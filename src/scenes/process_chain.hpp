@@ -1,4 +1,4 @@
-// The process chain (DESIGN §8): bin discharge -> pneumatic conveyor -> bag storage in one run.
+// The process chain (src/README.md): bin discharge -> pneumatic conveyor -> bag storage in one run.
 // Each stage is an ordinary case file (runnable alone); the chain maps the bin's outlet product
 // onto the conveyor's inlet classes and the conveyor's outlet distribution into the bag material.
 #pragma once

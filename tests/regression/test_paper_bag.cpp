@@ -1,4 +1,4 @@
-// The paper's bag case (seed §3.3, Figure 5) through the scene: summary keys, centre temperature,
+// The paper's bag case (Christakis et al. §3.3, Figure 5) through the scene: summary keys, centre temperature,
 // moisture migration away from and back towards the wall with the cycle, where the cake is
 // hardest, 5 days > 1 day, and gold values of this implementation with justified tolerances.
 #include <gtest/gtest.h>
@@ -97,7 +97,7 @@ TEST(PaperBag, OneDayAndFiveDays) {
                m24 = near_wall_moisture(p24, 0.05);
   EXPECT_LT(m12, 0.8 * m0) << "moisture moved away from the wall during the day";
   EXPECT_GT(m24, m12 * 1.2) << "and back towards it during the night";
-  // Temperature changes only within the diurnal layer (DESIGN §7: ~0.1 m; penetration ~6-7 cm).
+  // Temperature changes only within the diurnal layer (diurnal penetration depth sqrt(2 a / omega) ~ 6-7 cm).
   for (const Row& w : p12) {
     if (w.dist > 0.3) {
       EXPECT_NEAR(w.temp_c, 18.0, 0.5) << "at " << w.dist << " m";
@@ -124,7 +124,7 @@ TEST(PaperBag, OneDayAndFiveDays) {
 
   const PaperRun five = run_paper({"time.end_s=432000", "outputs.times_s=[432000]", "outputs.fields_hdf5=false"}, "5day");
   const double s5 = five.summary["max_caking_strength_pa"].get<double>();
-  EXPECT_GT(s5, 1.5 * smax) << "repeated cycles harden the cake (seed §3.3)";
+  EXPECT_GT(s5, 1.5 * smax) << "repeated cycles harden the cake (Christakis et al. §3.3)";
   // After several cycles the hard cake sits against the lining (the first bulk cell, 5-7 mm).
   EXPECT_LT(five.summary["max_caking_strength_position_m"].get<double>(), 0.01);
   EXPECT_LT(five.summary["water_balance_rel_error"].get<double>(), 1e-10);

@@ -1,4 +1,4 @@
-// The paper's core-flow bin (seed §3.1, DESIGN §5.3, issue 3) through the scene, at the case's
+// The paper's core-flow bin (Christakis et al. §3.1, src/README.md, issue 3) through the scene, at the case's
 // default resolution (22 x 60 wedge, ~10 s on one core): summary keys, discharge time against the
 // geometry of the 32-degree stagnant cone, stagnant volume and angle, channel breakthrough, mass
 // balance, bounds (the run throws on any violation; the limiter never has to act), outlet

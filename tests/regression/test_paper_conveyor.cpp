@@ -1,4 +1,4 @@
-// The paper's conveyor case (seed §3.2) run through the scene factory: > 90 % dust at the outlet,
+// The paper's conveyor case (Christakis et al. §3.2) run through the scene factory: > 90 % dust at the outlet,
 // particles slower than the air in every straight, straights shorter than the acceleration
 // length, solids mass flow conserved to 1e-12, outputs written; and the case's input errors.
 #include <gtest/gtest.h>

@@ -1,4 +1,4 @@
-// The kinematic bulk-flow model of a flat-bottomed bin in core flow (DESIGN §5.1 level 1,
+// The kinematic bulk-flow model of a flat-bottomed bin in core flow (src/README.md,
 // `bulk_flow: kinematic`): outflow rate from Beverloo or prescribed; the flowing channel is the
 // set of cell columns above the orifice, each carrying a constant downward rate with the
 // Nedderman–Tüzün profile at the orifice (so the field is discretely divergence-free in full

@@ -1,5 +1,5 @@
 // Coupled heat, vapour, sorption, condensation and bridge model for stored bulk solids
-// (moisture-migration caking, seed §2.3 / DESIGN §7), on any face-based FV mesh.
+// (moisture-migration caking, Christakis et al. §2.3 / src/README.md), on any face-based FV mesh.
 //
 // Fields per cell: T, interstitial vapour density rho_v, adsorbed moisture X, bridge liquid W
 // (kg/kg solids), solid-bridge mass S (kg/kg solids), neck radius b and Rumpf strength.

@@ -1,6 +1,6 @@
 // Solid bridges between particles and the Rumpf tensile strength of the cake.
 //
-// Bridge model (Christakis et al. 2006 model family; see DESIGN §7):
+// Bridge model (Christakis et al. 2006 model family; see src/README.md):
 // - The moisture held by the crystals (adsorbed film plus condensed bridge liquid) is a
 //   saturated solution of the solid. When that moisture leaves the solids (evaporation), the
 //   solute it held crystallises; the fraction `contact_fraction` of it sits at particle contacts

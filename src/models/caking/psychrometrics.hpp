@@ -38,7 +38,7 @@ KOKKOS_INLINE_FUNCTION Real mixing_ratio(Real p_v, Real p_total) { return molar_
 KOKKOS_INLINE_FUNCTION Real relative_humidity(Real rho_v, Real temp_k) { return rho_v / saturation_vapour_density(temp_k); }
 
 // Binary diffusivity of water vapour in air, D_v = D_ref (T/273.15)^n (p_ref/p). With
-// D_ref = 2.178e-5 m^2/s and n = 1.81 at p_ref = 101325 Pa (the correlation in DESIGN §7).
+// D_ref = 2.178e-5 m^2/s and n = 1.81 at p_ref = 101325 Pa (the correlation documented in src/README.md).
 struct VapourDiffusivity {
   Real d_ref = 2.178e-5;
   Real exponent = 1.81;

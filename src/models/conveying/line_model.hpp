@@ -1,4 +1,4 @@
-// Steady Eulerian line model of a dilute-phase pneumatic conveyor (seed §2.2; DESIGN §6): a chain
+// Steady Eulerian line model of a dilute-phase pneumatic conveyor (Christakis et al. §2.2; src/README.md): a chain
 // of straights and bends marched from inlet to outlet, per size class. Bends: impact at the outer
 // wall, breakage by the class's impact velocity, restitution and sliding deceleration. Straights:
 // per-class re-acceleration by drag (RK4 in x), wall friction, gravity, and the gas pressure from

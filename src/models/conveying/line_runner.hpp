@@ -16,7 +16,7 @@ struct ElementSpec {
   double inclination = 0;       // straight, rad (positive upward)
   double angle = 0;             // bend, rad
   double radius = 0;            // bend centre-line radius, m
-  double impact_angle = 1.5707963267948966;  // bend, rad (90 deg: seed §2.2 ref. [15])
+  double impact_angle = 1.5707963267948966;  // bend, rad (90 deg: Christakis et al. §2.2 ref. [15])
   double loss_coefficient = 0;  // bend air minor loss, -
 };
 

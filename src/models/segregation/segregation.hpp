@@ -1,4 +1,4 @@
-// Size segregation in a sheared granular mixture (DESIGN §5.2; paper §2.1): percolation,
+// Size segregation in a sheared granular mixture (src/README.md; paper §2.1): percolation,
 // shear-induced segregation (kinetic sieving) and diffusion, each switchable, for N classes, as
 // the volume-neutral exchange hook of granflow::Transport (pairwise antisymmetric, so
 // sum_i c_i u_seg,i = 0 exactly). Everything is proportional to the shear rate gdot supplied by

@@ -4,15 +4,15 @@ name: granulated_sugar
 
 solid:
   # Sucrose crystal density 1587 kg/m^3 (CRC Handbook of Chemistry and Physics, sucrose: 1.587 g/cm^3;
-  # DESIGN.md §7 uses 1588).
+  # the value used here, 1588, is within its rounding).
   density_kg_m3: 1588
   # Crystalline sucrose c_p: NIST Chemistry WebBook gives C_p(solid) ~ 425 J/(mol K) at 298 K, i.e.
-  # ~1240 J/(kg K) with M = 0.3423 kg/mol (DESIGN.md §7: ~1240 [est]).
+  # ~1240 J/(kg K) with M = 0.3423 kg/mol (~1240 [est]).
   specific_heat_j_kgk: 1240
 
 bed:
   # Effective conductivity of the packed bed (air-filled, eps ~ 0.44) by Zehner-Bauer-Schluender,
-  # ~0.13 W/(m K) for sugar [est] (DESIGN.md §7).
+  # ~0.13 W/(m K) for sugar [est].
   conductivity_w_mk: 0.13
 
 # Particle (Sauter-mean) diameter used by the bridge geometry and the Rumpf equation. Typical
