@@ -1,7 +1,7 @@
 # The paper's bin (same physics as cases/bin3d.yaml) as a large full 3D O-grid: 2,022,400 hexes
 # (n_core 32 -> 128 cells around, 7 inner + 64 ring cells radially, 200 layers; cells 3.7 mm
 # radially, 1.8-13.5 mm around, 3.85 mm high), ~770 bytes per cell on the device. A true full
-# discharge (~58 s of bin time), meant for a GPU build (README, "Building against another Kokkos").
+# discharge (~58 s of bin time), meant for a GPU build (src/README.md, "Building against another Kokkos").
 #
 # Time step: the bulk flow allows 1.9e-3 s, but once the free surface moves the segregation
 # exchange limits dt to ~1e-5 s (its surface shear rate grows as 1/cell size, its shear-gradient

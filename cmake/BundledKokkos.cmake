@@ -95,7 +95,7 @@ set(KokkosKernels_ENABLE_COMPONENT_SPARSE ON CACHE BOOL "")
 set(KokkosKernels_ENABLE_COMPONENT_ODE OFF CACHE BOOL "")
 # ETI for the OpenMP (or CUDA) execution space only: Kokkos::Serial calls (the bag's small-mesh
 # path) instantiate in the calling translation unit instead. Instantiating both host spaces
-# doubles the library's build (measured in the README's backends section).
+# doubles the library's build (measured in src/README.md, The OpenMP build).
 set(KokkosKernels_INST_EXECSPACE_SERIAL OFF CACHE BOOL "")
 foreach(_t DOUBLE ORDINAL_INT OFFSET_INT LAYOUTLEFT)
   set(KokkosKernels_INST_${_t} ON CACHE BOOL "")

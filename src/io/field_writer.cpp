@@ -135,25 +135,8 @@ void write_h5_file_atomic(const std::string& path, const std::function<void(std:
     if (H5Fget_file_image(f.id, image.data(), image.size()) != n) throw OutputError(path + ": cannot get the HDF5 file image");
     check(f.close_now(), path + ": cannot close the in-memory HDF5 file");
   }
-  const std::string tmp = temp_name(path);
-  auto fail = [&](const std::string& what, int err, int fd) {
-    if (fd >= 0) ::close(fd);
-    std::error_code ec;
-    std::filesystem::remove(tmp, ec);
-    throw OutputError(path + ": " + what + ": " + std::strerror(err));
-  };
-  const int fd = create_temp_file(tmp, path);  // never opens through a link
-  std::size_t done = 0;
-  while (done < image.size()) {
-    const ssize_t w = ::write(fd, image.data() + done, image.size() - done);
-    if (w < 0 && errno == EINTR) continue;
-    if (w <= 0) fail("write failed after " + std::to_string(done) + " of " + std::to_string(image.size()) + " bytes",
-                     w < 0 ? errno : ENOSPC, fd);
-    done += static_cast<std::size_t>(w);
-  }
-  if (sync && ::fsync(fd) != 0) fail("fsync failed", errno, fd);
-  if (::close(fd) != 0) fail("close failed", errno, -1);
-  commit_temp_file(tmp, path);
+  write_bytes_atomic(path, image.data(), image.size(), sync);  // never through a link; checked writes
+  record_output(path);
 }
 
 HostField to_host(const std::string& name, const ScalarField& f, Index n_owned) {

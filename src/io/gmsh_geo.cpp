@@ -168,7 +168,7 @@ MeshSource mesh_geo_with_gmsh(const GeoMeshRequest& req) {
     if (!refused.empty())
       throw MeshError("'" + req.geo_path + "' " + refused +
                       "; granflow refuses .geo scripts that run programs, read or write other files or set options "
-                      "outside Mesh and Geometry, unless the case sets mesh.geo_trusted: true (README, Gmsh .geo "
+                      "outside Mesh and Geometry, unless the case sets mesh.geo_trusted: true (cases/README.md, Gmsh .geo "
                       "scripts)");
   }
   const std::string exe = find_executable(req.gmsh);

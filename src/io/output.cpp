@@ -45,10 +45,7 @@ int create_temp_file(const std::string& tmp, const std::string& path) {
   throw OutputError(path + ": cannot create the file: its temporary name " + tmp + " is taken");
 }
 
-namespace {
-
-// Writes all of `bytes` to a fresh temporary, checks write and close, renames it onto `path`.
-void write_bytes_atomic(const std::string& path, const std::string& bytes) {
+void write_bytes_atomic(const std::string& path, const void* data, std::size_t size, bool sync) {
   const std::string tmp = temp_name(path);
   const int fd = create_temp_file(tmp, path);
   auto fail = [&](const std::string& what, int err, bool close_fd) {
@@ -56,23 +53,30 @@ void write_bytes_atomic(const std::string& path, const std::string& bytes) {
     ::unlink(tmp.c_str());
     throw OutputError(path + ": " + what + ": " + std::strerror(err));
   };
+  const char* p = static_cast<const char*>(data);
   std::size_t done = 0;
-  while (done < bytes.size()) {
-    const ssize_t w = ::write(fd, bytes.data() + done, bytes.size() - done);
+  while (done < size) {
+    const ssize_t w = ::write(fd, p + done, size - done);
     if (w < 0 && errno == EINTR) continue;
     // A write that fails for want of space (ENOSPC, EDQUOT, EFBIG) is reported here or at close.
-    if (w <= 0) fail("write failed (disk full or file size limit?)", w < 0 ? errno : ENOSPC, true);
+    if (w <= 0)
+      fail("write failed after " + std::to_string(done) + " of " + std::to_string(size) +
+               " bytes (disk full or file size limit?)",
+           w < 0 ? errno : ENOSPC, true);
     done += static_cast<std::size_t>(w);
   }
-  if (::close(fd) != 0) fail("write failed (disk full or file size limit?)", errno, false);
+  if (sync && ::fsync(fd) != 0) fail("fsync failed", errno, true);
+  if (::close(fd) != 0) fail("close failed (disk full?)", errno, false);
   std::error_code ec;
-  fs::rename(tmp, path, ec);
+  fs::rename(tmp, path, ec);  // onto a link at `path`, rename replaces the link, not its target
   if (ec) {
     const std::string why = ec.message();
     ::unlink(tmp.c_str());
     throw OutputError(path + ": cannot move the finished file into place: " + why);
   }
 }
+
+namespace {
 
 // ---- the active run folder and its manifest ---------------------------------------------------
 
@@ -157,7 +161,8 @@ void write_manifest(const RunState& r) {
   j["granflow_run_manifest"] = 1;
   j["folders"] = r.dirs;
   j["files"] = r.files;
-  write_bytes_atomic((r.root / kManifest).string(), j.dump(1) + "\n");
+  const std::string text = j.dump(1) + "\n";
+  write_bytes_atomic((r.root / kManifest).string(), text.data(), text.size(), false);
 }
 
 void add_file(RunState& r, const std::string& rel) {
@@ -293,7 +298,8 @@ void commit_temp_file(const std::string& tmp, const std::string& path) {
 void write_file_atomic(const std::string& path, const std::function<void(std::ostream&)>& fill) {
   std::ostringstream os(std::ios::binary);
   fill(os);  // an exception here leaves nothing behind: no file is created before the text exists
-  write_bytes_atomic(path, os.str());
+  const std::string text = os.str();
+  write_bytes_atomic(path, text.data(), text.size(), false);
   record_output(path);
 }
 

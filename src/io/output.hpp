@@ -29,6 +29,10 @@ void write_json_atomic(const std::string& path, const Json& j);
 
 // Renames a finished temporary file (e.g. an HDF5 file written by the HDF5 library) into place.
 void commit_temp_file(const std::string& tmp, const std::string& path);
+// Writes `size` bytes to a fresh temporary (create_temp_file), checks every write, the fsync (with
+// `sync`) and the close, and renames it onto `path`; the temporary is removed on failure. Does not
+// record the file in the run manifest (commit_temp_file and write_file_atomic do).
+void write_bytes_atomic(const std::string& path, const void* data, std::size_t size, bool sync);
 std::string temp_name(const std::string& path);
 // Creates `tmp` for writing (O_CREAT | O_EXCL | O_NOFOLLOW, mode 0644; a stale regular file of
 // that name is replaced, anything else is refused) and returns the descriptor. Throws OutputError.

@@ -13,7 +13,7 @@
 // - a restart on the same rank count keeps the earlier outputs' piece meshes, and refuses a
 //   different partition, which would have to replace them.
 // ParaView 5.11 (Debian python3-paraview, Xdmf3ReaderS + MergeBlocks) was checked by hand to open
-// these indexes as one dataset of the 1-rank cell and point counts (README, MPI section).
+// these indexes as one dataset of the 1-rank cell and point counts (src/README.md, MPI section).
 #include <gtest/gtest.h>
 #include <hdf5.h>
 

@@ -236,7 +236,7 @@ TYPED_TEST(Transport, MeasuredOrderOfAccuracy) {
 TYPED_TEST(Transport, SolidBodyRotationReturnsTheBlob) {
   using E = TypeParam;
   using M = MemOf<E>;
-  // Cosine bell of radius 0.15 at (0.5, 0.75), one revolution. Documented bounds (README):
+  // Cosine bell of radius 0.15 at (0.5, 0.75), one revolution. Documented bounds (tests/README.md):
   // relative L1 error < 0.26 at 64^2 and < 0.09 at 128^2 with MUSCL/van Leer/SSP-RK2, CFL 0.8
   // (measured 0.236 and 0.073: the bell spans only ~10 and ~19 cells across).
   auto bell = [](Real x, Real y, int) {

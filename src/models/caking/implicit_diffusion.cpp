@@ -124,7 +124,7 @@ SolveStats ImplicitDiffusion::solve(const Exec& exec, const ConstScalarField& ca
     exec.fence();
     return st;
   }
-  // Jacobi-preconditioned CG (the preconditioner choice: README, "Bag model solver").
+  // Jacobi-preconditioned CG (the preconditioner choice: cases/README.md, bag storage solver).
   // r = b - A u, z = D^-1 r, p = z
   Kokkos::deep_copy(exec, r_, rhs_);
   linalg::spmv(exec, -1.0, A, u, 1.0, r_);
