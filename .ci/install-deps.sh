@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: BSD-3-Clause
 # Installs granflow's Debian build and run dependencies when any is missing (needs root or sudo).
 set -euo pipefail
 pkgs=(build-essential cmake ninja-build pkg-config

@@ -1,4 +1,5 @@
 #!/usr/bin/env python3
+# SPDX-License-Identifier: BSD-3-Clause
 """report.html for a process-chain run: runs each stage's figure script, then writes one
 self-contained HTML page (relative images, no network resources) that sets granflow's results
 beside what the paper reports (Christakis et al. §3, Figures 2-5), with units, tolerances and a status

@@ -1,4 +1,5 @@
 #!/usr/bin/env python3
+# SPDX-License-Identifier: BSD-3-Clause
 """Figure 5 of the paper for a bag_storage run: profiles along the strip of (a) temperature,
 (b) solids moisture content and (c) caking strength at the output times.
 

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 """Figures of a bin_discharge run: outlet composition against the discharged mass with the fill's
 axis, mean and wall compositions (paper Figure 3), and the material/air, flow/no-flow and fines
 fraction fields at 2, 30 and 60 s (paper Figure 2).

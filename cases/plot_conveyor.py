@@ -1,4 +1,5 @@
 #!/usr/bin/env python3
+# SPDX-License-Identifier: BSD-3-Clause
 """Figures of a pneumatic_conveyor run (the paper's Figure 4): writes
 <out_dir>/figures/psd_after_bends.png (size distribution at the inlet and after each bend) and
 <out_dir>/figures/velocities.png (air and particle velocities along the line) and

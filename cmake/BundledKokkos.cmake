@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 # Builds Kokkos and Kokkos Kernels 4.6.01 from source with the project (FetchContent) and exposes
 # them as granflow::kokkos / granflow::kokkoskernels, the targets the rest of the build links.
 # Used only with -DGRANFLOW_BUILD_KOKKOS=ON (presets `openmp`, `cuda`); the default build finds

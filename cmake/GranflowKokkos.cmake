@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 # Finds Kokkos and Kokkos Kernels and exposes them as granflow::kokkos / granflow::kokkoskernels.
 #
 # Debian's libtrilinos-kokkos-dev (Kokkos 3.4.1, TriBITS export) ships a Kokkos::kokkos target

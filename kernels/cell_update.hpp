@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Cell update by deterministic gather through the CSR cell->face map: each cell sums its own
 // faces' fluxes in a fixed order, so results are bitwise reproducible and need no atomics.
 #pragma once

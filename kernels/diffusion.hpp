@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Face-based implicit diffusion on the unstructured FV mesh: two-point face conductances
 // (series resistances, exact at region interfaces), boundary coefficients per patch, the CSR
 // graph of the cell matrix (built once), row assembly without atomics (each row gathers over its

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Segregation drift as pairwise, volume-neutral exchange fluxes between size classes
 // (src/README.md): percolation along gravity, shear-induced segregation up the shear-rate gradient, and
 // diffusion down concentration gradients. Written per interior face so that sum_k G(f,k) = 0

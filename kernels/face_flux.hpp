@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Face fluxes of the size-class fractions carried by the bulk volumetric face flux U (m^3/s,
 // positive from owner to neighbour): first-order upwind or MUSCL with a TVD limiter in the
 // unstructured r-factor form r = 2 grad(q_C).d_CD / (q_D - q_C) - 1 (reduces to the classic

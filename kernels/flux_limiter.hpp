@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Bound-preserving flux limiting for one forward-Euler (sub)step of the fraction transport:
 // 0 <= f_i and sum_i f_i <= phi_max are kept by scaling face fluxes, never by clipping values.
 //  - positivity: beta(c,k) scales what class k may take out of cell c through bulk fluxes so the

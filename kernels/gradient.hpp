@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Cell gradients of multi-class fields: Green–Gauss (linear face interpolation) and weighted
 // least squares. Both gather over each cell's faces (no atomics). Boundary faces act as
 // zero-gradient: Green–Gauss uses the owner value there, least squares adds the face as a

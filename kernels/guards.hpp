@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // One fused reduction that checks a (cell, class) fraction field every step: the first NaN/Inf,
 // the most negative value and the most overfull cell (sum over classes above phi_max), each with
 // its cell and class, so the caller can report field, cell, position and time.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Kernels of the kinematic bulk-flow model of a flat-bottomed bin in core flow (src/README.md,
 // level 1). Gravity is along -z and the bin axis is the z axis (x = y = 0), as for every bin mesh
 // the framework generates or reads; the mesh is layered (every cell has a neighbour straight above
@@ -25,6 +26,7 @@
 
 #include <vector>
 
+#include "core/constants.hpp"
 #include "kernels/mesh_views.hpp"
 
 namespace granflow::kernels {
@@ -48,7 +50,7 @@ KOKKOS_INLINE_FUNCTION Real nt_spread(const NTParams& p, Real z) {
 KOKKOS_INLINE_FUNCTION void nt_velocity(const NTParams& p, Real x, Real y, Real z, Real u[3]) {
   const Real s = nt_spread(p, z);
   const Real r2 = x * x + y * y;
-  const Real w = p.Q / (3.14159265358979323846 * s) * math::exp(-r2 / s);
+  const Real w = p.Q / (kPi * s) * math::exp(-r2 / s);
   const Real B = p.B0 + p.B1 * (z > 0 ? z : 0.0);
   const Real ur_over_r = -2.0 * B * w / s;  // B dw/dr / r
   u[0] = ur_over_r * x;

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The read-only mesh Views a kernel needs, bundled so kernels do not depend on core/mesh.hpp.
 #pragma once
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Population-balance kernels: apply lower-triangular breakage operators X to mass (or volume)
 // by class over a set of items (cells, pipe stations or sweep scenarios), m_out = X m_in, and the
 // breakage source S = r (X - I) m used as S_i in the transport equation. Pure functions of Views.

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 # Benchmarks: each prints a rate and its ratio to a limit measured in the same run. A tiny mode
 # of each runs in ctest (label perf) so they never rot.
 file(GLOB _benches CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/bench_*.cpp)

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Benchmark-only variant of the cell update: fluxes scattered from faces with atomics. Its sums
 // depend on thread order, so the solver never uses it; perf/ compares it with the gather.
 #pragma once

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // bag_storage benchmark: wall time per simulated day for the paper strip at the default
 // resolution (125 cells), at 10x cells (1250), and for a 2D quarter cross-section of >= 100k cells
 // (320 x 320), with outputs off. Rate: cell-steps/s and the effective memory bandwidth of the CG

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // One bin time step (kinematic bulk flow: surface, channel and budgets + segregation drift + transport)
 // on the paper wedge at three mesh sizes: cells/s and the scaling with cell count. `--tiny` runs
 // small meshes for a few steps (ctest). The ratio printed is cells/s against a plain copy of the

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Shared pieces of the perf/ drivers: wall-clock timing with fences on both sides, and the STREAM
 // triad bandwidth of this machine measured in the same process (the limit every rate is compared to).
 #pragma once

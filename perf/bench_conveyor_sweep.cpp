@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Design-sweep throughput of the conveyor line march: scenarios/s for 1e4 scenarios (air flow x
 // solids rate) on the paper's pipeline, one scenario per thread in one parallel_for, the cost per
 // scenario-element, and the ratio to a limit measured in the same run: the time the same number
@@ -11,6 +12,7 @@
 #include <cstring>
 #include <filesystem>
 
+#include "core/constants.hpp"
 #include "models/breakage/impact_table.hpp"
 #include "models/conveying/line_runner.hpp"
 
@@ -19,7 +21,6 @@ using namespace granflow::conveying;
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 
 LineSpec paper_line() {
   LineSpec s;

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Kernel launch cost: wall time of one parallel_for (y = y + a x) and one parallel_reduce (x . y,
 // returned to the host) over n cells, n = 40 (the extremes table's bag strip) up to 1e6, on the
 // default execution space and, where Kokkos::Serial is enabled and can read the default memory

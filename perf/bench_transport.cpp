@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Transport-step benchmark on a 3D hex box (>= 1M cells, 5 classes by default): cell updates/s,
 // effective bytes/s (each View read or written counted once per step) and the ratio to the STREAM
 // triad bandwidth measured in the same run; the minimal flux+gather pair, the full bounded step

@@ -1,4 +1,5 @@
 #!/usr/bin/env python3
+# SPDX-License-Identifier: BSD-3-Clause
 """Resolution study of a bin case: runs it at several wedge resolutions and prints, per mesh,
 the step count (and its ratio to the previous mesh's: 2 per halving is a step set by the bulk
 CFL), the discharge time, the stagnant cone, the outlet fines per tenth of the discharged mass,

@@ -1,4 +1,5 @@
 #!/usr/bin/env python3
+# SPDX-License-Identifier: BSD-3-Clause
 """Backend comparison (issue 7): runs the same perf/ benchmarks from every granflow build given
 and prints one table per benchmark, a column group per build.
 

@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: BSD-3-Clause
 # CUDA compile check (not in CI: a full build takes ~20 min on 2 cores). Builds Kokkos and Kokkos
 # Kernels 4.6.01 from source through the same FetchContent path as the `openmp` preset
 # (cmake/BundledKokkos.cmake), with Kokkos_ENABLE_CUDA=ON and Kokkos_ARCH_<ARCH>=ON, and granflow

@@ -1,4 +1,5 @@
 #!/usr/bin/env python3
+# SPDX-License-Identifier: BSD-3-Clause
 """Strong and weak MPI scaling of the domain-decomposed scenes (issue 7), measured on this
 machine with the real binary under `mpiexec -n R`, with no output inside the time loop:
 

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 # One executable per test file; its folder (unit, physics, regression, mpi) is its ctest label.
 find_package(GTest REQUIRED)
 include(GoogleTest)

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The per-backend test list: every Kokkos execution space this build has (core/exec_spaces.hpp),
 // as a GoogleTest type list. A per-backend suite is
 //   template <class E> struct Transport : ::testing::Test {};

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // GoogleTest entry point that brackets all tests with Kokkos::initialize/finalize.
 #include <Kokkos_Core.hpp>
 #include <gtest/gtest.h>

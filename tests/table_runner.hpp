@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Shared by the table-driven tests (tests/data/hostile_inputs.yaml, tests/data/extremes.yaml):
 // base cases, the edits a row applies to one, a scratch folder that can resolve the case's
 // relative paths, and running the real binary with a time limit. Header-only; test sources only.

@@ -1,4 +1,5 @@
 #!/usr/bin/env python3
+# SPDX-License-Identifier: BSD-3-Clause
 """Generates cases/data/friable_impact_tests.csv: an ILLUSTRATIVE (synthetic) impact-test table
 for a very friable material, in the form a rotating-disc degradation tester gives (90 deg single
 particle impacts, one narrow feed class per test, product sieved into the case's five classes).

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 # Applied to the unpacked Kokkos 4.6.01 tree (PATCH_COMMAND, only when Kokkos_ENABLE_CUDA is on):
 # CUDA 13 changed three runtime signatures that Kokkos' Cuda instance wrappers call.
 #   cudaGraphAddDependencies: a cudaGraphEdgeData* argument before the count;

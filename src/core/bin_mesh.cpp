@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The bin generators: the axisymmetric wedge and the 3D O-grid cylinder, both with a node ring at
 // the orifice radius, fed to the unstructured builder through a boundary classifier.
 #include "core/bin_mesh.hpp"
@@ -6,13 +7,13 @@
 #include <cmath>
 #include <string>
 
+#include "core/constants.hpp"
 #include "core/error.hpp"
 
 namespace granflow {
 
 namespace {
 
-constexpr Real kPi = 3.14159265358979323846;
 
 void require(bool ok, const char* gen, const std::string& what) {
   if (!ok) throw MeshError(std::string(gen) + ": " + what);

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Mesh sources for the flat-bottomed cylindrical bin with a central orifice (src/README.md): the
 // axisymmetric wedge (hexes, prisms on the axis) and the full 3D O-grid (all hexes).
 #pragma once

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Flat byte strings of trivially copyable values, vectors, strings and contiguous host Views, for
 // state that one MPI rank sends another (a rank's local mesh, a checkpoint's scalar entries).
 // Both ends run the same binary, so values travel in native representation.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // World communicator wrapper; MPI calls only when compiled in and initialised.
 #include "core/comm.hpp"
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The process group a run is split over: MPI_COMM_WORLD when the binary was started by an MPI
 // launcher (mpirun/mpiexec/srun) in a build with GRANFLOW_ENABLE_MPI, otherwise one rank and
 // every operation is the identity. No MPI header leaks from here: callers stay MPI-agnostic.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Compensated (Neumaier) summation for monitors and summaries: a plain sum of N terms carries a
 // rounding error that grows with N and depends on the order of the additions, so the same sum
 // over 2 M cells split over 1 or 2 ranks differs by ~1e-12 relative. A running compensation term

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Error types that say what failed and where: input (file, key path, allowed range), mesh
 // (file, cell), numerical trouble (field, cell, position, time). All derive from granflow::Error.
 #pragma once

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The Kokkos execution spaces this build has, as one list: the models the per-backend tests run
 // on every space (tests/backends.hpp) are explicitly instantiated for each of these, and the
 // tests take their type list from here. Serial only in Debian's Kokkos 3.4 build; Serial and

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Structured generators that feed the unstructured builder.
 #include "core/generators.hpp"
 

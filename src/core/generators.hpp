@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Mesh generators: 1D line, 2D/3D boxes (all as hexahedra; lower-dimensional meshes are one cell
 // thick with "front"/"back" style patches), plus the bin geometries (wedge, full 3D cylinder).
 #pragma once

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Gmsh .msh 4.1 ASCII reader: a bounds-checked tokenizer that knows line numbers, then one parser
 // per section ($MeshFormat, $PhysicalNames, $Entities, $Nodes, $Elements); others are skipped.
 #include "core/gmsh_reader.hpp"

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Reader for Gmsh .msh 4.1 ASCII meshes: first-order tets, hexes, prisms and pyramids as cells;
 // triangles and quads on physical surfaces as named boundary patches; physical volumes as regions.
 #pragma once

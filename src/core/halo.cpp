@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Halo send/receive lists and the non-blocking point-to-point part of the exchange.
 #include "core/halo.hpp"
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Halo exchange of cell fields between ranks: each rank sends the owned cells that are ghosts on
 // a neighbour rank and receives its own ghost cells [n_owned, n_local). Both sides list a
 // neighbour's cells in ascending global id, so no index lists travel at run time.

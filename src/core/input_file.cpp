@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Bounded, non-blocking reads of input files (see input_file.hpp).
 #include "core/input_file.hpp"
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The one reader of input files (case, material, process-chain stage, impact table, mesh): opens
 // without blocking (a FIFO cannot hang the run), refuses anything that is not a regular file
 // (folder, FIFO, device, socket; a symlink counts as what it points to), and checks the size

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Mesh construction: face matching, orientation, geometry, patches and the device CSR map.
 #include "core/mesh.hpp"
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The face-based unstructured finite-volume mesh (src/README.md): device Views for geometry and
 // connectivity, the CSR cell->face map with signs, named boundary patches as contiguous face
 // ranges, and the host-side node connectivity needed for output.

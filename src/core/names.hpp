@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Names that become part of output files: size-class names (field names, HDF5 dataset paths,
 // CSV column headers, XDMF attributes) and boundary patch / region names (case keys, Gmsh
 // physical names). One documented rule (README, "Case files"), so no name can add a path

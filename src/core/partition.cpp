@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Cell partition (METIS or blocks) and extraction of one rank's local mesh from the global one.
 #include "core/partition.hpp"
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Domain decomposition of a built (global) mesh: a cell partition (METIS k-way on the cell graph
 // through interior faces, or contiguous blocks of the global numbering) and the local mesh of one
 // rank: its owned cells, one layer of ghost cells (face neighbours of owned cells owned elsewhere),

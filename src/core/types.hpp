@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The one header that names a Kokkos backend: execution/memory spaces, layouts, View aliases,
 // labels, and device-callable math that works on Kokkos 3.4 (Experimental::) and 4.x.
 #pragma once

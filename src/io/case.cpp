@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Case-file cursor, overrides, resolved copy and unknown-key detection.
 #include "io/case.hpp"
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Case files: YAML (SI units) read through a validating cursor that records every key asked
 // for, fills documented defaults into a resolved copy, and rejects what was never asked for
 // with a "did you mean" hint. Every error names the file, the key path and the allowed range.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Checkpoint files (HDF5 C API), the checksum, the keep-K rotation and the signal flag.
 #include "io/checkpoint.hpp"
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Checkpoint/restart and SIGINT/SIGTERM handling for scenes with a time loop.
 //
 // A checkpoint is one HDF5 file <out>/checkpoints/checkpoint_<step>.h5 holding the scene name, a

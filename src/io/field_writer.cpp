@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // HDF5 (C API) field files and the XDMF time-series index.
 #include "io/field_writer.hpp"
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // HDF5 cell fields + one XDMF file that ParaView opens as a time series on the unstructured
 // mesh. The mesh goes once into mesh.h5; each output time is fields_NNNNNN.h5 holding every
 // field, the simulated time and the resolved case (or, for a decomposed run that asks for it,

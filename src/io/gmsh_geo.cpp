@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // gmsh .geo -> MeshSource through the gmsh CLI in a private temporary folder.
 #include "io/gmsh_geo.hpp"
 

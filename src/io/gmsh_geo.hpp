@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Meshing a Gmsh .geo script with the gmsh command-line program at run time, into a private
 // temporary folder that is removed again whatever happens. A .geo file is a program: unless the
 // case trusts it (mesh.geo_trusted), scripts that run programs, read or write other files or set

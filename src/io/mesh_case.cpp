@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Mesh section parsing and the memory estimate.
 #include "io/mesh_case.hpp"
 

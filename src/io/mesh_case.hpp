@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The `mesh:` section of a case: which generator or file, its parameters, and an estimate of
 // the cell count made before anything is allocated (so a huge request is refused up front).
 #pragma once

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Atomic writes, the run folder (boundary and manifest), and the monitor table.
 #include "io/output.hpp"
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Output folder handling and atomic file writes (temp file + rename): an interrupted run never
 // leaves a half-written file under its final name. Also the CSV monitor table and summary.json.
 //

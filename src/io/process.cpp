@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // External programs through fork + execve with an argument vector, limits and a time-out.
 #include "io/process.hpp"
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Starting an external program (the gmsh mesher, the figure scripts) without a shell: an argument
 // vector passed to execve unchanged, in its own process group, with a wall-clock limit, limits on
 // address space and file size, stdin from /dev/null and its output captured. Nothing here ever

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Progress line on stderr.
 #include "io/progress.hpp"
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // One updating progress line (simulated time, dt, steps/s, ETA) for runs longer than a few
 // seconds; silent on short runs and when stderr is not a terminal unless forced.
 #pragma once

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Kokkos Kernels sparse and BLAS-1 calls on a given execution space instance, for Kokkos Kernels
 // 3.4 (Debian's) and 4.x. Needs granflow::kokkoskernels (granflow_models links it).
 //

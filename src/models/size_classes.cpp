@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Size class list parsing.
 #include "models/size_classes.hpp"
 

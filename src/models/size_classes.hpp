@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Size classes of a mixture, as read from the case's `classes:` list.
 #pragma once
 

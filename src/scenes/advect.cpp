@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The transport scene: blobs of size-class fractions advected by a prescribed velocity field.
 #include "scenes/advect.hpp"
 
@@ -10,6 +11,7 @@
 
 #include "core/comm.hpp"
 #include "core/compensated_sum.hpp"
+#include "core/constants.hpp"
 #include "core/error.hpp"
 #include "core/halo.hpp"
 #include "core/partition.hpp"
@@ -19,6 +21,7 @@
 #include "models/size_classes.hpp"
 #include "kernels/cell_update.hpp"
 #include "models/transport/transport.hpp"
+#include "scenes/time_loop.hpp"
 
 namespace granflow {
 
@@ -122,42 +125,68 @@ class AdvectScene : public Scene {
   }
 
   Json run(const RunContext& ctx) override {
-    const int nk = static_cast<int>(classes_.size());
-    const Mesh& m = *mesh_;
     const Comm& comm = Comm::world();
-    Transport tr(m, nk, topt_, bcs_, false);
-    if (comm.parallel()) tr.set_parallel(&comm, &halo_, &dec_);
-    CellField q(GF_LABEL("fractions"), m.n_local, nk);
-    set_initial(q, 0.0);
-    Transport::Bounds seen = tr.check(q, 0.0, "f");
-    auto track = [&seen](const Transport::Bounds& b) {
-      seen.min_fraction = std::min(seen.min_fraction, b.min_fraction);
-      seen.max_packing = std::max(seen.max_packing, b.max_packing);
-    };
-    ScalarField U(GF_LABEL("bulk_face_flux"), m.n_faces);
-    fill_face_flux(m, vel_, U);
+    Loop loop(*this, ctx, comm);
+    const TimeLoopResult r = run_time_loop(ctx, {checkpoint_setup(ctx), "advect", t_end_, max_steps_, &comm}, loop);
+    return summary(loop, r);
+  }
 
-    // Output (see FieldFiles): by default the owned cells of every rank gathered to rank 0 in global
-    // order, written there on the global mesh, so the files are those of a 1-rank run whatever the
-    // rank count; with --field-files per-rank every rank writes its own piece.
-    FieldWriter fw(ctx.out_dir, m, global_mesh_.get(), ctx.resolved_case, comm, dec_, ctx.field_files);
-    if (ctx.field_files == FieldFiles::PerRank) global_mesh_.reset();  // no gather: rank 0 needs only its piece
-    std::vector<std::string> cols{"time_s", "step", "dt_s"};
-    for (const auto& c : classes_) cols.push_back("volume_" + c.name + "_m3");
-    for (const auto& c : classes_) cols.push_back("outflow_" + c.name + "_m3");
-    cols.push_back("balance_rel_error");
-    MonitorTable mon(comm.root() ? join_path(ctx.out_dir, "monitors.csv") : std::string(), cols);
-
-    std::vector<double> v0 = tr.class_volumes(q);  // balance reference: the initial volumes
-    double v0_total = 0;
-    for (double x : v0) v0_total += x;
-    double worst_balance = 0;
-    auto record = [&](double t, long step, double dt) {
-      const auto v = tr.class_volumes(q);
-      std::vector<double> row{t, static_cast<double>(step), dt};
+ private:
+  // The state of one run's time loop (run_time_loop drives it): the fractions, the transport, the
+  // outputs, and the balance and bounds seen so far.
+  struct Loop final : TimeStepped {
+    Loop(AdvectScene& scene, const RunContext& ctx, const Comm& comm_)
+        : sc(scene),
+          m(*scene.mesh_),
+          comm(comm_),
+          nk(static_cast<int>(scene.classes_.size())),
+          tr(m, nk, scene.topt_, scene.bcs_, false),
+          q(GF_LABEL("fractions"), m.n_local, nk),
+          U(GF_LABEL("bulk_face_flux"), m.n_faces),
+          mon(comm.root() ? join_path(ctx.out_dir, "monitors.csv") : std::string(), columns(scene.classes_)) {
+      if (comm.parallel()) tr.set_parallel(&comm, &sc.halo_, &sc.dec_);
+      sc.set_initial(q, 0.0);
+      seen = tr.check(q, 0.0, "f");
+      fill_face_flux(m, sc.vel_, U);
+      // Output (see FieldFiles): by default the owned cells of every rank gathered to rank 0 in
+      // global order, written there on the global mesh, so the files are those of a 1-rank run
+      // whatever the rank count; with --field-files per-rank every rank writes its own piece.
+      fw = FieldWriter(ctx.out_dir, m, sc.global_mesh_.get(), ctx.resolved_case, comm, sc.dec_, ctx.field_files);
+      if (ctx.field_files == FieldFiles::PerRank) sc.global_mesh_.reset();  // rank 0 needs only its piece
+      v0 = tr.class_volumes(q);  // balance reference: the initial volumes
+      set_total();
+      dt_cfl = tr.stable_dt(U);
+      next_out = sc.out_dt_;
+      // Test hook: GRANFLOW_TEST_INJECT_NAN_STEP=N puts a NaN into class 0 of the middle cell
+      // (global id n/2, on the rank that owns it) after step N, so the guard -> diagnostic dump ->
+      // exit 3 path can be tested end to end, on one rank or several.
+      const char* inject = std::getenv("GRANFLOW_TEST_INJECT_NAN_STEP");
+      inject_step = inject ? std::atol(inject) : -1;
+      for (Index c = 0; inject_step >= 0 && c < m.n_owned; ++c)
+        if (sc.dec_.cell_gid[static_cast<std::size_t>(c)] == sc.dec_.n_global_cells / 2) inject_cell = c;
+    }
+    static std::vector<std::string> columns(const std::vector<SizeClass>& classes) {
+      std::vector<std::string> cols{"time_s", "step", "dt_s"};
+      for (const auto& c : classes) cols.push_back("volume_" + c.name + "_m3");
+      for (const auto& c : classes) cols.push_back("outflow_" + c.name + "_m3");
+      cols.push_back("balance_rel_error");
+      return cols;
+    }
+    void set_total() {
+      v0_total = 0;
+      for (double x : v0) v0_total += x;
+    }
+    std::vector<double> outflow() const {
       std::vector<double> out(nk, 0.0);
       for (const auto& p : tr.boundary_outflow())
         for (int k = 0; k < nk; ++k) out[k] += p[k];
+      return out;
+    }
+    // One monitor row and one field output (collective).
+    void record(double t, long step, double dt) {
+      const auto v = tr.class_volumes(q);
+      std::vector<double> row{t, static_cast<double>(step), dt};
+      const std::vector<double> out = outflow();
       double err = 0;
       for (int k = 0; k < nk; ++k) err = std::max(err, std::fabs(v[k] - v0[k] + out[k]) / std::max(v0_total, 1e-300));
       worst_balance = std::max(worst_balance, err);
@@ -165,94 +194,85 @@ class AdvectScene : public Scene {
       row.insert(row.end(), out.begin(), out.end());
       row.push_back(err);
       mon.add_row(row);
-      auto fields = to_host("f", q, m.n_owned, class_names(classes_));
+      auto fields = to_host("f", q, m.n_owned, class_names(sc.classes_));
       HostField phi{"phi", std::vector<double>(m.n_owned, 0.0)};
       for (const auto& f : fields)
         for (Index c = 0; c < m.n_owned; ++c) phi.values[c] += f.values[c];
       fields.push_back(phi);
-      fw.write(t, fields);  // collective
-    };
-
-    const double dt_cfl = tr.stable_dt(U);
-    Progress prog("advect", t_end_, ctx.progress);
-    double t = 0, next_out = out_dt_;
-    long step = 0;
-    double dt = dt_cfl;
-    // Checkpoints: everything the remaining steps and outputs depend on (dt follows from t,
-    // next_out and the fixed CFL step, so the continued dt sequence is the uninterrupted one).
-    // On several ranks the checkpoint is the 1-rank one (fractions gathered in global cell order;
-    // the scalars, v0 and the transport's outflow sums are the same on every rank), so a run
-    // restarts on any rank count; monitors and the output history live on rank 0.
-    Checkpointer ck(checkpoint_setup(ctx));
-    auto save = [&](CheckpointState& s) {
+      fw.write(t, fields);
+    }
+    void start() override { record(0.0, 0, 0.0); }
+    // Everything the remaining steps and outputs depend on (dt follows from t, next_out and the
+    // fixed CFL step, so the continued dt sequence is the uninterrupted one). On several ranks the
+    // checkpoint is the 1-rank one (fractions gathered in global cell order; the scalars, v0 and
+    // the transport's outflow sums are the same on every rank), so a run restarts on any rank
+    // count; monitors and the output history live on rank 0.
+    void save(CheckpointState& s) override {
       s.put("next_out", next_out);
       s.put("worst_balance", worst_balance);
       s.put("initial_class_volumes", v0);
-      s.put_cells("fractions", q, dec_, comm);
+      s.put_cells("fractions", q, sc.dec_, comm);
       tr.save(s, "transport.");
       if (comm.root()) {
         save_monitors(s, mon);
         save_field_history(s, fw);
       }
-    };
-    if (auto c = ck.restore()) {
-      step = c->step;
-      t = c->time;
-      next_out = c->state.real("next_out");
-      worst_balance = c->state.real("worst_balance");
-      v0 = c->state.reals("initial_class_volumes");
-      if (static_cast<int>(v0.size()) != nk) throw InputError(c->path + ": checkpoint has another number of classes");
-      v0_total = 0;
-      for (double x : v0) v0_total += x;
-      c->state.get_cells("fractions", q, dec_, comm);
-      tr.restore(c->state, "transport.");
-      if (comm.root()) restore_monitors(c->state, mon);
-      restore_field_history(c->state, fw);  // collective (the history is rank 0's, read on every rank)
-    } else {
-      record(0.0, 0, 0.0);
     }
-    // Test hook: GRANFLOW_TEST_INJECT_NAN_STEP=N puts a NaN into class 0 of the middle cell (global
-    // id n/2, on the rank that owns it) after step N, so the guard -> diagnostic dump -> exit 3
-    // path can be tested end to end, on one rank or several.
-    const char* inject = std::getenv("GRANFLOW_TEST_INJECT_NAN_STEP");
-    const long inject_step = inject ? std::atol(inject) : -1;
-    Index inject_cell = -1;
-    for (Index c = 0; inject_step >= 0 && c < m.n_owned; ++c)
-      if (dec_.cell_gid[static_cast<std::size_t>(c)] == dec_.n_global_cells / 2) inject_cell = c;
-    // Time-loop wall time (for perf/mpi_scaling.py): from a barrier to the slowest rank's end.
-    comm.barrier();
-    const auto loop_t0 = std::chrono::steady_clock::now();
-    const long loop_step0 = step;
-    try {
-      while (t < t_end_ * (1 - 1e-12)) {
-        if (step >= max_steps_) throw NumericalError("advect: max_steps reached before end_s");
-        dt = std::min(dt_cfl, std::min(next_out, t_end_) - t);
-        tr.step(q, U, dt);
-        t += dt;
-        ++step;
-        if (step == inject_step && inject_cell >= 0)
-          Kokkos::deep_copy(Kokkos::subview(q, inject_cell, 0), std::numeric_limits<Real>::quiet_NaN());
-        track(tr.check(q, t, "f"));
-        prog.update(t, dt, step);
-        if (t >= next_out * (1 - 1e-12) || t >= t_end_ * (1 - 1e-12)) {
-          record(t, step, dt);
-          next_out += out_dt_;
-        }
-        ck.end_of_step(step, t, save);
+    void restore(const CheckpointState& s, const std::string& path) override {
+      next_out = s.real("next_out");
+      worst_balance = s.real("worst_balance");
+      v0 = s.reals("initial_class_volumes");
+      if (static_cast<int>(v0.size()) != nk) throw InputError(path + ": checkpoint has another number of classes");
+      set_total();
+      s.get_cells("fractions", q, sc.dec_, comm);
+      tr.restore(s, "transport.");
+      if (comm.root()) restore_monitors(s, mon);
+      restore_field_history(s, fw);  // collective (the history is rank 0's, read on every rank)
+    }
+    bool more(double t) const override { return t < sc.t_end_ * (1 - kTimeRelTol); }
+    double advance(double t, long step) override {
+      const double dt = std::min(dt_cfl, std::min(next_out, sc.t_end_) - t);
+      tr.step(q, U, dt);
+      if (step + 1 == inject_step && inject_cell >= 0)
+        Kokkos::deep_copy(Kokkos::subview(q, inject_cell, 0), std::numeric_limits<Real>::quiet_NaN());
+      return t + dt;
+    }
+    bool after_step(double t, long step, double dt) override {
+      const Transport::Bounds b = tr.check(q, t, "f");
+      seen.min_fraction = std::min(seen.min_fraction, b.min_fraction);
+      seen.max_packing = std::max(seen.max_packing, b.max_packing);
+      if (t >= next_out * (1 - kTimeRelTol) || t >= sc.t_end_ * (1 - kTimeRelTol)) {
+        record(t, step, dt);
+        next_out += sc.out_dt_;
       }
-    } catch (const NumericalError& e) {
-      // Collective: the guard's failure is raised on every rank alike.
-      ck.write_diagnostic(step, t, save, e.what());
-      throw;
+      return true;
     }
-    prog.finish();
-    const double loop_wall_s =
-        comm.max(std::chrono::duration<double>(std::chrono::steady_clock::now() - loop_t0).count());
 
-    // Error against the exact solution (blobs carried by the velocity field without diffusion).
+    AdvectScene& sc;
+    const Mesh& m;
+    const Comm& comm;
+    int nk;
+    Transport tr;
+    CellField q;
+    ScalarField U;
+    FieldWriter fw;
+    MonitorTable mon;
+    Transport::Bounds seen;
+    std::vector<double> v0;
+    double v0_total = 0, worst_balance = 0, next_out = 0, dt_cfl = 0;
+    long inject_step = -1;
+    Index inject_cell = -1;
+  };
+
+  // The summary: the error against the exact solution (blobs carried by the velocity field
+  // without diffusion), the balance, bounds and cost of the run.
+  Json summary(Loop& lp, const TimeLoopResult& r) const {
+    const Mesh& m = *mesh_;
+    const Comm& comm = lp.comm;
+    const int nk = lp.nk;
     CellField exact(GF_LABEL("exact_fractions"), m.n_local, nk);
-    set_initial(exact, t);
-    auto hq = Kokkos::create_mirror_view_and_copy(HostMemSpace(), q);
+    set_initial(exact, r.t);
+    auto hq = Kokkos::create_mirror_view_and_copy(HostMemSpace(), lp.q);
     auto he = Kokkos::create_mirror_view_and_copy(HostMemSpace(), exact);
     CompensatedSum l1_acc, ref_acc;
     for (Index c = 0; c < m.n_owned; ++c)
@@ -266,40 +286,32 @@ class AdvectScene : public Scene {
       l1 = sums[0];
       l1_ref = sums[1];
     }
-    const double bytes_per_cell = comm.max(static_cast<double>(m.device_bytes() + tr.device_bytes() +
-                                                               q.span() * sizeof(Real) + U.span() * sizeof(Real)) /
+    const double bytes_per_cell = comm.max(static_cast<double>(m.device_bytes() + lp.tr.device_bytes() +
+                                                               lp.q.span() * sizeof(Real) + lp.U.span() * sizeof(Real)) /
                                            m.n_owned);
     Json s;
     s["cells"] = dec_.n_global_cells;
-    s["steps"] = step;
-    s["mass_balance_rel_error"] = worst_balance;
+    s["steps"] = r.steps;
+    s["mass_balance_rel_error"] = lp.worst_balance;
     s["l1_error_vs_exact"] = l1_ref > 0 ? l1 / l1_ref : 0.0;
     s["memory_bytes_per_cell"] = bytes_per_cell;  // the largest over the ranks
-    s["final_time_s"] = t;
+    s["final_time_s"] = r.t;
     // Time loop only (no mesh build, partition or initial output; outputs inside the loop count).
-    s["time_loop_wall_s"] = loop_wall_s;
-    s["cell_steps_per_s"] = loop_wall_s > 0 ? static_cast<double>(dec_.n_global_cells) *
-                                                  static_cast<double>(step - loop_step0) / loop_wall_s
-                                            : 0.0;
+    s["time_loop_wall_s"] = r.loop_wall_s;
+    s["cell_steps_per_s"] = r.loop_wall_s > 0 ? static_cast<double>(dec_.n_global_cells) *
+                                                    static_cast<double>(r.steps_this_run) / r.loop_wall_s
+                                              : 0.0;
     // Extremes over every step (the guard refuses f < -1e-12 or a packing above phi_max).
-    s["min_fraction_seen"] = seen.min_fraction;
-    s["max_packing_seen"] = seen.max_packing;
+    s["min_fraction_seen"] = lp.seen.min_fraction;
+    s["max_packing_seen"] = lp.seen.max_packing;
     s["phi_max"] = topt_.phi_max;
-    s["limited_stages"] = tr.limited_stages();  // stages in which the bound-preserving limiter acted
+    s["limited_stages"] = lp.tr.limited_stages();  // stages in which the bound-preserving limiter acted
     // Final monitors at full precision (monitors.csv has 12 digits): the class volumes and the
     // boundary outflows summed over patches.
-    {
-      const auto v = tr.class_volumes(q);
-      std::vector<double> out(nk, 0.0);
-      for (const auto& p : tr.boundary_outflow())
-        for (int k = 0; k < nk; ++k) out[k] += p[k];
-      s["final_class_volumes_m3"] = v;
-      s["final_boundary_outflow_m3"] = out;
-    }
+    s["final_class_volumes_m3"] = lp.tr.class_volumes(lp.q);
+    s["final_boundary_outflow_m3"] = lp.outflow();
     return s;
   }
-
- private:
   // The initial field blends the background and the blobs convexly (set_initial: each blob
   // replaces, or for a cosine bell mixes into, what lies under it), so every cell's packing at
   // t = 0 lies between the packings of the background and the blobs: each of those must be
@@ -368,7 +380,7 @@ class AdvectScene : public Scene {
         }
         const double r = std::sqrt(r2);
         if (r >= b.radius) continue;
-        const double w = b.cosine ? 0.5 * (1 + std::cos(M_PI * r / b.radius)) : 1.0;
+        const double w = b.cosine ? 0.5 * (1 + std::cos(kPi * r / b.radius)) : 1.0;
         for (int k = 0; k < nk; ++k) h(c, k) = (1 - w) * h(c, k) + w * b.fractions[k];
       }
     }

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The generic transport scene: size-class fractions advected by a prescribed velocity field
 // (uniform or solid-body rotation) on any supported mesh. The first case a new user runs.
 #pragma once

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // bag_storage: reads the case and the material file, builds the strip (or a line/box cross-section
 // mesh) with the polyethylene wall as its own region, runs the coupled caking model and writes
 // profiles (CSV + HDF5/XDMF), monitors and the summary.
@@ -16,6 +17,7 @@
 #include "io/mesh_case.hpp"
 #include "io/progress.hpp"
 #include "models/caking/bag_model.hpp"
+#include "scenes/time_loop.hpp"
 
 namespace granflow {
 
@@ -117,6 +119,31 @@ class BagStorageScene : public Scene {
  public:
   explicit BagStorageScene(const CaseNode& root) {
     read_material(root.child("material"));
+    read_geometry_and_mesh(root);
+    read_regions(root);
+
+    const CaseNode air = root.section("air");
+    MoistureProps& mp = settings_.moisture;
+    mp.pressure = air.number("pressure_pa", 101325.0, Range::positive());
+    mp.vapour.d_ref = air.number("vapour_diffusivity_ref_m2_s", 2.178e-5, Range::positive());
+    mp.vapour.exponent = air.number("vapour_diffusivity_exponent", 1.81, Range::between(0, 3));
+    mp.vapour.pressure_ratio = 101325.0 / mp.pressure;
+    // Millington-Quirk: D_eff = D_v eps^(4/3) [est] (tortuosity of the pore space).
+    mp.tortuosity_exponent = air.number("tortuosity_exponent", 4.0 / 3.0, Range::between(0, 5));
+
+    const CaseNode init = root.child("initial");
+    T0_ = init.number("temperature_c", 18.0, Range::between(-50, 150)) + kelvin_offset;
+    X0_ = init.number("moisture_percent", 0.068, Range::between(0, 100)) / 100.0;  // Christakis et al. §3.3
+
+    read_boundaries(root.child("boundaries"));
+    read_time_and_solver(root);
+    read_outputs(root.section("outputs"));
+  }
+
+ private:
+  // The bag's geometry and its mesh: the strip (cells banded by distance from the surface), or a
+  // generated line/box whose walls are named axis-plane patches.
+  void read_geometry_and_mesh(const CaseNode& root) {
     const CaseNode geo = root.child("geometry");
     // src/README.md / Christakis et al. §3.3: 0.6 m from the bag-air interface to the centre of a 1.2 m bag,
     // of which 5 mm are the polyethylene wall.
@@ -156,8 +183,10 @@ class BagStorageScene : public Scene {
       mark_wall_region(geo);
     }
     cells_ = source_.n_cells();
+  }
 
-    // Regions: bulk (granular bed) and wall (LDPE).
+  // Regions: bulk (granular bed) and wall (LDPE).
+  void read_regions(const CaseNode& root) {
     const CaseNode bed = root.section("bed");
     RegionProps bulk;
     bulk.name = "bulk";
@@ -177,22 +206,10 @@ class BagStorageScene : public Scene {
     settings_.regions = {bulk, w};
     settings_.bridges.particle_diameter = particle_diameter_;
     voidage_ = bulk.voidage;
+  }
 
-    const CaseNode air = root.section("air");
-    MoistureProps& mp = settings_.moisture;
-    mp.pressure = air.number("pressure_pa", 101325.0, Range::positive());
-    mp.vapour.d_ref = air.number("vapour_diffusivity_ref_m2_s", 2.178e-5, Range::positive());
-    mp.vapour.exponent = air.number("vapour_diffusivity_exponent", 1.81, Range::between(0, 3));
-    mp.vapour.pressure_ratio = 101325.0 / mp.pressure;
-    // Millington-Quirk: D_eff = D_v eps^(4/3) [est] (tortuosity of the pore space).
-    mp.tortuosity_exponent = air.number("tortuosity_exponent", 4.0 / 3.0, Range::between(0, 5));
-
-    const CaseNode init = root.child("initial");
-    T0_ = init.number("temperature_c", 18.0, Range::between(-50, 150)) + kelvin_offset;
-    X0_ = init.number("moisture_percent", 0.068, Range::between(0, 100)) / 100.0;  // Christakis et al. §3.3
-
-    read_boundaries(root.child("boundaries"));
-
+  // The time section (end, step, Picard passes, step halvings, step budget) and the solver's.
+  void read_time_and_solver(const CaseNode& root) {
     file_ = root.file();
     const CaseNode t = root.child("time");
     t_end_ = t.number("end_s", 86400.0, Range::positive());
@@ -219,8 +236,10 @@ class BagStorageScene : public Scene {
     const CaseNode sol = root.section("solver");
     settings_.solver.tolerance = sol.number("tolerance", 1e-12, Range::open_unit());
     settings_.solver.max_iterations = static_cast<int>(sol.integer("max_iterations", 5000, 1, 100000000));
+  }
 
-    const CaseNode out = root.section("outputs");
+  // Output times (default every 3 h and the end, within the output limit) and formats.
+  void read_outputs(const CaseNode& out) {
     std::vector<double> def;
     // Default: every 3 h and at the end; listed only when that is within the output limit (a
     // huge end_s would otherwise loop here for ever).
@@ -248,55 +267,66 @@ class BagStorageScene : public Scene {
     fields_h5_ = out.boolean("fields_hdf5", true);
   }
 
+ public:
+
   std::string name() const override { return "bag_storage"; }
   std::string figure_script() const override { return "plot_bag.py"; }
   std::size_t estimated_bytes() const override { return static_cast<std::size_t>(cells_) * bytes_per_cell(); }
 
   Json run(const RunContext& ctx) override {
-    MeshSource src = renumber_ ? renumber_rcm(source_) : source_;
-    const Mesh mesh = build_mesh(src);
-    BagModel model(mesh, settings_);
-    model.initialise_equilibrium(T0_, X0_);
+    Loop loop(*this, ctx);
+    const TimeLoopResult r = run_time_loop(ctx, {checkpoint_setup(ctx), "bag_storage", t_end_, max_steps_, nullptr}, loop);
+    if (loop.halvings > 0)
+      spdlog::warn("{}: {} sub-step halvings were needed at time.dt_s = {} s ({} sub-steps for {} steps; see "
+                   "step_halvings in summary.json)",
+                   file_, loop.halvings, dt_, loop.sub_steps, r.steps);
+    return summary(loop, r);
+  }
 
-    // Distance of each cell from the bag's outer surface (the strip's x, or the nearest wall plane).
-    const Index n = mesh.n_owned;
-    const auto& cx = mesh.cell_centroid_host;
-    auto region = Kokkos::create_mirror_view_and_copy(HostMemSpace(), mesh.cell_region);
-    std::vector<Real> dist(n);
-    for (Index i = 0; i < n; ++i) dist[i] = distance_from_surface(cx(i, 0), cx(i, 1), cx(i, 2));
-    Index centre = 0, near_wall = -1;
-    for (Index i = 0; i < n; ++i) {
-      if (dist[i] > dist[centre]) centre = i;
-      if (region(i) == region_bulk && (near_wall < 0 || dist[i] < dist[near_wall])) near_wall = i;
+ private:
+  // The state of one run's time loop (run_time_loop drives it): the mesh and the bag model, the
+  // probe cells, the outputs, the balances and the solver counters.
+  struct Loop final : TimeStepped {
+    Loop(const BagStorageScene& scene, const RunContext& ctx)
+        : sc(scene),
+          mesh(build_mesh(scene.renumber_ ? renumber_rcm(scene.source_) : scene.source_)),
+          model(mesh, scene.settings_),
+          n(mesh.n_owned),
+          region(Kokkos::create_mirror_view_and_copy(HostMemSpace(), mesh.cell_region)),
+          out_dir(ctx.out_dir),
+          tiny(1e-9 * scene.dt_) {
+      model.initialise_equilibrium(sc.T0_, sc.X0_);
+      // Distance of each cell from the bag's outer surface (the strip's x, or the nearest wall plane).
+      const auto& cx = mesh.cell_centroid_host;
+      dist.resize(n);
+      for (Index i = 0; i < n; ++i) dist[i] = sc.distance_from_surface(cx(i, 0), cx(i, 1), cx(i, 2));
+      for (Index i = 0; i < n; ++i) {
+        if (dist[i] > dist[centre]) centre = i;
+        if (region(i) == region_bulk && (near_wall < 0 || dist[i] < dist[near_wall])) near_wall = i;
+      }
+      if (near_wall < 0) throw InputError("bag_storage: the mesh has no bulk cells (wall thicker than the domain?)");
+      write_text_atomic(join_path(ctx.out_dir, "material.resolved.yaml"), sc.material_resolved_);
+      if (sc.fields_h5_) fw = FieldWriter(ctx.out_dir, mesh, ctx.resolved_case);
+      mon = MonitorTable(join_path(ctx.out_dir, "monitors.csv"),
+                         {"time_s", "ambient_c", "outer_surface_cell_c", "centre_c", "near_wall_moisture_percent",
+                          "water_total_kg", "water_liquid_kg", "water_balance_rel_error", "energy_balance_rel_error",
+                          "max_caking_strength_pa", "min_moisture_percent", "max_moisture_percent"});
+      prof.precision(10);
+      prof << "time_s,time_h,x_m,y_m,z_m,distance_m,region,temperature_c,moisture_percent,adsorbed_percent,"
+              "liquid_percent,relative_humidity,bridge_mass_kg_kg,neck_radius_m,caking_strength_pa,mixing_ratio_kg_kg\n";
+      for (const auto& bc : sc.settings_.heat_bcs)
+        if (bc.kind != HeatBCKind::Adiabatic) amb = &bc.ambient;
     }
-    if (near_wall < 0) throw InputError("bag_storage: the mesh has no bulk cells (wall thicker than the domain?)");
-
-    write_text_atomic(join_path(ctx.out_dir, "material.resolved.yaml"), material_resolved_);
-    FieldWriter fw;
-    if (fields_h5_) fw = FieldWriter(ctx.out_dir, mesh, ctx.resolved_case);
-    MonitorTable mon(join_path(ctx.out_dir, "monitors.csv"),
-                     {"time_s", "ambient_c", "outer_surface_cell_c", "centre_c", "near_wall_moisture_percent",
-                      "water_total_kg", "water_liquid_kg", "water_balance_rel_error", "energy_balance_rel_error",
-                      "max_caking_strength_pa", "min_moisture_percent", "max_moisture_percent"});
-    std::ostringstream prof;
-    prof.precision(10);
-    prof << "time_s,time_h,x_m,y_m,z_m,distance_m,region,temperature_c,moisture_percent,adsorbed_percent,"
-            "liquid_percent,relative_humidity,bridge_mass_kg_kg,neck_radius_m,caking_strength_pa,mixing_ratio_kg_kg\n";
-
-    const AmbientSchedule* amb = nullptr;
-    for (const auto& bc : settings_.heat_bcs)
-      if (bc.kind != HeatBCKind::Adiabatic) amb = &bc.ambient;
-
-    Real worst_water = 0, worst_energy = 0;
-    auto balances = [&](const BagDiagnostics& d) {
+    std::pair<Real, Real> balances(const BagDiagnostics& d) {
       const Real ew = std::fabs(d.water_total - model.initial_water()) / model.initial_water();
       const Real gross = model.boundary_heat_gross();
       const Real ee = gross > 0 ? std::fabs((d.energy - model.initial_energy()) - model.boundary_heat_in()) / gross : 0.0;
       worst_water = std::max(worst_water, ew);
       worst_energy = std::max(worst_energy, ee);
       return std::make_pair(ew, ee);
-    };
-    auto record = [&](Real t) {
+    }
+    // One monitor row, the profiles so far and one field output.
+    void record(Real t) {
       const BagDiagnostics d = model.diagnostics();
       const auto [ew, ee] = balances(d);
       const Real pct = 100.0;
@@ -313,18 +343,19 @@ class BagStorageScene : public Scene {
       auto G = Kokkos::create_mirror_view_and_copy(HostMemSpace(), model.strength());
       auto RH = Kokkos::create_mirror_view_and_copy(HostMemSpace(), model.relative_humidity_field());
       auto RV = Kokkos::create_mirror_view_and_copy(HostMemSpace(), model.vapour_density());
-      const Real p_air = settings_.moisture.pressure;
+      const Real p_air = sc.settings_.moisture.pressure;
       auto mixing = [&](Index i) { return mixing_ratio(vapour_pressure_from_density(RV(i), T(i)), p_air); };
-      if (profiles_csv_) {
+      const auto& cx = mesh.cell_centroid_host;
+      if (sc.profiles_csv_) {
         for (Index i = 0; i < n; ++i) {
           prof << t << ',' << t / 3600.0 << ',' << cx(i, 0) << ',' << cx(i, 1) << ',' << cx(i, 2) << ',' << dist[i]
                << ',' << (region(i) == region_wall ? "wall" : "bulk") << ',' << T(i) - kelvin_offset << ','
                << pct * (X(i) + W(i)) << ',' << pct * X(i) << ',' << pct * W(i) << ',' << RH(i) << ',' << S(i) << ','
                << B(i) << ',' << G(i) << ',' << mixing(i) << '\n';
         }
-        write_text_atomic(join_path(ctx.out_dir, "profiles.csv"), prof.str());
+        write_text_atomic(join_path(out_dir, "profiles.csv"), prof.str());
       }
-      if (fields_h5_) {
+      if (sc.fields_h5_) {
         auto host = [&](const std::string& name, auto&& v, Real scale, Real shift) {
           HostField h{name, std::vector<double>(n)};
           for (Index i = 0; i < n; ++i) h.values[i] = scale * v(i) + shift;
@@ -346,18 +377,16 @@ class BagStorageScene : public Scene {
         f.push_back(mo);
         fw.write(t, f);
       }
-    };
-
-    Progress prog("bag_storage", t_end_, ctx.progress);
-    Real t = 0;
-    long steps = 0;
-    std::size_t next_out = 0;
-    Real centre_change = 0;
-    long vapour_solves = 0, vapour_its = 0, heat_its = 0, condensing_max = 0, halvings = 0, sub_steps = 0;
-    // Checkpoints: the model state and sums, the output cursor, the running maxima and counters,
-    // the profile text so far, monitors and field history (dt follows from t and the schedule).
-    Checkpointer ck(checkpoint_setup(ctx));
-    auto save = [&](CheckpointState& s) {
+    }
+    void start() override {
+      if (!sc.out_times_.empty() && sc.out_times_[0] <= 0) {
+        record(0.0);
+        next_out = 1;
+      }
+    }
+    // The model state and sums, the output cursor, the running maxima and counters, the profile
+    // text so far, monitors and field history (dt follows from t and the schedule).
+    void save(CheckpointState& s) override {
       model.save(s, "bag.");
       s.put("next_output", static_cast<long>(next_out));
       s.put("centre_change", centre_change);
@@ -366,43 +395,38 @@ class BagStorageScene : public Scene {
       s.put("counters", std::vector<long>{vapour_solves, vapour_its, heat_its, condensing_max, halvings, sub_steps});
       s.put("profiles_csv", prof.str());
       save_monitors(s, mon);
-      if (fields_h5_) save_field_history(s, fw);
-    };
-    if (auto c = ck.restore()) {
-      steps = c->step;
-      t = c->time;
-      model.restore(c->state, "bag.");
-      next_out = static_cast<std::size_t>(c->state.integer("next_output"));
-      centre_change = c->state.real("centre_change");
-      worst_water = c->state.real("worst_water");
-      worst_energy = c->state.real("worst_energy");
-      const auto k = c->state.integers("counters");
-      if (k.size() != 6) throw InputError(c->path + ": bad counters entry");
+      if (sc.fields_h5_) save_field_history(s, fw);
+    }
+    void restore(const CheckpointState& s, const std::string& path) override {
+      model.restore(s, "bag.");
+      next_out = static_cast<std::size_t>(s.integer("next_output"));
+      centre_change = s.real("centre_change");
+      worst_water = s.real("worst_water");
+      worst_energy = s.real("worst_energy");
+      const auto k = s.integers("counters");
+      if (k.size() != 6) throw InputError(path + ": bad counters entry");
       vapour_solves = k[0], vapour_its = k[1], heat_its = k[2], condensing_max = k[3], halvings = k[4], sub_steps = k[5];
       prof.str("");
-      prof << c->state.text("profiles_csv");
-      restore_monitors(c->state, mon);
-      if (fields_h5_) restore_field_history(c->state, fw);
-      if (profiles_csv_ && !mon.rows().empty()) write_text_atomic(join_path(ctx.out_dir, "profiles.csv"), prof.str());
-    } else if (!out_times_.empty() && out_times_[0] <= 0) {
-      record(0.0);
-      next_out = 1;
+      prof << s.text("profiles_csv");
+      restore_monitors(s, mon);
+      if (sc.fields_h5_) restore_field_history(s, fw);
+      if (sc.profiles_csv_ && !mon.rows().empty()) write_text_atomic(join_path(out_dir, "profiles.csv"), prof.str());
     }
-    const Real tiny = 1e-9 * dt_;
-    while (t < t_end_ - tiny) {
-      if (steps >= max_steps_) throw NumericalError("bag_storage: time.max_steps reached before time.end_s");
-      Real target = std::min(t + dt_, t_end_);
-      if (next_out < out_times_.size()) target = std::min(target, out_times_[next_out]);
-      for (const auto& bc : settings_.heat_bcs) target = std::min(target, bc.ambient.next_event_after(t));
+    bool more(double t) const override { return t < sc.t_end_ - tiny; }
+    // Up to the next of: t + dt_s, the end, the next output, the next event of an ambient schedule.
+    double advance(double t, long /*step*/) override {
+      Real target = std::min(t + sc.dt_, sc.t_end_);
+      if (next_out < sc.out_times_.size()) target = std::min(target, sc.out_times_[next_out]);
+      for (const auto& bc : sc.settings_.heat_bcs) target = std::min(target, bc.ambient.next_event_after(t));
       const Real dt = target - t;
       StepStats ss;
       try {
         ss = model.step(t, dt);
       } catch (const NumericalError& e) {  // name the case and the key that controls the step
         std::ostringstream os;
-        os << file_ << ": time.dt_s = " << dt_ << " s: " << e.what() << " (try a smaller time.dt_s or more time.picard_passes)";
-        ck.write_diagnostic(steps, t, save, os.str());  // the model's state where the step failed
-        throw NumericalError(os.str());
+        os << sc.file_ << ": time.dt_s = " << sc.dt_ << " s: " << e.what()
+           << " (try a smaller time.dt_s or more time.picard_passes)";
+        throw NumericalError(os.str());  // the diagnostic holds the model's state where the step failed
       }
       vapour_solves += ss.vapour_solves;
       vapour_its += ss.vapour_iterations;
@@ -410,37 +434,53 @@ class BagStorageScene : public Scene {
       condensing_max = std::max<long>(condensing_max, ss.condensing_cells);
       halvings += ss.halvings;
       sub_steps += ss.sub_steps;
-      t = target;
-      ++steps;
-      centre_change = std::max(centre_change, std::fabs(model.value_at(model.temperature(), centre) - T0_));
-      prog.update(t, dt, steps);
-      while (next_out < out_times_.size() && out_times_[next_out] <= t + tiny) {
+      return target;
+    }
+    bool after_step(double t, long /*step*/, double /*dt*/) override {
+      centre_change = std::max(centre_change, std::fabs(model.value_at(model.temperature(), centre) - sc.T0_));
+      while (next_out < sc.out_times_.size() && sc.out_times_[next_out] <= t + tiny) {
         record(t);
         ++next_out;
       }
-      ck.end_of_step(steps, t, save);
+      return true;
     }
-    prog.finish();
-    if (halvings > 0)
-      spdlog::warn("{}: {} sub-step halvings were needed at time.dt_s = {} s ({} sub-steps for {} steps; see "
-                   "step_halvings in summary.json)",
-                   file_, halvings, dt_, sub_steps, steps);
 
-    const BagDiagnostics d = model.diagnostics();
-    balances(d);
+    const BagStorageScene& sc;
+    const Mesh mesh;
+    BagModel model;
+    Index n;
+    decltype(Kokkos::create_mirror_view_and_copy(HostMemSpace(), std::declval<const Mesh&>().cell_region)) region;
+    std::string out_dir;
+    Real tiny;
+    std::vector<Real> dist;
+    Index centre = 0, near_wall = -1;
+    FieldWriter fw;
+    MonitorTable mon;
+    std::ostringstream prof;
+    const AmbientSchedule* amb = nullptr;
+    Real worst_water = 0, worst_energy = 0, centre_change = 0;
+    std::size_t next_out = 0;
+    long vapour_solves = 0, vapour_its = 0, heat_its = 0, condensing_max = 0, halvings = 0, sub_steps = 0;
+  };
+
+  Json summary(Loop& lp, const TimeLoopResult& r) const {
+    const BagDiagnostics d = lp.model.diagnostics();
+    lp.balances(d);
     const Index mc = d.max_strength_cell;
+    const auto& cx = lp.mesh.cell_centroid_host;
+    const BagModel& model = lp.model;
     Json s;
-    s["cells"] = n;
-    s["steps"] = steps;
-    s["mass_balance_rel_error"] = worst_water;
-    s["water_balance_rel_error"] = worst_water;
-    s["energy_balance_rel_error"] = worst_energy;
+    s["cells"] = lp.n;
+    s["steps"] = r.steps;
+    s["mass_balance_rel_error"] = lp.worst_water;
+    s["water_balance_rel_error"] = lp.worst_water;
+    s["energy_balance_rel_error"] = lp.worst_energy;
     s["max_caking_strength_pa"] = d.max_strength;
-    s["max_caking_strength_position_m"] = dist[mc];
+    s["max_caking_strength_position_m"] = lp.dist[mc];
     s["max_caking_strength_centroid_m"] = {cx(mc, 0), cx(mc, 1), cx(mc, 2)};
-    s["centre_temperature_change_k"] = centre_change;
-    s["centre_position_m"] = dist[centre];
-    s["final_time_s"] = t;
+    s["centre_temperature_change_k"] = lp.centre_change;
+    s["centre_position_m"] = lp.dist[lp.centre];
+    s["final_time_s"] = r.t;
     s["dt_s"] = dt_;
     s["particle_diameter_m"] = particle_diameter_;
     s["material"] = material_name_;
@@ -449,20 +489,19 @@ class BagStorageScene : public Scene {
     s["min_moisture_percent"] = 100.0 * d.min_moisture;
     s["max_moisture_percent"] = 100.0 * d.max_moisture;
     s["boundary_heat_in_j"] = model.boundary_heat_in();
-    s["max_cells_with_bridge_liquid"] = condensing_max;
+    s["max_cells_with_bridge_liquid"] = lp.condensing_max;
     s["matrix_nnz"] = model.matrix_nnz();
     s["picard_passes"] = settings_.picard_passes;
     // Steps that failed at the full dt and were retried in halves (BagModel::step): how often the
     // sub-step was halved, and the sub-steps taken in all (= steps when no step needed halving).
-    s["step_halvings"] = halvings;
-    s["sub_steps"] = sub_steps;
-    s["vapour_solves"] = vapour_solves;
-    s["mean_cg_iterations_vapour"] = vapour_solves ? static_cast<double>(vapour_its) / vapour_solves : 0.0;
-    s["mean_cg_iterations_heat"] = sub_steps ? static_cast<double>(heat_its) / (sub_steps * settings_.picard_passes) : 0.0;
+    s["step_halvings"] = lp.halvings;
+    s["sub_steps"] = lp.sub_steps;
+    s["vapour_solves"] = lp.vapour_solves;
+    s["mean_cg_iterations_vapour"] = lp.vapour_solves ? static_cast<double>(lp.vapour_its) / lp.vapour_solves : 0.0;
+    s["mean_cg_iterations_heat"] =
+        lp.sub_steps ? static_cast<double>(lp.heat_its) / (lp.sub_steps * settings_.picard_passes) : 0.0;
     return s;
   }
-
- private:
   static std::size_t bytes_per_cell() {
     // ~35 cell fields, 2 matrices (~7 entries/row, value + index) with CG vectors, mesh ~600 B.
     return sizeof(Real) * 35 + 2 * (7 * (sizeof(Real) + sizeof(Index)) + 12 * sizeof(Real)) + 600;

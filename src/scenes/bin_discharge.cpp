@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // bin_discharge: case reading (geometry, fill profile, outflow rate, models), the time loop
 // (flow update -> dt -> transport with the segregation exchange -> guard -> monitors), and the
 // summary figures (discharge time, stagnant volume and angle, channel breakthrough, outlet
@@ -19,6 +20,7 @@
 
 #include "core/comm.hpp"
 #include "core/compensated_sum.hpp"
+#include "core/constants.hpp"
 #include "core/error.hpp"
 #include "core/halo.hpp"
 #include "core/partition.hpp"
@@ -29,12 +31,12 @@
 #include "models/segregation/segregation.hpp"
 #include "models/size_classes.hpp"
 #include "models/transport/transport.hpp"
+#include "scenes/time_loop.hpp"
 
 namespace granflow {
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 // Per step, a cell gives up at most kBulkShare of each class through the bulk flux and at most
 // kExchangeShare through the segregation exchange: 0.95 in all, so no class can reach zero (or
 // go negative by round-off) in one step. The case's cfl must not exceed kBulkShare.
@@ -81,8 +83,43 @@ class BinDischargeScene : public Scene {
     const CaseNode mat = root.section("material");
     rho_b_ = mat.number("bulk_density_kg_m3", 1000.0, Range::positive());
     repose_deg_ = mat.number("angle_of_repose_deg", 32.0, Range{0.0, 90.0, true, true});
+    read_transport(root.section("transport"));
+    const CaseNode mnode = root.child("mesh");
+    const bool gmsh = read_geometry(mnode);
+    const std::size_t bytes_per_cell = sizeof(Real) * (40 + 8 * nk) + 64;
+    // Under MPI rank 0 builds the whole mesh and does everything that reads it (fill fit, outlet
+    // and wall checks, column topology, partition); its errors reach every rank alike, its
+    // results are broadcast, and each rank keeps only its local piece.
+    const Comm& comm = Comm::world();
+    mesh_ = build_on_root(comm, [&] { return build_mesh_from_case(mnode, bytes_per_cell); });
+    if (!comm.root()) mnode.accept_all();  // read and checked on rank 0
+    read_and_fit_fill(root.child("fill"), nk);
+    const CaseNode bf = root.section("bulk_flow");
+    read_outflow(bf, nk);
+    kopt_ = read_kinematic_options(bf, d_mean_, repose_deg_);
+    // Jenike's mass-flow boundary for a conical hopper, when the material's friction angles are given.
+    Jenike jk;
+    jk.given = mat.has("wall_friction_angle_deg") || mat.has("effective_friction_angle_deg");
+    if (jk.given) {
+      jk.phi_w = mat.number("wall_friction_angle_deg", Range{0.0, 60.0, true, true});
+      jk.delta = mat.number("effective_friction_angle_deg", Range{20.0, 70.0, false, false});
+      mass_flow_limit_deg_ = jenike_conical_mass_flow_limit_deg(jk.delta, jk.phi_w);
+    }
+    build_columns_and_partition(bf, mnode, gmsh, jk);
+    sopt_ = read_segregation_options(root.section("segregation"));
+    read_time_and_report(root);
 
-    const CaseNode tnode = root.section("transport");
+    // Packed (settled or flowing) material sits 0.1 % below phi_max: full cells keep a little
+    // room, so a local excess inflow in one step (several surface fluxes into one cell, solver
+    // round-off) is absorbed where it happens instead of cascading through the incompressible
+    // full material via the transport's packing limiter; the density correction of the
+    // projection brings such cells back to phi_flow. The bulk density refers to phi_flow.
+    phi_flow_ = topt_.phi_max * (1.0 - 1e-3);
+  }
+
+ private:
+  // The case's transport section, with the bin's bound on the CFL number.
+  void read_transport(const CaseNode& tnode) {
     // MUSCL in the bin reconstructs the composition only: the flow's budgets are made on the
     // upwind solids flux, which that keeps (bounds by construction, no limiter).
     topt_ = read_transport_options(tnode, 0.64, "composition");
@@ -93,12 +130,15 @@ class BinDischargeScene : public Scene {
          << "of its content per step), got " << topt_.cfl;
       tnode.fail("cfl", os.str());
     }
-    const CaseNode mnode = root.child("mesh");
+  }
+
+  // The mesh type (a bin mesh) and the bin's geometry: the generators' own keys (same defaults),
+  // required for a Gmsh mesh. Returns whether the mesh is a Gmsh file.
+  bool read_geometry(const CaseNode& mnode) {
     const std::string mtype = mnode.choice("type", {"line", "box", "wedge_bin", "cylinder_bin", "gmsh"});
     if (mtype != "wedge_bin" && mtype != "cylinder_bin" && mtype != "gmsh")
       mnode.fail("type", "bin_discharge needs a bin mesh: wedge_bin, cylinder_bin or gmsh (a flat-bottomed bin, "
                          "axis along z, orifice centred at x = y = 0)");
-    // Bin geometry: the generators' own keys (same defaults); required for a Gmsh mesh.
     if (mtype == "gmsh") {
       geo_.R = 0.5 * mnode.number("diameter_m", Range::positive());
       geo_.H = mnode.number("height_m", Range::positive());
@@ -110,15 +150,12 @@ class BinDischargeScene : public Scene {
       geo_.H = mnode.number("height_m", 0.77, Range::positive());
       geo_.r_o = 0.5 * mnode.number("orifice_diameter_m", 0.075, Range::positive());
     }
-    const std::size_t bytes_per_cell = sizeof(Real) * (40 + 8 * nk) + 64;
-    // Under MPI rank 0 builds the whole mesh and does everything that reads it (fill fit, outlet
-    // and wall checks, column topology, partition); its errors reach every rank alike, its
-    // results are broadcast, and each rank keeps only its local piece.
-    const Comm& comm = Comm::world();
-    mesh_ = build_on_root(comm, [&] { return build_mesh_from_case(mnode, bytes_per_cell); });
-    if (!comm.root()) mnode.accept_all();  // read and checked on rank 0
+    return mtype == "gmsh";
+  }
 
-    const CaseNode fnode = root.child("fill");
+  // The fill's radial composition, fitted on rank 0 to the mean and broadcast.
+  void read_and_fit_fill(const CaseNode& fnode, int nk) {
+    const Comm& comm = Comm::world();
     read_fill(fnode, nk);
     run_on_root(comm, [&] {
       geo_.sector = mesh_->total_volume() / (kPi * geo_.R * geo_.R * geo_.H);
@@ -132,9 +169,11 @@ class BinDischargeScene : public Scene {
       fill_.exponent = v[1];
       fill_mean_.assign(v.begin() + 2, v.end());
     }
+  }
 
-    // Outflow rate (packed bulk, full bin).
-    const CaseNode bf = root.section("bulk_flow");
+  // The outflow rate (packed bulk, full bin): prescribed, or Beverloo's correlation; and the
+  // fill-mean diameter d_mean_ it and the flow model read.
+  void read_outflow(const CaseNode& bf, int nk) {
     bf.choice("model", "kinematic", {"kinematic"});
     const CaseNode of = bf.child("outflow");
     const std::string otype = of.choice("type", {"prescribed", "beverloo"});
@@ -158,29 +197,31 @@ class BinDischargeScene : public Scene {
         of.fail("k", os.str());
       }
     }
-    kopt_ = read_kinematic_options(bf, d_mean_, repose_deg_);
-    // Jenike's mass-flow boundary for a conical hopper, when the material's friction angles are given.
+  }
+
+  struct Jenike {
+    bool given = false;
     double phi_w = 0, delta = 0;
-    const bool jenike = mat.has("wall_friction_angle_deg") || mat.has("effective_friction_angle_deg");
-    if (jenike) {
-      phi_w = mat.number("wall_friction_angle_deg", Range{0.0, 60.0, true, true});
-      delta = mat.number("effective_friction_angle_deg", Range{20.0, 70.0, false, false});
-      mass_flow_limit_deg_ = jenike_conical_mass_flow_limit_deg(delta, phi_w);
-    }
+  };
+
+  // On rank 0: the outlet and wall checks and the column topology; then the partition into
+  // whole columns (several ranks) and the topology every rank keeps.
+  void build_columns_and_partition(const CaseNode& bf, const CaseNode& mnode, bool gmsh, const Jenike& jk) {
+    const Comm& comm = Comm::world();
     ColumnTopology topo;
     run_on_root(comm, [&] {
-      check_outlet_and_walls(bf, mnode, mtype == "gmsh");
+      check_outlet_and_walls(bf, mnode, gmsh);
       // The kinematic model makes every column above the outlet flow, which a real hopper does
       // only with walls steeper than Jenike's limit.
-      if (jenike && !flat_floor_ && wall_half_angle_deg_ > mass_flow_limit_deg_)
+      if (jk.given && !flat_floor_ && wall_half_angle_deg_ > mass_flow_limit_deg_)
         spdlog::warn("bin_discharge: the hopper wall is {:.1f} deg from the vertical, flatter than Jenike's mass-flow "
                      "limit of {:.1f} deg for wall friction {} deg and effective friction {} deg: a real hopper would "
                      "funnel-flow, while the kinematic model lets every column above the outlet flow",
-                     wall_half_angle_deg_, mass_flow_limit_deg_, phi_w, delta);
+                     wall_half_angle_deg_, mass_flow_limit_deg_, jk.phi_w, jk.delta);
       try {
         topo = build_column_topology(*mesh_, kopt_, geo_.sector);
       } catch (const InputError& e) {
-        mnode.fail(mtype == "gmsh" ? "file" : "type", e.what());  // names the case file and the mesh
+        mnode.fail(gmsh ? "file" : "type", e.what());  // names the case file and the mesh
       }
     });
     {
@@ -208,9 +249,10 @@ class BinDischargeScene : public Scene {
     topo.column_of_cell = {};
     topo.channel = {};
     topo_ = std::move(topo);
+  }
 
-    sopt_ = read_segregation_options(root.section("segregation"));
-
+  // The time section (end, outputs, step bound, early stop, step budget) and the report section.
+  void read_time_and_report(const CaseNode& root) {
     const CaseNode t = root.section("time");
     t_end_ = t.number("end_s", 120.0, Range::positive());
     out_dt_ = t.number("output_interval_s", 0.5, Range::positive());
@@ -225,15 +267,9 @@ class BinDischargeScene : public Scene {
     late_fraction_ = r.number("late_stage_mass_fraction", 0.2, Range{0.0, 1.0, true, false});
     early_fraction_ = r.number("early_stage_mass_fraction", 0.05, Range{0.0, 1.0, true, false});
     breakthrough_depth_ = r.number("breakthrough_depth_fraction", 0.05, Range{0.0, 1.0, true, true});
-
-    // Packed (settled or flowing) material sits 0.1 % below phi_max: full cells keep a little
-    // room, so a local excess inflow in one step (several surface fluxes into one cell, solver
-    // round-off) is absorbed where it happens instead of cascading through the incompressible
-    // full material via the transport's packing limiter; the density correction of the
-    // projection brings such cells back to phi_flow. The bulk density refers to phi_flow.
-    phi_flow_ = topt_.phi_max * (1.0 - 1e-3);
   }
 
+ public:
   std::string name() const override { return "bin_discharge"; }
   bool supports_ranks() const override { return true; }
   std::size_t estimated_bytes() const override { return mesh_->device_bytes(); }
@@ -247,80 +283,99 @@ class BinDischargeScene : public Scene {
   std::string figure_script() const override { return "plot_bin.py"; }
 
   Json run(const RunContext& ctx) override {
-    const int nk = static_cast<int>(classes_.size());
-    const Mesh& m = *mesh_;
     const Comm& comm = Comm::world();
-    std::vector<PatchBC> bcs(m.patches.size());
-    const std::size_t outlet = static_cast<std::size_t>(m.find_patch(kopt_.outlet_patch) - m.patches.data());
-    bcs[outlet].kind = BCKind::Outflow;
-    std::vector<Real> diam;
-    for (const auto& c : classes_) diam.push_back(c.diameter_m);
-    Segregation seg(m, diam, sopt_);
-    Transport tr(m, nk, topt_, bcs, seg.active());
-    if (comm.parallel()) tr.set_parallel(&comm, &halo_, &dec_);
-    KinematicFlow flow(m, kopt_, phi_flow_, Q_full_, geo_.sector, topo_, FlowParallel{&comm, &halo_, &dec_});
+    Loop lp(*this, ctx, comm);
+    const TimeLoopResult r = run_time_loop(ctx, {checkpoint_setup(ctx), "bin_discharge", t_end_, max_steps_, &comm}, lp);
+    lp.finish(r.t, ctx);
+    return summary(lp, r, ctx);
+  }
 
-    CellField q(GF_LABEL("fractions"), m.n_local, nk);
-    // The flow model reads the fractions at ghost cells; the transport's last stage wrote owned cells only.
-    auto flow_update = [&]() {
-      if (comm.parallel()) halo_.exchange(q);
-      return flow.update(q);
-    };
-    const double mean_achieved = set_fill(q);
-    spdlog::info("bin_discharge: fill profile exponent n = {:.4g}; achieved mean composition {}", fill_.exponent,
-                 format_vec(fill_mean_));
-    Transport::Bounds seen = tr.check(q, 0.0, "f");
-    auto track = [&seen](const Transport::Bounds& b) {
-      seen.min_fraction = std::min(seen.min_fraction, b.min_fraction);
-      seen.max_packing = std::max(seen.max_packing, b.max_packing);
-    };
-
+ private:
+  // The state of one run's time loop (run_time_loop drives it): the fractions, the segregation,
+  // transport and flow models, the outputs, the outlet history and every counter of the summary.
+  struct Loop final : TimeStepped {
+    Loop(BinDischargeScene& scene, const RunContext& ctx, const Comm& comm_)
+        : sc(scene),
+          m(*scene.mesh_),
+          comm(comm_),
+          nk(static_cast<int>(scene.classes_.size())),
+          outlet(static_cast<std::size_t>(m.find_patch(scene.kopt_.outlet_patch) - m.patches.data())),
+          seg(m, diameters(scene.classes_), scene.sopt_),
+          tr(m, nk, scene.topt_, outflow_bcs(m, outlet), seg.active()),
+          flow(m, scene.kopt_, scene.phi_flow_, scene.Q_full_, scene.geo_.sector, scene.topo_,
+               FlowParallel{&comm, &scene.halo_, &scene.dec_}),
+          q(GF_LABEL("fractions"), m.n_local, nk),
+          w_axis(GF_LABEL("axis_weight"), m.n_local),
+          no_flux(GF_LABEL("bin_no_flux"), m.n_faces),
+          to_mass(scene.rho_b_ / scene.phi_flow_),
+          hist_t{0.0},
+          hist_out{std::vector<double>(nk, 0.0)},
+          last_out(nk, 0.0) {
+      if (comm.parallel()) tr.set_parallel(&comm, &sc.halo_, &sc.dec_);
+      mean_achieved = sc.set_fill(q);
+      spdlog::info("bin_discharge: fill profile exponent n = {:.4g}; achieved mean composition {}", sc.fill_.exponent,
+                   format_vec(sc.fill_mean_));
+      seen = tr.check(q, 0.0, "f");
+      set_axis_weights();
+      axis_start = axis_level();
+      // Output (see FieldFiles): by default owned cells gathered to rank 0 in global order and
+      // written there on the whole mesh, so the files are those of a 1-rank run whatever the rank
+      // count; with --field-files per-rank every rank writes its own piece.
+      fw = FieldWriter(ctx.out_dir, m, sc.global_mesh_.get(), ctx.resolved_case, comm, sc.dec_, ctx.field_files);
+      if (ctx.field_files == FieldFiles::PerRank) sc.global_mesh_.reset();  // rank 0 needs only its piece
+      std::vector<std::string> cols{"time_s", "discharged_mass_kg", "outlet_mass_rate_kg_s"};
+      for (const auto& c : sc.classes_) cols.push_back("outlet_mass_fraction_" + c.name);
+      for (const auto& c : sc.classes_) cols.push_back("discharged_mass_" + c.name + "_kg");
+      cols.insert(cols.end(), {"bin_volume_m3", "axis_surface_m", "flowing_cells", "mass_balance_rel_error", "dt_s",
+                               "cg_iterations", "max_divergence"});
+      mon = MonitorTable(comm.root() ? join_path(ctx.out_dir, "monitors.csv") : std::string(), cols);
+      v0 = tr.class_volumes(q);
+      set_total();
+      ftimes = sc.field_times_;
+      std::sort(ftimes.begin(), ftimes.end());
+      while (next_field < ftimes.size() && ftimes[next_field] <= 0) ++next_field;
+      next_field_regular = sc.field_dt_ > 0 ? sc.field_dt_ : 1e300;
+      next_out = sc.out_dt_;
+    }
+    static std::vector<Real> diameters(const std::vector<SizeClass>& classes) {
+      std::vector<Real> d;
+      for (const auto& c : classes) d.push_back(c.diameter_m);
+      return d;
+    }
+    static std::vector<PatchBC> outflow_bcs(const Mesh& m, std::size_t outlet) {
+      std::vector<PatchBC> bcs(m.patches.size());
+      bcs[outlet].kind = BCKind::Outflow;
+      return bcs;
+    }
     // Axis cells for the channel breakthrough (r < r_o / 2, at least the innermost cells).
-    ScalarField w_axis(GF_LABEL("axis_weight"), m.n_local);
-    double axis_area = 0;
-    {
+    void set_axis_weights() {
       auto h = Kokkos::create_mirror_view(w_axis);
       double rmin = 1e300;
-      for (Index c = 0; c < m.n_owned; ++c) rmin = std::min(rmin, radius(c));
+      for (Index c = 0; c < m.n_owned; ++c) rmin = std::min(rmin, sc.radius(c));
       rmin = comm.min(rmin);
-      const double rcut = std::max(0.5 * geo_.r_o, rmin * 1.0001);
+      const double rcut = std::max(0.5 * sc.geo_.r_o, rmin * 1.0001);
       CompensatedSum area;
       for (Index c = 0; c < m.n_local; ++c) {
-        h(c) = radius(c) <= rcut ? m.cell_volume_host(c) : 0.0;
+        h(c) = sc.radius(c) <= rcut ? m.cell_volume_host(c) : 0.0;
         if (c < m.n_owned) area.add(h(c));
       }
-      axis_area = comm.sum_ordered(area.value()) / geo_.H;
+      axis_area = comm.sum_ordered(area.value()) / sc.geo_.H;
       Kokkos::deep_copy(w_axis, h);
     }
-    auto axis_level = [&]() { return comm.sum_ordered(weighted_fill(q, w_axis, phi_flow_, m.n_owned)) / axis_area; };
-    const double axis0 = axis_level();
-
-    // Output (see FieldFiles): by default owned cells gathered to rank 0 in global order and written
-    // there on the whole mesh, so the files are those of a 1-rank run whatever the rank count; with
-    // --field-files per-rank every rank writes its own piece.
-    FieldWriter fw(ctx.out_dir, m, global_mesh_.get(), ctx.resolved_case, comm, dec_, ctx.field_files);
-    if (ctx.field_files == FieldFiles::PerRank) global_mesh_.reset();  // no gather: rank 0 needs only its piece
-    std::vector<std::string> cols{"time_s", "discharged_mass_kg", "outlet_mass_rate_kg_s"};
-    for (const auto& c : classes_) cols.push_back("outlet_mass_fraction_" + c.name);
-    for (const auto& c : classes_) cols.push_back("discharged_mass_" + c.name + "_kg");
-    cols.insert(cols.end(), {"bin_volume_m3", "axis_surface_m", "flowing_cells", "mass_balance_rel_error", "dt_s",
-                             "cg_iterations", "max_divergence"});
-    MonitorTable mon(comm.root() ? join_path(ctx.out_dir, "monitors.csv") : std::string(), cols);
-
-    std::vector<double> v0 = tr.class_volumes(q);
-    double v0_total = 0;
-    for (double x : v0) v0_total += x;
-    const double to_mass = rho_b_ / phi_flow_;  // kg per m^3 of solid
-    double worst_balance = 0;
-    std::vector<double> hist_t{0.0};
-    std::vector<std::vector<double>> hist_out{std::vector<double>(nk, 0.0)};
-    std::vector<double> last_out(nk, 0.0);
-    double last_mon_t = 0;
-    FlowStats fs;
-    double breakthrough = -1;
-
-    auto outlet_out = [&]() { return tr.boundary_outflow()[outlet]; };
-    auto balance = [&]() {
+    double axis_level() const {
+      return comm.sum_ordered(weighted_fill(q, w_axis, sc.phi_flow_, m.n_owned)) / axis_area;
+    }
+    void set_total() {
+      v0_total = 0;
+      for (double x : v0) v0_total += x;
+    }
+    // The flow model reads the fractions at ghost cells; the transport's last stage wrote owned cells only.
+    FlowStats flow_update() {
+      if (comm.parallel()) sc.halo_.exchange(q);
+      return flow.update(q);
+    }
+    const std::vector<double>& outlet_out() const { return tr.boundary_outflow()[outlet]; }
+    std::pair<double, double> balance() {
       const auto v = tr.class_volumes(q);
       std::vector<double> out(nk, 0.0);
       for (const auto& p : tr.boundary_outflow())
@@ -330,9 +385,9 @@ class BinDischargeScene : public Scene {
       worst_balance = std::max(worst_balance, err);
       double vol = 0;
       for (double x : v) vol += x;
-      return std::make_pair(err, vol / phi_flow_);
-    };
-    auto record = [&](double t, double dt) {
+      return std::make_pair(err, vol / sc.phi_flow_);
+    }
+    void record(double t, double dt_) {
       const auto& o = outlet_out();
       double tot = 0, dtot = 0;
       std::vector<double> frac(nk, 0.0);
@@ -346,35 +401,22 @@ class BinDischargeScene : public Scene {
       std::vector<double> row{t, tot * to_mass, rate};
       row.insert(row.end(), frac.begin(), frac.end());
       for (int k = 0; k < nk; ++k) row.push_back(o[k] * to_mass);
-      row.insert(row.end(), {vol / geo_.sector, axis_level(), static_cast<double>(fs.flowing_cells), err, dt,
+      row.insert(row.end(), {vol / sc.geo_.sector, axis_level(), static_cast<double>(fs.flowing_cells), err, dt_,
                              static_cast<double>(fs.cg_iterations), fs.max_divergence});
       mon.add_row(row);
       last_out = o;
       last_mon_t = t;
-    };
-
-    std::vector<double> ftimes = field_times_;
-    std::sort(ftimes.begin(), ftimes.end());
-    std::size_t next_field = 0;
-    while (next_field < ftimes.size() && ftimes[next_field] <= 0) ++next_field;
-    double next_field_regular = field_dt_ > 0 ? field_dt_ : 1e300;
-
-    double t = 0, next_out = out_dt_, dt = 0, dt_bulk = 1e300, dt_seg = 1e300;
-    long step = 0;
-    int max_cg = 0;
-    double max_div = 0;
-    long limiter_steps = 0;
-    long split_steps = 0, exchange_substeps = 0;  // steps whose exchange was sub-cycled; its sub-steps
-    const ScalarField no_flux(GF_LABEL("bin_no_flux"), m.n_faces);
-    const double cfl = topt_.cfl;
-    double no_flow_since = -1;
-    double axis_start = axis0;
-
-    // Checkpoints: the fractions, the flow model's memory of the last step, the transport's
-    // boundary sums and every loop variable that later steps or outputs read.
-    Checkpointer ck(checkpoint_setup(ctx));
-    auto save = [&](CheckpointState& s) {
-      s.put_cells("fractions", q, dec_, comm);
+    }
+    void start() override {
+      fs = flow_update();
+      seg.set_shear_rate(flow.shear_rate());
+      record(0.0, 0.0);
+      sc.write_fields_impl(fw, q, flow, 0.0);
+    }
+    // The fractions, the flow model's memory of the last step, the transport's boundary sums and
+    // every loop variable that later steps or outputs read.
+    void save(CheckpointState& s) override {
+      s.put_cells("fractions", q, sc.dec_, comm);
       flow.save(s, "flow.");
       tr.save(s, "transport.");
       s.put("initial_class_volumes", v0);
@@ -401,18 +443,14 @@ class BinDischargeScene : public Scene {
         save_monitors(s, mon);
         save_field_history(s, fw);
       }
-    };
-    if (auto c = ck.restore()) {
-      const CheckpointState& cs = c->state;
-      step = c->step;
-      t = c->time;
-      cs.get_cells("fractions", q, dec_, comm);
+    }
+    void restore(const CheckpointState& cs, const std::string& path) override {
+      cs.get_cells("fractions", q, sc.dec_, comm);
       flow.restore(cs, "flow.");
       tr.restore(cs, "transport.");
       v0 = cs.reals("initial_class_volumes");
-      if (static_cast<int>(v0.size()) != nk) throw InputError(c->path + ": checkpoint has another number of classes");
-      v0_total = 0;
-      for (double x : v0) v0_total += x;
+      if (static_cast<int>(v0.size()) != nk) throw InputError(path + ": checkpoint has another number of classes");
+      set_total();
       axis_start = cs.real("axis_level_start");
       worst_balance = cs.real("worst_balance");
       hist_t = cs.reals("hist_t");
@@ -434,172 +472,163 @@ class BinDischargeScene : public Scene {
       seen.max_packing = cs.real("max_packing_seen");
       if (comm.root()) restore_monitors(cs, mon);
       restore_field_history(cs, fw);  // collective (the history is rank 0's, read on every rank)
-    } else {
+    }
+    bool more(double t) const override { return t < sc.t_end_ * (1 - kTimeRelTol); }
+    double advance(double t, long step) override {
+      // Every step: the step's fluxes are budgeted on the current content (bounds by construction).
       fs = flow_update();
+      max_cg = std::max(max_cg, fs.cg_iterations);
+      max_div = std::max(max_div, fs.max_divergence);
       seg.set_shear_rate(flow.shear_rate());
-      record(0.0, 0.0);
-      write_fields_impl(fw, q, flow, 0.0);
-    }
-
-    Progress prog("bin_discharge", t_end_, ctx.progress);
-    // Time-loop wall time (for perf/mpi_scaling.py): from a barrier to the slowest rank's end.
-    comm.barrier();
-    const auto loop_t0 = std::chrono::steady_clock::now();
-    const long loop_step0 = step;
-    try {
-      while (t < t_end_ * (1 - 1e-12)) {
-        if (step >= max_steps_) throw NumericalError("bin_discharge: time.max_steps reached before the end");
-        {
-          // Every step: the step's fluxes are budgeted on the current content (bounds by construction).
-          fs = flow_update();
-          max_cg = std::max(max_cg, fs.cg_iterations);
-          max_div = std::max(max_div, fs.max_divergence);
-          seg.set_shear_rate(flow.shear_rate());
-          if (debug_) debug_check(flow);
-          const double rb = flow.bulk_rate();
-          dt_bulk = rb > 0 ? cfl / rb : 1e300;
-          dt_seg = comm.min(seg.stable_dt(q, kExchangeShare));
-        }
-        double stop = std::min(next_out, t_end_);
-        if (next_field < ftimes.size()) stop = std::min(stop, ftimes[next_field]);
-        stop = std::min(stop, next_field_regular);
-        // The step is the bulk flow's (its CFL, the output times); where the segregation exchange
-        // is stiffer it is sub-cycled after the advection (Lie splitting). The exchange is volume-
-        // neutral face by face, so phi, and with it every budget of the flow's fluxes, is untouched.
-        dt = std::min({dt_bulk, dt_max_, stop - t});
-        if (!(dt > 0)) dt = std::max(stop - t, 1e-12);
-        const bool split = seg.active() && dt_seg < dt;
-        flow.build_step_flux(dt, kBulkShare);
-        fs = flow.stats();
-        Kokkos::View<Real**, Layout, HostMemSpace> qold;
-        if (debug_) qold = Kokkos::create_mirror_view_and_copy(HostMemSpace(), q);
-        bool limited = false;  // the packing limiter needed a second sweep in this step
-        if (!split) {
-          tr.step(q, flow.transport_flux(), dt, seg.hook(), /*ghosts_current=*/true);  // flow_update refreshed them
-          limited = tr.last_limiter_sweeps() > 1;
-        } else {
-          tr.step(q, flow.transport_flux(), dt, nullptr, /*ghosts_current=*/true);
-          limited = tr.last_limiter_sweeps() > 1;
-          ++split_steps;
-          // Exchange sub-steps over the same dt, each within its own stable step for the state it
-          // starts from (a cell the advection just filled may add a face).
-          double left = dt;
-          for (long n = 0; left > 1e-12 * dt; ++n) {
-            if (comm.parallel()) halo_.exchange(q);
-            const double ds = std::min(left, comm.min(seg.stable_dt(q, kExchangeShare)));
-            if (n >= kMaxExchangeSubsteps) {
-              std::ostringstream os;
-              os << "bin_discharge: the segregation exchange needs more than " << kMaxExchangeSubsteps
-                 << " sub-steps in the bulk step of " << dt << " s at t = " << t << " s (its stable step is " << ds
-                 << " s: the shear rate or the segregation coefficients are extreme)";
-              throw NumericalError(os.str());
-            }
-            tr.step(q, no_flux, ds, seg.hook(), /*ghosts_current=*/true);
-            limited = limited || tr.last_limiter_sweeps() > 1;
-            left -= ds;
-            ++exchange_substeps;
-          }
-        }
-        if (debug_) {
-          auto hq = Kokkos::create_mirror_view_and_copy(HostMemSpace(), q);
-          auto UT = Kokkos::create_mirror_view_and_copy(HostMemSpace(), flow.transport_flux());
-          auto Ub = Kokkos::create_mirror_view_and_copy(HostMemSpace(), flow.kinematic_flux());
-          auto Ua = Kokkos::create_mirror_view_and_copy(HostMemSpace(), flow.surface_flux());
-          auto fcs = Kokkos::create_mirror_view_and_copy(HostMemSpace(), m.face_cells);
-          auto off = Kokkos::create_mirror_view_and_copy(HostMemSpace(), m.cell_face_offsets);
-          auto cfs = Kokkos::create_mirror_view_and_copy(HostMemSpace(), m.cell_faces);
-          auto hs = Kokkos::create_mirror_view_and_copy(HostMemSpace(), flow.state());
-          auto hp = Kokkos::create_mirror_view_and_copy(HostMemSpace(), flow.phi());
-          for (Index c = 0; c < m.n_owned; ++c)
-            if (!std::isfinite(hq(c, 0)) || hq(c, 0) + hq(c, 1) > topt_.phi_max * (1 - 1e-6)) {
-              spdlog::warn("bad cell {} new q {} {} old phi {} state {}", c, hq(c, 0), hq(c, 1), hp(c), hs(c));
-              for (Index j = off(c); j < off(c + 1); ++j) {
-                const Index f = cfs(j);
-                const Index nb = fcs(f, 0) == c ? fcs(f, 1) : fcs(f, 0);
-                spdlog::warn("  face {} nb {} UT {} Ukin {} Uav {} nbphi {} nbstate {}", f, nb, UT(f), Ub(f), Ua(f),
-                             nb >= 0 ? hp(nb) : -1, nb >= 0 ? hs(nb) : -1);
-              }
-              break;
-            }
-        }
-        if (limited) ++limiter_steps;
-        if (debug_)
-          spdlog::info("step {} t {:.4f} dt {:.3g} (bulk {:.3g}, seg {:.3g}) cg {} div {:.2e} flowing {} surface {} sweeps {}",
-                       step, t, dt, dt_bulk, dt_seg, fs.cg_iterations, fs.max_divergence, fs.flowing_cells,
-                       fs.surface_cells, tr.last_limiter_sweeps());
-        t += dt;
-        ++step;
-        track(tr.check(q, t, "f"));
-        hist_t.push_back(t);
-        hist_out.push_back(outlet_out());
-        prog.update(t, dt, step);
-        if (breakthrough < 0) {
-          const double a = axis_level();
-          if (a < axis_start - breakthrough_depth_ * fill_.level) breakthrough = t;
-        }
-        if (t >= next_out * (1 - 1e-12) || t >= t_end_ * (1 - 1e-12)) {
-          record(t, dt);
-          next_out += out_dt_;
-        }
-        bool wrote = false;
-        if (next_field < ftimes.size() && t >= ftimes[next_field] * (1 - 1e-12)) {
-          write_fields_impl(fw, q, flow, t);
-          wrote = true;
-          while (next_field < ftimes.size() && ftimes[next_field] <= t * (1 + 1e-12)) ++next_field;
-        }
-        if (t >= next_field_regular * (1 - 1e-12)) {
-          if (!wrote) write_fields_impl(fw, q, flow, t);
-          next_field_regular += field_dt_;
-        }
-        // Stop once the outlet has carried (almost) nothing for stop_window seconds.
-        if (stop_window_ > 0 && hist_t.size() > 2) {
-          double win_out = 0;
-          const auto& a = hist_out.back();
-          const auto& b = hist_out[hist_out.size() - 2];
-          for (int k = 0; k < nk; ++k) win_out += a[k] - b[k];
-          const double rate = win_out / dt;
-          if (rate < 1e-3 * flow.outlet_rate() * phi_flow_) {
-            if (no_flow_since < 0) no_flow_since = t;
-            // Remaining field times are written from the final, static state below.
-            if (t - no_flow_since >= stop_window_) break;
-          } else {
-            no_flow_since = -1;
-          }
-        }
-        ck.end_of_step(step, t, save);
+      if (sc.debug_) sc.debug_check(flow);
+      const double rb = flow.bulk_rate();
+      dt_bulk = rb > 0 ? sc.topt_.cfl / rb : 1e300;
+      dt_seg = comm.min(seg.stable_dt(q, kExchangeShare));
+      double stop = std::min(next_out, sc.t_end_);
+      if (next_field < ftimes.size()) stop = std::min(stop, ftimes[next_field]);
+      stop = std::min(stop, next_field_regular);
+      // The step is the bulk flow's (its CFL, the output times); where the segregation exchange
+      // is stiffer it is sub-cycled after the advection (Lie splitting). The exchange is volume-
+      // neutral face by face, so phi, and with it every budget of the flow's fluxes, is untouched.
+      dt = std::min({dt_bulk, sc.dt_max_, stop - t});
+      if (!(dt > 0)) dt = std::max(stop - t, 1e-12);
+      const bool split = seg.active() && dt_seg < dt;
+      flow.build_step_flux(dt, kBulkShare);
+      fs = flow.stats();
+      bool limited = false;  // the packing limiter needed a second sweep in this step
+      if (!split) {
+        tr.step(q, flow.transport_flux(), dt, seg.hook(), /*ghosts_current=*/true);  // flow_update refreshed them
+        limited = tr.last_limiter_sweeps() > 1;
+      } else {
+        tr.step(q, flow.transport_flux(), dt, nullptr, /*ghosts_current=*/true);
+        limited = tr.last_limiter_sweeps() > 1;
+        ++split_steps;
+        limited = exchange_substeps_over(t) || limited;
       }
-    } catch (const NumericalError& e) {
-      ck.write_diagnostic(step, t, save, e.what());
-      throw;
+      if (sc.debug_) sc.debug_report(q, flow);
+      if (limited) ++limiter_steps;
+      if (sc.debug_)
+        spdlog::info("step {} t {:.4f} dt {:.3g} (bulk {:.3g}, seg {:.3g}) cg {} div {:.2e} flowing {} surface {} sweeps {}",
+                     step, t, dt, dt_bulk, dt_seg, fs.cg_iterations, fs.max_divergence, fs.flowing_cells,
+                     fs.surface_cells, tr.last_limiter_sweeps());
+      return t + dt;
     }
-    prog.finish();
-    const double loop_wall_s =
-        comm.max(std::chrono::duration<double>(std::chrono::steady_clock::now() - loop_t0).count());
-    if (hist_t.back() > last_mon_t) record(t, dt);
-    // Field times after the end of the flow: the state no longer changes, so write it there.
-    for (; next_field < ftimes.size(); ++next_field) {
-      fs = flow_update();
-      write_fields_impl(fw, q, flow, ftimes[next_field]);
+    // Exchange sub-steps over the step dt from t, each within its own stable step for the state it
+    // starts from (a cell the advection just filled may add a face). Returns whether the packing
+    // limiter needed a second sweep in one of them.
+    bool exchange_substeps_over(double t) {
+      bool limited = false;
+      double left = dt;
+      for (long n = 0; left > 1e-12 * dt; ++n) {
+        if (comm.parallel()) sc.halo_.exchange(q);
+        const double ds = std::min(left, comm.min(seg.stable_dt(q, kExchangeShare)));
+        if (n >= kMaxExchangeSubsteps) {
+          std::ostringstream os;
+          os << "bin_discharge: the segregation exchange needs more than " << kMaxExchangeSubsteps
+             << " sub-steps in the bulk step of " << dt << " s at t = " << t << " s (its stable step is " << ds
+             << " s: the shear rate or the segregation coefficients are extreme)";
+          throw NumericalError(os.str());
+        }
+        tr.step(q, no_flux, ds, seg.hook(), /*ghosts_current=*/true);
+        limited = limited || tr.last_limiter_sweeps() > 1;
+        left -= ds;
+        ++exchange_substeps;
+      }
+      return limited;
     }
-    balance();
-    if (debug_ && !comm.parallel()) {
-      // Debug aid: the final state per cell.
-      flow.update(q);
-      auto hp = Kokkos::create_mirror_view_and_copy(HostMemSpace(), flow.phi());
-      auto he = Kokkos::create_mirror_view_and_copy(HostMemSpace(), flow.column_surface());
-      auto hs = Kokkos::create_mirror_view_and_copy(HostMemSpace(), flow.state());
-      auto hc = Kokkos::create_mirror_view_and_copy(HostMemSpace(), flow.channel_cells());
-      auto hg = Kokkos::create_mirror_view_and_copy(HostMemSpace(), flow.shear_rate());
-      auto hq = Kokkos::create_mirror_view_and_copy(HostMemSpace(), q);
-      write_file_atomic(join_path(ctx.out_dir, "debug_cells.csv"), [&](std::ostream& os) {
-        os << "cell,r,z,phi,e,state,channel,gdot,c0\n";
-        for (Index c = 0; c < m.n_owned; ++c)
-          os << c << "," << radius(c) << "," << m.cell_centroid_host(c, 2) << "," << hp(c) << "," << he(c) << ","
-             << hs(c) << "," << hc(c) << "," << hg(c) << "," << (hp(c) > 0 ? hq(c, 0) / hp(c) : 0.0) << "\n";
-      });
+    bool after_step(double t, long /*step*/, double dt_) override {
+      const Transport::Bounds b = tr.check(q, t, "f");
+      seen.min_fraction = std::min(seen.min_fraction, b.min_fraction);
+      seen.max_packing = std::max(seen.max_packing, b.max_packing);
+      hist_t.push_back(t);
+      hist_out.push_back(outlet_out());
+      if (breakthrough < 0) {
+        const double a = axis_level();
+        if (a < axis_start - sc.breakthrough_depth_ * sc.fill_.level) breakthrough = t;
+      }
+      if (t >= next_out * (1 - kTimeRelTol) || t >= sc.t_end_ * (1 - kTimeRelTol)) {
+        record(t, dt_);
+        next_out += sc.out_dt_;
+      }
+      bool wrote = false;
+      if (next_field < ftimes.size() && t >= ftimes[next_field] * (1 - kTimeRelTol)) {
+        sc.write_fields_impl(fw, q, flow, t);
+        wrote = true;
+        while (next_field < ftimes.size() && ftimes[next_field] <= t * (1 + kTimeRelTol)) ++next_field;
+      }
+      if (t >= next_field_regular * (1 - kTimeRelTol)) {
+        if (!wrote) sc.write_fields_impl(fw, q, flow, t);
+        next_field_regular += sc.field_dt_;
+      }
+      // Stop once the outlet has carried (almost) nothing for stop_window seconds.
+      if (sc.stop_window_ > 0 && hist_t.size() > 2) {
+        double win_out = 0;
+        const auto& a = hist_out.back();
+        const auto& b2 = hist_out[hist_out.size() - 2];
+        for (int k = 0; k < nk; ++k) win_out += a[k] - b2[k];
+        const double rate = win_out / dt_;
+        if (rate < 1e-3 * flow.outlet_rate() * sc.phi_flow_) {
+          if (no_flow_since < 0) no_flow_since = t;
+          // Remaining field times are written from the final, static state (finish).
+          if (t - no_flow_since >= sc.stop_window_) return false;
+        } else {
+          no_flow_since = -1;
+        }
+      }
+      return true;
+    }
+    // After the loop: the last monitor row, the field times after the end of the flow (the state
+    // no longer changes, so it is written there), the final balance and the debug dump.
+    void finish(double t, const RunContext& ctx) {
+      if (hist_t.back() > last_mon_t) record(t, dt);
+      for (; next_field < ftimes.size(); ++next_field) {
+        fs = flow_update();
+        sc.write_fields_impl(fw, q, flow, ftimes[next_field]);
+      }
+      balance();
+      if (sc.debug_ && !comm.parallel()) sc.debug_dump(q, flow, ctx);
     }
 
-    // Post-processing.
+    BinDischargeScene& sc;
+    const Mesh& m;
+    const Comm& comm;
+    int nk;
+    std::size_t outlet;  // the outlet patch
+    Segregation seg;
+    Transport tr;
+    KinematicFlow flow;
+    CellField q;
+    ScalarField w_axis;
+    const ScalarField no_flux;
+    double to_mass;  // kg per m^3 of solid
+    std::vector<double> hist_t;
+    std::vector<std::vector<double>> hist_out;
+    std::vector<double> last_out;
+    FieldWriter fw;
+    MonitorTable mon;
+    Transport::Bounds seen;
+    FlowStats fs;
+    std::vector<double> v0, ftimes;
+    double mean_achieved = 0, axis_area = 0, axis_start = 0, v0_total = 0, worst_balance = 0, last_mon_t = 0;
+    double breakthrough = -1, next_out = 0, next_field_regular = 0, dt = 0, dt_bulk = 1e300, dt_seg = 1e300;
+    double max_div = 0, no_flow_since = -1;
+    std::size_t next_field = 0;
+    int max_cg = 0;
+    long limiter_steps = 0;
+    long split_steps = 0, exchange_substeps = 0;  // steps whose exchange was sub-cycled; its sub-steps
+  };
+
+  // The outlet's history reduced to the summary's figures: the time at which 99.5 % of the
+  // finally discharged volume has left, and the composition of the whole, of the first
+  // early_fraction and of the last late_fraction of the discharged mass.
+  struct OutletFigures {
+    double t_discharge = 0, vfinal = 0;
+    std::vector<double> total, late, early;
+  };
+  OutletFigures outlet_figures(const Loop& lp) const {
+    const int nk = lp.nk;
+    const auto& hist_t = lp.hist_t;
+    const auto& hist_out = lp.hist_out;
     const int nh = static_cast<int>(hist_t.size());
     std::vector<double> vout(nh, 0.0);
     for (int i = 0; i < nh; ++i)
@@ -627,30 +656,36 @@ class BinDischargeScene : public Scene {
       };
       const auto oa = at(ta), ob = at(tb);
       std::vector<double> c(nk, 0.0);
-      double s = 0;
-      for (int k = 0; k < nk; ++k) s += ob[k] - oa[k];
-      for (int k = 0; k < nk; ++k) c[k] = s > 0 ? (ob[k] - oa[k]) / s : 0.0;
+      double sum = 0;
+      for (int k = 0; k < nk; ++k) sum += ob[k] - oa[k];
+      for (int k = 0; k < nk; ++k) c[k] = sum > 0 ? (ob[k] - oa[k]) / sum : 0.0;
       return c;
     };
-    const double t_discharge = vfinal > 0 ? time_at(0.995 * vfinal) : 0.0;
-    const auto vfin = tr.class_volumes(q);
+    OutletFigures f;
+    f.vfinal = vfinal;
+    f.t_discharge = vfinal > 0 ? time_at(0.995 * vfinal) : 0.0;
+    f.total = composition_between(0.0, 1.0);
+    f.late = composition_between(1.0 - late_fraction_, 1.0);
+    f.early = composition_between(0.0, early_fraction_);
+    return f;
+  }
+
+  // The stagnant residue and the bin's geometry: retained volume and composition, the repose
+  // cone and the geometric discharge time of a flat-bottomed bin, the filled volume, the wall
+  // angle and the expected flow pattern, the surface angle and the channel breakthrough.
+  void residue_summary(const Loop& lp, const RunContext& ctx, Json& s) const {
+    const int nk = lp.nk;
+    const auto vfin = lp.tr.class_volumes(lp.q);
     double stag = 0;
     for (double x : vfin) stag += x;
     Json retained;
     for (int k = 0; k < nk; ++k) retained[classes_[k].name] = stag > 0 ? vfin[k] / stag : 0.0;
     stag /= phi_flow_;
-    const double angle = surface_angle(q, join_path(ctx.out_dir, "final_surface_profile.csv"));
-
-    Json s;
-    s["cells"] = dec_.n_global_cells;
-    s["steps"] = step;
-    s["mass_balance_rel_error"] = worst_balance;
-    s["discharge_time_s"] = t_discharge;
-    s["discharge_time_definition"] = "time at which 99.5 % of the finally discharged mass has left";
+    const double angle = surface_angle(lp.q, join_path(ctx.out_dir, "final_surface_profile.csv"));
     s["stagnant_volume_m3"] = stag / geo_.sector;
     s["stagnant_volume_mesh_m3"] = stag;
     s["stagnant_mass_fraction_by_class"] = retained;
-    const double tr_ = std::tan(repose_deg_ * kPi / 180.0);
+    const double tr_ = std::tan(deg_to_rad(repose_deg_));
     const double cone = 2 * kPi * tr_ *
                         (std::pow(geo_.R, 3) / 3 - geo_.r_o * geo_.R * geo_.R / 2 + std::pow(geo_.r_o, 3) / 6);
     if (flat_floor_) {
@@ -661,7 +696,7 @@ class BinDischargeScene : public Scene {
     }
     // Any bin shape: the packed volume filled in at the start (full bin), the share of it left at
     // the end, and the time that volume takes at the outlet rate.
-    const double filled = v0_total / phi_flow_;
+    const double filled = lp.v0_total / phi_flow_;
     s["filled_volume_m3"] = filled / geo_.sector;
     s["stagnant_fraction"] = filled > 0 ? stag / filled : 0.0;
     s["filled_volume_discharge_time_s"] = filled / geo_.sector / Q_full_;
@@ -676,18 +711,28 @@ class BinDischargeScene : public Scene {
     s["stagnant_angle_deg"] = angle;
     if (flat_floor_) {
       // Core flow only: in a hopper the cells near the axis are those at the outlet, which drain last.
-      s["channel_breakthrough_time_s"] = breakthrough;
+      s["channel_breakthrough_time_s"] = lp.breakthrough;
       s["channel_breakthrough_definition"] = "first time the free surface on the axis is " +
                                               std::to_string(breakthrough_depth_) + " x fill level below its start";
     }
+  }
+
+  Json summary(const Loop& lp, const TimeLoopResult& r, const RunContext& ctx) const {
+    const Mesh& m = *mesh_;
+    const int nk = lp.nk;
+    Json s;
+    s["cells"] = dec_.n_global_cells;
+    s["steps"] = r.steps;
+    s["mass_balance_rel_error"] = lp.worst_balance;
+    const OutletFigures o = outlet_figures(lp);
+    s["discharge_time_s"] = o.t_discharge;
+    s["discharge_time_definition"] = "time at which 99.5 % of the finally discharged mass has left";
+    residue_summary(lp, ctx, s);
     Json total, late, early;
-    const auto ctot = composition_between(0.0, 1.0);
-    const auto clate = composition_between(1.0 - late_fraction_, 1.0);
-    const auto cearly = composition_between(0.0, early_fraction_);
     for (int k = 0; k < nk; ++k) {
-      total[classes_[k].name] = ctot[k];
-      late[classes_[k].name] = clate[k];
-      early[classes_[k].name] = cearly[k];
+      total[classes_[k].name] = o.total[k];
+      late[classes_[k].name] = o.late[k];
+      early[classes_[k].name] = o.early[k];
     }
     s["outlet_mass_fraction_by_class"] = total;
     s["late_stage_outlet_mass_fraction_by_class"] = late;
@@ -697,34 +742,78 @@ class BinDischargeScene : public Scene {
     for (int k = 0; k < nk; ++k) fill[classes_[k].name] = fill_mean_[k];
     s["fill_mean_mass_fraction_by_class"] = fill;
     s["fill_profile_exponent"] = fill_.exponent;
-    s["fill_mean_fit_class_fraction"] = mean_achieved;
-    s["discharged_mass_kg"] = vfinal * to_mass;
+    s["fill_mean_fit_class_fraction"] = lp.mean_achieved;
+    s["discharged_mass_kg"] = o.vfinal * lp.to_mass;
     s["outlet_rate_full_bin_m3_s"] = Q_full_;
     s["sector_fraction"] = geo_.sector;
-    s["max_projection_cg_iterations"] = max_cg;
-    s["max_flowing_divergence"] = max_div;
-    s["steps_with_limiter_sweeps"] = limiter_steps;
-    s["steps_with_limiter_sweeps_fraction"] = step > 0 ? static_cast<double>(limiter_steps) / static_cast<double>(step) : 0.0;
-    s["shear_band_sweeps"] = flow.stats().band_sweeps;
-    s["steps_with_exchange_substeps"] = split_steps;
-    s["exchange_substeps"] = exchange_substeps;
-    s["shear_band_sigma_m"] = flow.options().band_sigma_m;
-    s["min_fraction_seen"] = seen.min_fraction;
-    s["max_packing_seen"] = seen.max_packing;
+    s["max_projection_cg_iterations"] = lp.max_cg;
+    s["max_flowing_divergence"] = lp.max_div;
+    s["steps_with_limiter_sweeps"] = lp.limiter_steps;
+    s["steps_with_limiter_sweeps_fraction"] =
+        r.steps > 0 ? static_cast<double>(lp.limiter_steps) / static_cast<double>(r.steps) : 0.0;
+    s["shear_band_sweeps"] = lp.flow.stats().band_sweeps;
+    s["steps_with_exchange_substeps"] = lp.split_steps;
+    s["exchange_substeps"] = lp.exchange_substeps;
+    s["shear_band_sigma_m"] = lp.flow.options().band_sigma_m;
+    s["min_fraction_seen"] = lp.seen.min_fraction;
+    s["max_packing_seen"] = lp.seen.max_packing;
     s["phi_max"] = topt_.phi_max;
-    s["final_time_s"] = t;
+    s["final_time_s"] = r.t;
     // Time loop only (no mesh build, partition or initial output; outputs inside the loop count).
-    s["time_loop_wall_s"] = loop_wall_s;
-    s["cell_steps_per_s"] = loop_wall_s > 0 ? static_cast<double>(dec_.n_global_cells) *
-                                                  static_cast<double>(step - loop_step0) / loop_wall_s
-                                            : 0.0;
-    s["memory_bytes_per_cell"] = comm.max(
-        static_cast<double>(m.device_bytes() + tr.device_bytes() + flow.device_bytes() + q.span() * sizeof(Real)) /
-        m.n_owned);  // the largest over the ranks
+    s["time_loop_wall_s"] = r.loop_wall_s;
+    s["cell_steps_per_s"] = r.loop_wall_s > 0 ? static_cast<double>(dec_.n_global_cells) *
+                                                    static_cast<double>(r.steps_this_run) / r.loop_wall_s
+                                              : 0.0;
+    s["memory_bytes_per_cell"] = lp.comm.max(static_cast<double>(m.device_bytes() + lp.tr.device_bytes() +
+                                                                 lp.flow.device_bytes() + lp.q.span() * sizeof(Real)) /
+                                             m.n_owned);  // the largest over the ranks
     return s;
   }
 
- private:
+  // Debug aid (GRANFLOW_BIN_DEBUG): the first cell whose new content is not finite or above the
+  // packing limit, with the fluxes of its faces.
+  void debug_report(const CellField& q, const KinematicFlow& flow) const {
+    const Mesh& m = *mesh_;
+    auto hq = Kokkos::create_mirror_view_and_copy(HostMemSpace(), q);
+    auto UT = Kokkos::create_mirror_view_and_copy(HostMemSpace(), flow.transport_flux());
+    auto Ub = Kokkos::create_mirror_view_and_copy(HostMemSpace(), flow.kinematic_flux());
+    auto Ua = Kokkos::create_mirror_view_and_copy(HostMemSpace(), flow.surface_flux());
+    auto fcs = Kokkos::create_mirror_view_and_copy(HostMemSpace(), m.face_cells);
+    auto off = Kokkos::create_mirror_view_and_copy(HostMemSpace(), m.cell_face_offsets);
+    auto cfs = Kokkos::create_mirror_view_and_copy(HostMemSpace(), m.cell_faces);
+    auto hs = Kokkos::create_mirror_view_and_copy(HostMemSpace(), flow.state());
+    auto hp = Kokkos::create_mirror_view_and_copy(HostMemSpace(), flow.phi());
+    for (Index c = 0; c < m.n_owned; ++c)
+      if (!std::isfinite(hq(c, 0)) || hq(c, 0) + hq(c, 1) > topt_.phi_max * (1 - 1e-6)) {
+        spdlog::warn("bad cell {} new q {} {} old phi {} state {}", c, hq(c, 0), hq(c, 1), hp(c), hs(c));
+        for (Index j = off(c); j < off(c + 1); ++j) {
+          const Index f = cfs(j);
+          const Index nb = fcs(f, 0) == c ? fcs(f, 1) : fcs(f, 0);
+          spdlog::warn("  face {} nb {} UT {} Ukin {} Uav {} nbphi {} nbstate {}", f, nb, UT(f), Ub(f), Ua(f),
+                       nb >= 0 ? hp(nb) : -1, nb >= 0 ? hs(nb) : -1);
+        }
+        break;
+      }
+  }
+
+  // Debug aid: the final state per cell (debug_cells.csv, one rank only).
+  void debug_dump(const CellField& q, KinematicFlow& flow, const RunContext& ctx) const {
+    const Mesh& m = *mesh_;
+    flow.update(q);
+    auto hp = Kokkos::create_mirror_view_and_copy(HostMemSpace(), flow.phi());
+    auto he = Kokkos::create_mirror_view_and_copy(HostMemSpace(), flow.column_surface());
+    auto hs = Kokkos::create_mirror_view_and_copy(HostMemSpace(), flow.state());
+    auto hc = Kokkos::create_mirror_view_and_copy(HostMemSpace(), flow.channel_cells());
+    auto hg = Kokkos::create_mirror_view_and_copy(HostMemSpace(), flow.shear_rate());
+    auto hq = Kokkos::create_mirror_view_and_copy(HostMemSpace(), q);
+    write_file_atomic(join_path(ctx.out_dir, "debug_cells.csv"), [&](std::ostream& os) {
+      os << "cell,r,z,phi,e,state,channel,gdot,c0\n";
+      for (Index c = 0; c < m.n_owned; ++c)
+        os << c << "," << radius(c) << "," << m.cell_centroid_host(c, 2) << "," << hp(c) << "," << he(c) << ","
+           << hs(c) << "," << hc(c) << "," << hg(c) << "," << (hp(c) > 0 ? hq(c, 0) / hp(c) : 0.0) << "\n";
+    });
+  }
+
   static std::string format_vec(const std::vector<double>& v) {
     std::ostringstream os;
     os.precision(6);
@@ -895,7 +984,7 @@ class BinDischargeScene : public Scene {
     double worst = 0;
     for (Index f = mesh_->n_interior_faces; f < mesh_->n_faces; ++f) {
       if (f >= op->face_begin && f < op->face_end) continue;
-      if (fn(f, 2) < -1e-3) worst = std::max(worst, std::asin(std::min(1.0, -fn(f, 2))) * 180.0 / kPi);
+      if (fn(f, 2) < -1e-3) worst = std::max(worst, rad_to_deg(std::asin(std::min(1.0, -fn(f, 2)))));
     }
     wall_half_angle_deg_ = worst;
     flat_floor_ = worst > 89.0;
@@ -1055,7 +1144,7 @@ class BinDischargeScene : public Scene {
       // Final material height per ring next to the 32-degree cone from the orifice edge.
       write_file_atomic(csv, [&](std::ostream& os) {
         os << "r_m,height_m,repose_cone_height_m\n";
-        const double tr = std::tan(repose_deg_ * kPi / 180.0);
+        const double tr = std::tan(deg_to_rad(repose_deg_));
         for (int b = 0; b < nb; ++b)
           if (vol[b] > 0) {
             const double r = rr[b] / vol[b];
@@ -1078,7 +1167,7 @@ class BinDischargeScene : public Scene {
     }
     if (n < 2) return 0.0;
     const double slope = (n * sxy - sx * sy) / (n * sxx - sx * sx);
-    return std::atan(slope) * 180.0 / kPi;
+    return rad_to_deg(std::atan(slope));
   }
 
   std::vector<SizeClass> classes_;

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // pneumatic_conveyor: reads the pipeline, air, solids, classes and breakage from the case,
 // marches the line on the device (traced), checks the bends with the population-balance kernel,
 // runs the design sweep and writes the CSV tables and summary keys.
@@ -13,6 +14,7 @@
 #include <memory>
 #include <sstream>
 
+#include "core/constants.hpp"
 #include "core/error.hpp"
 #include "core/types.hpp"
 #include "kernels/population_balance.hpp"
@@ -29,7 +31,6 @@ namespace granflow {
 namespace {
 
 using namespace conveying;
-constexpr double kDeg = 3.14159265358979323846 / 180.0;
 
 std::string where(const CaseNode& n, const std::string& key) { return n.file() + ": key '" + n.key_path(key) + "'"; }
 
@@ -78,7 +79,7 @@ class PneumaticConveyorScene : public Scene {
     spec_.gas.isothermal = air.choice("density_model", "incompressible", {"incompressible", "isothermal"}) == "isothermal";
     const bool has_q = air.has("volumetric_flow_m3_s"), has_u = air.has("velocity_m_s");
     if (has_q == has_u) air.fail("volumetric_flow_m3_s", "give exactly one of volumetric_flow_m3_s or velocity_m_s");
-    const double area = 0.25 * M_PI * base_.diameter * base_.diameter;
+    const double area = 0.25 * kPi * base_.diameter * base_.diameter;
     base_.air_flow = has_q ? air.number("volumetric_flow_m3_s", Range::positive())
                            : air.number("velocity_m_s", Range::positive()) * area;
 
@@ -282,12 +283,12 @@ class PneumaticConveyorScene : public Scene {
       if (type == "straight") {
         e.kind = kStraight;
         e.length = el.number("length_m", Range{0.0, 1e4, true, false});
-        e.inclination = el.number("inclination_deg", 0.0, Range::between(-90.0, 90.0)) * kDeg;
+        e.inclination = deg_to_rad(el.number("inclination_deg", 0.0, Range::between(-90.0, 90.0)));
       } else {
         e.kind = kBend;
-        e.angle = el.number("angle_deg", 90.0, Range{0.0, 180.0, true, false}) * kDeg;
+        e.angle = deg_to_rad(el.number("angle_deg", 90.0, Range{0.0, 180.0, true, false}));
         e.radius = el.number("radius_m", Range::positive());
-        e.impact_angle = el.number("impact_angle_deg", 90.0, Range{0.0, 90.0, true, false}) * kDeg;
+        e.impact_angle = deg_to_rad(el.number("impact_angle_deg", 90.0, Range{0.0, 90.0, true, false}));
         e.loss_coefficient = el.number("loss_coefficient", 0.2, Range::non_negative());  // [est] smooth 90 deg bend
       }
       spec_.elements.push_back(e);
@@ -483,11 +484,11 @@ class PneumaticConveyorScene : public Scene {
         j["type"] = bend ? "bend" : "straight";
         j["x_end_m"] = tr.element(e, 0);
         if (bend) {
-          j["angle_deg"] = el.angle / kDeg;
+          j["angle_deg"] = rad_to_deg(el.angle);
           j["radius_m"] = el.radius;
         } else {
           j["length_m"] = el.length;
-          j["inclination_deg"] = el.inclination / kDeg;
+          j["inclination_deg"] = rad_to_deg(el.inclination);
         }
         j["air_velocity_m_s"] = tr.element(e, 1);
         j["pressure_pa"] = tr.element(e, 2);

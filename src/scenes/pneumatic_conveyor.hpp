@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The pneumatic_conveyor scene (Christakis et al. §2.2, §3.2; src/README.md): size distribution after every bend,
 // air and particle velocities, pressure drop and dust of a dilute-phase conveyor, plus an optional
 // design sweep (all scenarios in one Kokkos parallel_for).

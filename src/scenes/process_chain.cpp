@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Orchestration of the bin -> conveyor -> bag chain; no physics here.
 #include "scenes/process_chain.hpp"
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The process chain (src/README.md): bin discharge -> pneumatic conveyor -> bag storage in one run.
 // Each stage is an ordinary case file (runnable alone); the chain maps the bin's outlet product
 // onto the conveyor's inlet classes and the conveyor's outlet distribution into the bag material.

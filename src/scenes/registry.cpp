@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The scenes a case can name. Each scene's header declares its factory.
 #include <map>
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // A scene is one unit operation (advect, bin_discharge, pneumatic_conveyor, bag_storage). It is
 // built from the case (reading and validating every key it needs, allocating nothing big), and
 // then run into an output folder. Only what a scene asks for is allocated or stepped.

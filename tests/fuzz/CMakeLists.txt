@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 # libFuzzer targets (clang only): configure with
 #   CC=clang CXX=clang++ cmake -S . -B build/fuzz -G Ninja -DGRANFLOW_ENABLE_FUZZ=ON
 # which builds the whole tree with -fsanitize=address,undefined and the targets with

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // libFuzzer target: arbitrary bytes as a case file, through parsing, scene construction
 // (validation, mesh generation under the memory guard) and the unknown-key check. Only
 // granflow::Error may escape the library; anything else (crash, sanitizer report, other

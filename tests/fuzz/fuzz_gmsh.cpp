@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // libFuzzer target: arbitrary bytes as a Gmsh .msh file through the reader and the mesh builder.
 // Only granflow::MeshError may escape.
 #include <Kokkos_Core.hpp>

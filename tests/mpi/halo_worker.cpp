@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // MPI worker for test_mpi_halo (started by mpiexec -n K): decomposes a box mesh, checks the local
 // meshes against the global one (owned cells' faces in the global CSR order and orientation,
 // geometry bit for bit, ghosts = face neighbours) and the halo exchange with a known pattern

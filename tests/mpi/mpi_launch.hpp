@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Launching the binary or a worker under mpiexec from a (1-process) test: oversubscribed, allowed
 // to run as root (CI containers), output captured.
 #pragma once

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Reading what a granflow run wrote, for the MPI tests: scratch folders, every HDF5 dataset's raw
 // bytes (to compare cell fields bitwise), summary.json and monitors.csv.
 #pragma once

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The advect scene domain-decomposed: the same case on 1 rank (no launcher) and under
 // mpiexec -n 1, 2, 3, 4 must give bitwise identical cell fields in every output file (and the
 // same mesh file and XDMF index), for first-order upwind and for MUSCL (van Leer, least-squares

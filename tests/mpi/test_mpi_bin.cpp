@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The bin_discharge scene domain-decomposed (columns kept whole, see column_partition): the same
 // case on 1 rank (no launcher) and under mpiexec -n 1..4 gives bitwise identical cell fields in
 // every output file, the same step count and the same extremes, for the paper's wedge bin over

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // `--field-files per-rank`: every rank writes its own owned cells (no gather to rank 0) into
 // fields_NNNNNN.r<k>of<R>.h5 on mesh.r<k>of<R>.h5, and fields.xdmf joins the R pieces of each
 // output into one spatial collection. Checked here, for the bin and for advect:

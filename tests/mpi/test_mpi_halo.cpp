@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Halo exchange with a known pattern on 2, 3 and 4 ranks (METIS and block partitions): the worker
 // checks every ghost against its owner's global id and the local meshes against the global one.
 #include <gtest/gtest.h>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Kinematic bulk flow checks: the Nedderman–Tüzün field satisfies its continuity equation with a
 // height-dependent B, the channel fluxes are discretely divergence-free in the full flowing cells
 // of a wedge and of a 3D bin, the outlet carries the prescribed rate, the material outside the
@@ -205,7 +206,7 @@ TEST(BulkFlow, ColumnPartitionKeepsColumnsWholeAndBalanced) {
 TEST(BulkFlow, BeverlooClosedForm) {
   // W/rho_b = C sqrt(g) (D0 - k d)^2.5: C = 0.58, k = 1.5, D0 = 0.075 m, d = 3.6 mm.
   const Real q = beverloo_volume_rate(0.58, 1.5, 0.075, 3.6e-3);
-  EXPECT_NEAR(q, 0.58 * std::sqrt(9.81) * std::pow(0.075 - 5.4e-3, 2.5), 1e-15);
+  EXPECT_NEAR(q, 0.58 * std::sqrt(9.80665) * std::pow(0.075 - 5.4e-3, 2.5), 1e-15);
   EXPECT_THROW(beverloo_volume_rate(0.58, 1.5, 0.005, 3.6e-3), std::domain_error);
 }
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // bag_storage physics: water and energy conservation over 24 h (also at dt = 1 h and on a 2D
 // cross-section), equilibrium stays at equilibrium (with and without bridge liquid), time-step
 // convergence from 1 s to 1 h without NaN/negative moisture/supersaturation, and the guards.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Implicit face-based conduction (kernels/diffusion.hpp + ImplicitDiffusion): the erfc solution
 // of a semi-infinite slab after a surface step (L-infinity bound and second order in space), the
 // same on a 2D box, exact series conduction through a two-region wall with a film, the

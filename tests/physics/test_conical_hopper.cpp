@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The conical mass-flow hopper (cases/conical_hopper.yaml, its mesh made by gmsh from
 // cases/meshes/conical_hopper.geo) through the bin_discharge scene, coarsened to 3,200 hexes (a few
 // seconds on one core): no stagnant material, a discharge time equal to the filled volume over the
@@ -11,6 +12,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "core/constants.hpp"
 #include "core/bin_mesh.hpp"
 #include "io/case.hpp"
 #include "io/output.hpp"
@@ -20,7 +22,6 @@ using namespace granflow;
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 // The .geo's defaults, as in the case file.
 constexpr double kR = 0.275, kRo = 0.0375, kHcone = 0.7, kHcyl = 0.5, kH = kHcone + kHcyl, kQ = 2.8e-3;
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Line-model physics: single-particle acceleration against an independent adaptive RK45
 // (Dormand-Prince) written here, particle never faster than air, RK4 step-halving convergence,
 // air-only pressure drop against Darcy-Weisbach with Blasius and Colebrook, bend deceleration,
@@ -8,6 +9,7 @@
 #include <cstdio>
 #include <functional>
 
+#include "core/constants.hpp"
 #include "models/breakage/breakage_matrix.hpp"
 #include "models/conveying/line_runner.hpp"
 
@@ -16,7 +18,6 @@ using namespace granflow::conveying;
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 
 // Two classes, no breakage (Vogel-Peukert with f_mat = 0 gives S = 0 at every velocity).
 LineSpec base_spec(std::vector<ElementSpec> elements) {

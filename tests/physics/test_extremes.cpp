@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The extremes table (tests/data/extremes.yaml): every scene at the edges of its parameter space,
 // run through the real binary at small resolutions. A row either completes with bounded,
 // conservative figures in summary.json (`outcome: bounded_conservative`, with the row's checks),

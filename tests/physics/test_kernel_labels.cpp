@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Every kernel a scene launches carries the project's label prefix (GF_LABEL in core/types.hpp:
 // "granflow::"), so profiles and Kokkos Tools traces name the kernel. Kokkos Tools callbacks
 // (Kokkos::Tools::Experimental::set_begin_parallel_{for,reduce,scan}_callback, in Kokkos 3.4's

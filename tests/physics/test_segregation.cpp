@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Segregation physics: Gray & Thornton's complete segregation of a uniformly sheared column (time,
 // interface, first-order convergence), the logistic equilibrium of percolation against diffusion
 // in steady uniform shear (profile and 10-90 % width, with mesh convergence), the power-law

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Transport physics: uniform fields, conservation with in/outflow, bounds at CFL 0.99, measured
 // order of accuracy (fraction and composition reconstruction), and solid-body rotation of a blob.
 #include <gtest/gtest.h>

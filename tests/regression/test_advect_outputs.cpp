@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The transport scene end to end through the CLI: outputs exist, the XDMF index references HDF5
 // datasets that exist with the right sizes (as ParaView's reader will resolve them), the resolved
 // case is stored in every HDF5 file, and summary.json carries the common keys.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The paper's bag case (Christakis et al. §3.3, Figure 5) through the scene: summary keys, centre temperature,
 // moisture migration away from and back towards the wall with the cycle, where the cake is
 // hardest, 5 days > 1 day, and gold values of this implementation with justified tolerances.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The paper's core-flow bin (Christakis et al. §3.1, src/README.md, issue 3) through the scene, at the case's
 // default resolution (22 x 60 wedge, ~10 s on one core): summary keys, discharge time against the
 // geometry of the 32-degree stagnant cone, stagnant volume and angle, channel breakthrough, mass

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The paper's conveyor case (Christakis et al. §3.2) run through the scene factory: > 90 % dust at the outlet,
 // particles slower than the air in every straight, straights shorter than the acceleration
 // length, solids mass flow conserved to 1e-12, outputs written; and the case's input errors.

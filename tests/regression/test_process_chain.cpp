@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The full process chain at a coarse resolution through the CLI: every stage closes its mass
 // balance, the conveyor inlet is the mapped bin outlet, the bag's particle size is the conveyor
 // outlet's Sauter mean, and the report references figures that exist.

@@ -1,4 +1,5 @@
 #!/usr/bin/env python3
+# SPDX-License-Identifier: BSD-3-Clause
 """The process-chain report (cases/make_report.py), end to end: runs the chain with its figures,
 then checks report.html against the run's summary.json (every paper-table row's value, unit and
 status mark, recomputed here from the summary by the tolerance the row states), that no Python

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Breakage matrices: conservation, triangularity, zero-velocity and monotonicity; regression from
 // impact-test tables (recovering a known matrix); input errors; the population-balance kernel.
 #include <gtest/gtest.h>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The good case runs and an existing run folder is guarded; --set overrides apply and unknown ones
 // are refused. The table of malformed cases that used to live here (29 rows) is now part of
 // tests/data/hostile_inputs.yaml, run by test_hostile_inputs.cpp.

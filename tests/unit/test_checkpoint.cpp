@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Checkpoint files in-process: exact round trip of Views and scalars, checksum and truncation
 // detection with fallback to the previous checkpoint, keep-K rotation, a failed write that keeps
 // the previous checkpoint, the case-mismatch refusal, and the SIGTERM flag -> Interrupted path.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The Gmsh .msh 4.1 reader on shipped fixtures (a mixed-element cube, a tet bin) and on corrupted
 // copies of them: each problem is a MeshError naming the file, the line and what is wrong, and
 // random truncations/byte flips never escape as anything but MeshError.
@@ -11,6 +12,7 @@
 #include <random>
 #include <sstream>
 
+#include "core/constants.hpp"
 #include "core/error.hpp"
 #include "core/gmsh_reader.hpp"
 #include "core/mesh.hpp"
@@ -19,7 +21,6 @@ using namespace granflow;
 
 namespace {
 
-constexpr Real kPi = 3.14159265358979323846;
 const std::string kData = GRANFLOW_TEST_DATA;
 
 std::string slurp(const std::string& path) {

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The hostile-input table (tests/data/hostile_inputs.yaml): malformed cases, meshes, data files
 // and command lines, each run through the real binary. Every row must exit with its expected
 // code (never a signal, a hang or an internal error), print a message naming the case file and

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The bin generators (axisymmetric wedge, 3D O-grid cylinder) through the unstructured builder:
 // closure, exact polygonal volumes and patch areas, the polygonal bound against the true bin,
 // CSR consistency and cell quality.
@@ -7,6 +8,7 @@
 #include <cmath>
 #include <iostream>
 
+#include "core/constants.hpp"
 #include "core/bin_mesh.hpp"
 #include "core/error.hpp"
 #include "core/mesh.hpp"
@@ -15,7 +17,6 @@ using namespace granflow;
 
 namespace {
 
-constexpr Real kPi = 3.14159265358979323846;
 
 void check_csr_consistent(const Mesh& m) {
   auto off = Kokkos::create_mirror_view_and_copy(HostMemSpace(), m.cell_face_offsets);

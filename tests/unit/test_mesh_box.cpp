@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Box and line generators through the unstructured builder: closure, volumes, CSR consistency.
 #include <gtest/gtest.h>
 

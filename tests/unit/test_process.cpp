@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // granflow::run_program (src/io/process.hpp), the one way the product starts another program:
 // arguments reach it verbatim (no shell), its time limit kills it and its process group, its
 // memory limit holds, and a program that cannot be started is reported, not run.

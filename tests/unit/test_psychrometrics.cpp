@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Psychrometrics, GAB isotherm and bridge/Rumpf relations against reference values.
 #include <gtest/gtest.h>
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Breakage matrix construction and validation, selection and fragment functions.
 #include "models/breakage/breakage_matrix.hpp"
 

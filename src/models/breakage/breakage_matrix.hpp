@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Breakage matrices over a set of size classes: X maps feed mass by class to product mass by
 // class, m_out = X m_in, X = B diag(S) + I - diag(S). Columns sum to 1 (mass conservation) and X is
 // lower triangular (class 0 coarsest: fragments only move to finer classes). Also the

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Validation and host evaluation of velocity-dependent breakage operators.
 #include "models/breakage/breakage_operator.hpp"
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // A velocity-dependent breakage operator X(v) in a form a device kernel can evaluate: either
 // tabulated matrices at velocity nodes (from impact-test regression or given directly),
 // interpolated linearly in velocity, or the Vogel-Peukert selection function times a fixed

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Reading impact-test tables and regressing breakage matrices from them.
 #include "models/breakage/impact_table.hpp"
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Impact-test tables (e.g. a rotating-disc degradation tester: impact velocity x feed class ->
 // product mass by class) and the regression of one breakage matrix per tested velocity from them,
 // which is how the paper (Christakis et al. §2.2) built its matrices.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Size-class validation and representative diameters.
 #include "models/breakage/size_classes.hpp"
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Size classes of a population balance: class edges (coarse to fine, SI metres) and the
 // representative diameter of each class. Class 0 is the coarsest; "lower triangular" breakage
 // therefore means fragments only move to larger class indices.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Kinematic bulk flow: case options, Beverloo rate, the channel columns above the orifice, and
 // the per-step pipeline phi -> free surface -> surface rates -> budgets -> channel flux.
 #include "models/bulk_flow/kinematic.hpp"
@@ -11,6 +12,7 @@
 #include <vector>
 
 #include "core/byte_buffer.hpp"
+#include "core/constants.hpp"
 #include "core/error.hpp"
 
 namespace granflow {
@@ -24,8 +26,8 @@ Real beverloo_volume_rate(Real C, Real k, Real D0, Real d, Real g) {
 Real jenike_conical_mass_flow_limit_deg(Real delta_deg, Real phi_w_deg) {
   if (!(delta_deg >= 20.0 && delta_deg <= 70.0))
     throw std::domain_error("Jenike mass-flow limit: effective friction angle must be in [20, 70] deg");
-  const Real sd = std::sin(delta_deg * M_PI / 180.0);
-  return 90.0 - 0.5 * std::acos((1.0 - sd) / (2.0 * sd)) * 180.0 / M_PI - phi_w_deg;
+  const Real sd = std::sin(deg_to_rad(delta_deg));
+  return 90.0 - 0.5 * rad_to_deg(std::acos((1.0 - sd) / (2.0 * sd))) - phi_w_deg;
 }
 
 KinematicOptions read_kinematic_options(const CaseNode& b, Real d_mean, Real repose_deg) {
@@ -41,7 +43,7 @@ KinematicOptions read_kinematic_options(const CaseNode& b, Real d_mean, Real rep
   o.surface.restore = b.number("avalanche_restore_share", 1.0, Range{0.0, 1.0, true, false});
   o.surface.relax_tan = b.number("avalanche_relax_tan", 0.05, Range{0.0, 10.0, true, false});
   o.surface.settle_speed = b.number("settling_speed_m_s", 1.0, Range::positive());
-  o.surface.tan_repose = std::tan(repose_deg * M_PI / 180.0);
+  o.surface.tan_repose = std::tan(deg_to_rad(repose_deg));
   o.outlet_patch = b.string("outlet_patch", "orifice");
   o.top_patch = b.string("top_patch", "top");
   o.band_sigma_m = b.number("shear_band_d", 2.0, Range::between(0.0, 20.0)) * d_mean;
@@ -72,7 +74,7 @@ ColumnTopology build_column_topology(const Mesh& mesh, const KinematicOptions& o
   const Real r_o2 = [&] {
     Real area = 0;
     for (Index f = out->face_begin; f < out->face_end; ++f) area += hfa(f);
-    return area / (M_PI * sector);
+    return area / (kPi * sector);
   }();
   auto hup = Kokkos::create_mirror_view_and_copy(HostMemSpace(), up);
   auto hdown = Kokkos::create_mirror_view_and_copy(HostMemSpace(), down);

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The kinematic bulk-flow model of a flat-bottomed bin in core flow (src/README.md,
 // `bulk_flow: kinematic`): outflow rate from Beverloo or prescribed; the flowing channel is the
 // set of cell columns above the orifice, each carrying a constant downward rate with the
@@ -18,6 +19,7 @@
 #include <type_traits>
 #include <vector>
 
+#include "core/constants.hpp"
 #include "core/comm.hpp"
 #include "core/error.hpp"
 #include "core/exec_spaces.hpp"
@@ -50,7 +52,7 @@ struct KinematicOptions {
 
 // Beverloo et al. (1961): W = C rho_b sqrt(g) (D0 - k d)^2.5 [kg/s]; returns the volume rate
 // W / rho_b [m^3/s]. Throws std::domain_error when D0 <= k d (the caller names the case keys).
-Real beverloo_volume_rate(Real C, Real k, Real orifice_diameter, Real particle_diameter, Real g = 9.81);
+Real beverloo_volume_rate(Real C, Real k, Real orifice_diameter, Real particle_diameter, Real g = kStandardGravity);
 
 // Mass-flow boundary of a conical hopper: the largest wall half-angle to the vertical [deg] at
 // which a material of effective angle of internal friction delta and wall friction angle phi_w

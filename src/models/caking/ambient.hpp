@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Ambient temperature as a function of time for the bag's outer surface: constant, day/night
 // square wave (instantaneous switch), sine, or a piecewise-linear time series. Host-side.
 #pragma once
@@ -7,6 +8,7 @@
 #include <limits>
 #include <vector>
 
+#include "core/constants.hpp"
 #include "core/types.hpp"
 #include "models/caking/psychrometrics.hpp"
 
@@ -30,7 +32,7 @@ struct AmbientSchedule {
         const bool first = ph < high_fraction * period_s;
         return (first == start_high) ? high_c : low_c;
       }
-      case Kind::Sine: return mean_c + amplitude_c * std::sin(2.0 * 3.14159265358979323846 * (t - phase_s) / period_s);
+      case Kind::Sine: return mean_c + amplitude_c * std::sin(2.0 * kPi * (t - phase_s) / period_s);
       case Kind::Series: {
         if (t <= times_s.front()) return temps_c.front();
         if (t >= times_s.back()) return temps_c.back();

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Time step of the coupled bag model (see bag_model.hpp for the equations and the scheme).
 #include "models/caking/bag_model.hpp"
 

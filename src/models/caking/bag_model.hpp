@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Coupled heat, vapour, sorption, condensation and bridge model for stored bulk solids
 // (moisture-migration caking, Christakis et al. §2.3 / src/README.md), on any face-based FV mesh.
 //

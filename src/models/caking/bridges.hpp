@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Solid bridges between particles and the Rumpf tensile strength of the cake.
 //
 // Bridge model (Christakis et al. 2006 model family; see src/README.md):
@@ -16,6 +17,7 @@
 // - Rumpf (1958): sigma_t = C_R ((1 - eps)/eps) F / d^2, C_R = 9/8 for k eps = pi.
 #pragma once
 
+#include "core/constants.hpp"
 #include "core/types.hpp"
 
 namespace granflow::caking {
@@ -27,24 +29,24 @@ struct BridgeModel {
   Real contact_fraction = 0.2;      // share of the crystallising solute that ends up at contacts
   Real bridge_strength = 1e6;       // Pa, tensile strength of the bridge material
   Real rumpf_coefficient = 9.0 / 8.0;
-  Real coordination_voidage = 3.14159265358979;  // k eps (Rumpf)
+  Real coordination_voidage = kPi;  // k eps ~ pi (Rumpf)
 
   // Bridge volume per contact (m^3) for bridge mass s (kg per kg solids) at voidage eps.
   KOKKOS_INLINE_FUNCTION Real bridge_volume(Real s, Real eps) const {
     const Real d = particle_diameter;
-    const Real m_p = solid_density * 3.14159265358979 * d * d * d / 6.0;
+    const Real m_p = solid_density * kPi * d * d * d / 6.0;
     const Real n_c = coordination_voidage / eps;
     return 2.0 * s * m_p / (solid_density * n_c);
   }
   KOKKOS_INLINE_FUNCTION Real neck_radius(Real s, Real eps) const {
     const Real v = bridge_volume(s, eps);
     if (!(v > 0)) return 0.0;
-    return math::pow(particle_diameter * v / 3.14159265358979, 0.25);  // 2 R = d
+    return math::pow(particle_diameter * v / kPi, 0.25);  // 2 R = d
   }
   // Rumpf tensile strength (Pa) from the neck radius b.
   KOKKOS_INLINE_FUNCTION Real rumpf_strength(Real b, Real eps) const {
     const Real d = particle_diameter;
-    const Real force = bridge_strength * 3.14159265358979 * b * b;
+    const Real force = bridge_strength * kPi * b * b;
     return rumpf_coefficient * (1.0 - eps) / eps * force / (d * d);
   }
   // Bridge mass (kg/kg solids) deposited when the solids' moisture falls by `loss` kg/kg.

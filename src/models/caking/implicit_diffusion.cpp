@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Implicit diffusion operator and its Jacobi-preconditioned conjugate-gradient solver, built on
 // Kokkos Kernels (KokkosSparse::CrsMatrix / spmv, KokkosBlas dot, nrm2, axpby, mult: models/linalg.hpp).
 #include "models/caking/implicit_diffusion.hpp"

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // One implicit (backward-Euler) diffusion operator on a mesh: geometry and the CSR graph built
 // once, face conductances and boundary coefficients refreshed per step, matrix values assembled
 // in a kernel, and a Jacobi-preconditioned CG on Kokkos Kernels (KokkosSparse::CrsMatrix, spmv and

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Equilibrium sorption isotherm X_eq(a_w, T) in the GAB form (Guggenheim-Anderson-de Boer;
 // van den Berg 1985), with Arrhenius temperature dependence of C and K:
 //   X = X_m C K a / ((1 - K a)(1 - K a + C K a)),

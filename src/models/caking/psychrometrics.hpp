@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Psychrometrics of the interstitial air: Buck saturation pressure, saturation vapour density,
 // mixing ratio, relative humidity and the binary diffusivity of water vapour in air.
 // Device-callable; SI units (temperatures in kelvin unless a name says otherwise).

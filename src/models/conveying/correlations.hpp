@@ -1,15 +1,15 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Device-callable correlations for dilute-phase pneumatic conveying: air properties, pipe friction
 // factors, particle drag and the Rizk saltation velocity. SI units throughout unless a name says.
 #pragma once
 
 #include <Kokkos_Core.hpp>
 
+#include "core/constants.hpp"
 #include "core/types.hpp"
 
 namespace granflow::conveying {
 
-// Standard acceleration of gravity, m/s^2 (3rd CGPM, 1901).
-constexpr double kStandardGravity = 9.80665;
 // Laminar/turbulent switch of the pipe friction factor (Re_crit ~ 2300, e.g. White, Fluid
 // Mechanics, §6.1).
 constexpr double kReynoldsCritical = 2300.0;

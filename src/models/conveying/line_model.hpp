@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Steady Eulerian line model of a dilute-phase pneumatic conveyor (Christakis et al. §2.2; src/README.md): a chain
 // of straights and bends marched from inlet to outlet, per size class. Bends: impact at the outer
 // wall, breakage by the class's impact velocity, restitution and sliding deceleration. Straights:
@@ -8,6 +9,7 @@
 
 #include <Kokkos_Core.hpp>
 
+#include "core/constants.hpp"
 #include "core/types.hpp"
 #include "kernels/population_balance.hpp"
 #include "models/breakage/breakage_operator.hpp"
@@ -259,7 +261,7 @@ KOKKOS_INLINE_FUNCTION MarchResult march_line(const LineModel<M>& line, const Sc
   sp.solids = line.solids;
   sp.g = line.g;
   sp.pipe_d = sc.diameter;
-  sp.area = 0.25 * 3.14159265358979323846 * sc.diameter * sc.diameter;
+  sp.area = 0.25 * kPi * sc.diameter * sc.diameter;
   sp.rho_inlet = line.gas.inlet_pressure / (line.gas.gas_constant * line.gas.temperature);
   sp.u_inlet = sc.air_flow / sp.area;
   sp.air_mass_flow = sp.rho_inlet * sc.air_flow;

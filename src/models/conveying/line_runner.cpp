@@ -1,7 +1,10 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Traced march, design sweep and diagnostics of the line model.
 #include "models/conveying/line_runner.hpp"
 
 #include <cmath>
+
+#include "core/constants.hpp"
 
 namespace granflow::conveying {
 
@@ -103,7 +106,7 @@ double acceleration_length(const LineSpec& spec, const Scenario& sc, double d, d
   sp.d[0] = d;
   sp.mdot[0] = 0.0;
   sp.pipe_d = sc.diameter;
-  sp.area = 0.25 * M_PI * sc.diameter * sc.diameter;
+  sp.area = 0.25 * kPi * sc.diameter * sc.diameter;
   sp.sin_b = 0.0;
   sp.cos_b = 1.0;
   sp.g = spec.g;

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Host side of the line model: the pipeline description, its copy into Views, the traced march of
 // one scenario (every station recorded) and the design sweep (all scenarios in one parallel_for).
 #pragma once

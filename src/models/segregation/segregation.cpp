@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Segregation options and the exchange hook around kernels/drift.hpp.
 #include "models/segregation/segregation.hpp"
 

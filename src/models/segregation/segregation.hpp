@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Size segregation in a sheared granular mixture (src/README.md; paper §2.1): percolation,
 // shear-induced segregation (kinetic sieving) and diffusion, each switchable, for N classes, as
 // the volume-neutral exchange hook of granflow::Transport (pairwise antisymmetric, so

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Transport driver: SSP-RK stages of flux -> limit -> gather, boundary accounting, guards.
 #include "models/transport/transport.hpp"
 

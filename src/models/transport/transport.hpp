@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Explicit finite-volume transport of N size-class fractions by a bulk face flux U plus an
 // optional volume-neutral exchange flux G (segregation drift), with SSP Runge–Kutta stages,
 // bound-preserving flux limiting, per-patch boundary kernels, boundary-flux accounting for the

@@ -1,0 +1,163 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// The shared time loop (src/scenes/time_loop.hpp) with a scripted scene: it steps until more()
+// is false, ends early when after_step says so, refuses a step beyond max_steps with a
+// diagnostic dump, rewrites a step's failure with the scene's explanation, and on restart
+// continues from the checkpoint it wrote (restore, not start) to the same end.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "core/constants.hpp"
+#include "core/error.hpp"
+#include "scenes/time_loop.hpp"
+
+using namespace granflow;
+namespace fs = std::filesystem;
+
+namespace {
+
+// x' = -x by forward Euler with a fixed step: a state that a restart must carry exactly.
+struct Decay final : TimeStepped {
+  double t_end = 1.0, dt = 0.1, x = 1.0;
+  long stop_after = -1, fail_at = -1;
+  int starts = 0, restores = 0, after = 0;
+  std::vector<double> times;
+  void start() override { ++starts; }
+  void save(CheckpointState& s) override {
+    s.put("x", x);
+    s.put("times", times);
+  }
+  void restore(const CheckpointState& s, const std::string&) override {
+    ++restores;
+    x = s.real("x");
+    times = s.reals("times");
+  }
+  bool more(double t) const override { return t < t_end * (1 - kTimeRelTol); }
+  double advance(double t, long step) override {
+    if (step + 1 == fail_at) throw NumericalError("x went bad");
+    const double h = std::min(dt, t_end - t);
+    x -= h * x;
+    return t + h;
+  }
+  bool after_step(double t, long step, double) override {
+    ++after;
+    times.push_back(t);
+    return step != stop_after;
+  }
+  std::string explain(const NumericalError& e) const override { return std::string("decay: ") + e.what(); }
+};
+
+TimeLoopOptions options(const fs::path& out, bool restart, long every = 0, long max_steps = 1000) {
+  TimeLoopOptions o;
+  o.checkpoint.out_dir = out.string();
+  o.checkpoint.resolved_case = "scene: decay\n";
+  o.checkpoint.scene = "decay";
+  o.checkpoint.restart = restart;
+  o.checkpoint.options.interval_steps = every;
+  o.checkpoint.options.interval_wall_s = 0;
+  o.scene = "decay";
+  o.t_end = 1.0;
+  o.max_steps = max_steps;
+  return o;
+}
+
+fs::path scratch(const std::string& tag) {
+  const fs::path p = fs::temp_directory_path() / ("granflow_time_loop_" + std::to_string(::getpid())) / tag;
+  fs::remove_all(p);
+  fs::create_directories(p);
+  return p;
+}
+
+RunContext context(const fs::path& out) {
+  RunContext c;
+  c.out_dir = out.string();
+  c.progress = false;
+  return c;
+}
+
+// Removes the scratch folders after a run in which every test passed.
+class Cleanup : public ::testing::Environment {
+ public:
+  void TearDown() override {
+    if (::testing::UnitTest::GetInstance()->Passed()) {
+      std::error_code ec;
+      fs::remove_all(fs::temp_directory_path() / ("granflow_time_loop_" + std::to_string(::getpid())), ec);
+    }
+  }
+};
+::testing::Environment* const cleanup = ::testing::AddGlobalTestEnvironment(new Cleanup);
+
+}  // namespace
+
+TEST(TimeLoop, StepsToTheEndAndCountsTheSteps) {
+  const fs::path out = scratch("plain");
+  Decay d;
+  const TimeLoopResult r = run_time_loop(context(out), options(out, false), d);
+  EXPECT_EQ(r.steps, 10);
+  EXPECT_EQ(r.steps_this_run, 10);
+  EXPECT_NEAR(r.t, 1.0, 1e-12);
+  EXPECT_EQ(d.starts, 1);
+  EXPECT_EQ(d.restores, 0);
+  EXPECT_EQ(d.after, 10);
+  EXPECT_NEAR(d.x, std::pow(0.9, 10), 1e-14);
+  EXPECT_GE(r.loop_wall_s, 0.0);
+}
+
+TEST(TimeLoop, AfterStepFalseEndsTheLoop) {
+  const fs::path out = scratch("early");
+  Decay d;
+  d.stop_after = 3;
+  const TimeLoopResult r = run_time_loop(context(out), options(out, false), d);
+  EXPECT_EQ(r.steps, 3);
+  EXPECT_NEAR(r.t, 0.3, 1e-12);
+}
+
+TEST(TimeLoop, MaxStepsIsANumericalErrorWithADiagnosticDump) {
+  const fs::path out = scratch("max_steps");
+  Decay d;
+  try {
+    run_time_loop(context(out), options(out, false, 0, 4), d);
+    FAIL() << "no error";
+  } catch (const NumericalError& e) {
+    EXPECT_NE(std::string(e.what()).find("decay: time.max_steps = 4 reached before time.end_s"), std::string::npos)
+        << e.what();
+  }
+  EXPECT_EQ(d.after, 4);
+  EXPECT_TRUE(fs::exists(out / "diagnostic_step000004.h5"));
+}
+
+TEST(TimeLoop, AStepFailureCarriesTheScenesExplanation) {
+  const fs::path out = scratch("fail");
+  Decay d;
+  d.fail_at = 6;
+  try {
+    run_time_loop(context(out), options(out, false), d);
+    FAIL() << "no error";
+  } catch (const NumericalError& e) {
+    EXPECT_EQ(std::string(e.what()), "decay: x went bad");
+  }
+  EXPECT_EQ(d.after, 5);
+  EXPECT_TRUE(fs::exists(out / "diagnostic_step000005.h5"));
+}
+
+TEST(TimeLoop, RestartContinuesFromTheCheckpointToTheSameEnd) {
+  const fs::path ref_out = scratch("restart_ref"), out = scratch("restart");
+  Decay ref;
+  run_time_loop(context(ref_out), options(ref_out, false), ref);
+  // A first run stopped after 7 steps with checkpoints every 3 (the newest at step 6).
+  Decay first;
+  first.stop_after = 7;
+  EXPECT_EQ(run_time_loop(context(out), options(out, false, 3), first).steps, 7);
+  Decay second;
+  const TimeLoopResult r = run_time_loop(context(out), options(out, true, 3), second);
+  EXPECT_EQ(second.starts, 0);
+  EXPECT_EQ(second.restores, 1);
+  EXPECT_EQ(r.steps, 10);
+  EXPECT_EQ(r.steps_this_run, 4);  // steps 7 to 10
+  EXPECT_EQ(second.x, ref.x);      // bitwise
+  EXPECT_EQ(second.times, ref.times);
+}
