@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The `granflow` command line: run | check | info | --version.
 #include <CLI/CLI.hpp>
 #include <H5public.h>
@@ -532,8 +533,7 @@ int main(int argc, char** argv) {
         if (comm.parallel() && !l.scene->supports_ranks())
           throw InputError(case_path + ": scene '" + l.scene->name() + "' runs on one MPI rank only (" +
                            std::to_string(comm.size()) +
-                           " ranks started); only 'advect' and 'bin_discharge' are domain-decomposed: run it without mpirun "
-                           "or with -np 1");
+                           " ranks started); it is not domain-decomposed: run it without mpirun or with -np 1");
         if (run->get_option("--out")->count() > 0) check_out_dir(out_dir);
         if (out_dir.empty()) out_dir = (fs::path("out") / fs::path(case_path).stem()).string();
         // The run folder by one name everywhere: absolute and lexically normal ("a/b/../c" is

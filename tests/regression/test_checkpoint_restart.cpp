@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Checkpoint/restart through the real `granflow` binary (child processes): a run killed with
 // SIGKILL at random moments and continued with --restart ends with fields, monitors and XDMF
 // index bitwise identical to an uninterrupted run (advect and bag_storage, Serial); a corrupted
@@ -274,7 +275,11 @@ void kill_restart_and_compare(const std::string& scene) {
     std::printf("%s: SIGKILL %.3f s after the first checkpoint (exit %d, %zu checkpoints)\n", scene.c_str(), d1, code,
                 checkpoint_count(out));
   } else {
-    std::printf("%s: the run ended (exit %d) before a checkpoint appeared\n", scene.c_str(), code);
+    // Then nothing below would restart from a checkpoint: the test has not tested its path.
+    FAIL() << scene << ": the run ended (exit " << code
+           << ") before its first checkpoint, so no restart would be exercised; lengthen the test case or write "
+              "checkpoints more often\n"
+           << slurp(log);
   }
 
   pid = spawn(args(true), log);
@@ -284,7 +289,10 @@ void kill_restart_and_compare(const std::string& scene) {
   code = wait_exit(pid);
   std::printf("%s: restarted run SIGKILLed after %.3f s (exit %d)\n", scene.c_str(), d2, code);
 
-  ASSERT_EQ(run_to_end(args(true), log), 0) << slurp(log);
+  const fs::path flog = out.string() + ".final.log";  // its own log: spawn appends
+  ASSERT_EQ(run_to_end(args(true), flog), 0) << slurp(log) << slurp(flog);
+  // The run to the end continued from a checkpoint (the first run left at least one).
+  EXPECT_NE(slurp(flog).find("restart from "), std::string::npos) << slurp(flog);
   expect_same_results(ref.dir, out);
   if (::testing::Test::HasFailure()) std::printf("%s\n", slurp(log).c_str());
 }
@@ -368,7 +376,8 @@ TEST(CheckpointRestart, SigtermWritesAFinalCheckpointExits5AndRestartsBitwise) {
   ::kill(pid, SIGTERM);
   const int code = wait_exit(pid, 60);
   const std::string text = slurp(log);
-  if (code == 0) GTEST_SKIP() << "the run finished before SIGTERM arrived (machine much faster than expected)";
+  // A run that ended before the signal has not tested the signal path: that is a failure.
+  ASSERT_NE(code, 0) << "the run finished before SIGTERM arrived: lengthen the test case\n" << text;
   ASSERT_EQ(code, 5) << text;
   EXPECT_NE(text.find("granflow: interrupted: SIGTERM received; final checkpoint"), std::string::npos) << text;
   const auto list = granflow::list_checkpoints((out / "checkpoints").string());

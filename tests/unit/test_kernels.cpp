@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Kernels on tiny meshes against hand-computed values: limiters, MUSCL face values, gradients,
 // face fluxes and the gather update on a 3-cell line.
 #include <gtest/gtest.h>
@@ -59,6 +60,7 @@ TYPED_TEST(Kernels, GradientsAreExactForLinearFieldsInTheInterior) {
   GradFieldIn<M> g("g", m.n_local, 1);
   kernels::least_squares_gradient(exec, m.template views_in<M>(), q, g);
   auto hg = Kokkos::create_mirror_view_and_copy(HostMemSpace(), g);
+  int checked = 0;
   for (Index c = 0; c < m.n_owned; ++c) {
     const Real x = m.cell_centroid_host(c, 0), y = m.cell_centroid_host(c, 1), z = m.cell_centroid_host(c, 2);
     const bool interior = x > 0.1 && x < 0.9 && y > 0.25 && y < 0.75 && z > 0.34 && z < 0.66;
@@ -66,7 +68,10 @@ TYPED_TEST(Kernels, GradientsAreExactForLinearFieldsInTheInterior) {
     EXPECT_NEAR(hg(c, 0, 0), 2.0, 1e-12);
     EXPECT_NEAR(hg(c, 0, 1), -3.0, 1e-12);
     EXPECT_NEAR(hg(c, 0, 2), 0.5, 1e-12);
+    ++checked;
   }
+  // The interior of the 5 x 4 x 3 box: centroids x 0.225, 0.425, 0.65; y 0.375, 0.625; z 0.5.
+  EXPECT_EQ(checked, 3 * 2 * 1);
   // Green–Gauss with distance-weighted face values is exact for linear fields on uniform meshes.
   BoxSpec ub;  // set member by member: GCC 12 fails on the aggregate initialiser inside a template
   ub.n = {4, 4, 4};
@@ -78,13 +83,16 @@ TYPED_TEST(Kernels, GradientsAreExactForLinearFieldsInTheInterior) {
   GradFieldIn<M> gu("gu", u.n_local, 1);
   kernels::green_gauss_gradient(exec, u.template views_in<M>(), qu, gu);
   auto hgu = Kokkos::create_mirror_view_and_copy(HostMemSpace(), gu);
+  int checked_u = 0;
   for (Index c = 0; c < u.n_owned; ++c) {
     const Real x = u.cell_centroid_host(c, 0), y = u.cell_centroid_host(c, 1), z = u.cell_centroid_host(c, 2);
     if (x < 0.25 || x > 0.75 || y < 0.25 || y > 0.75 || z < 0.25 || z > 0.75) continue;
     EXPECT_NEAR(hgu(c, 0, 0), 2.0, 1e-12);
     EXPECT_NEAR(hgu(c, 0, 1), 0.0, 1e-12);
     EXPECT_NEAR(hgu(c, 0, 2), 1.0, 1e-12);
+    ++checked_u;
   }
+  EXPECT_EQ(checked_u, 2 * 2 * 2);  // centroids 0.375 and 0.625 in each direction
 }
 
 TYPED_TEST(Kernels, UpwindFluxAndGatherOnThreeCells) {
