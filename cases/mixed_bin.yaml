@@ -1,4 +1,4 @@
-# A well-mixed binary in a small flat-bottomed bin (issue 15's check of the core-flow segregation
+# A well-mixed binary in a small flat-bottomed bin (the check of the core-flow segregation
 # signature): 2 / 4 mm at 1000 kg/m^3, 50/50 by mass everywhere, 0.2 m x 0.3 m cylinder, central
 # orifice 32 mm (8 coarse diameters), 30 deg angle of repose, Beverloo outflow, 5 deg wedge.
 # Expected (DEM of such bins): coarse-enriched outflow while the crater forms, a fines-enriched

@@ -17,7 +17,7 @@ mesh:
   orifice_diameter_m: 0.075
   wedge_angle_deg: 5.0
   # Default resolution 22 x 60 (1320 cells, 12.5 mm x 12.8 mm): runs faster than real time on one
-  # core; see the resolution study in the issue-3 report for 44 x 120.
+  # core; see the resolution study in cases/README.md.
   nr: 22
   nz: 60
 fill:

@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
 # SPDX-License-Identifier: BSD-3-Clause
-"""Backend comparison (issue 7): runs the same perf/ benchmarks from every granflow build given
+"""Backend comparison: runs the same perf/ benchmarks from every granflow build given
 and prints one table per benchmark, a column group per build.
 
     python3 perf/compare_backends.py build/release /opt/gf/build-omp [--threads 2] [--tiny]
@@ -17,7 +17,7 @@ DIR/perf/bench_transport and DIR/perf/bench_bin_step and reads their text output
   * bin step: cells/s of one bin time step (bulk velocity + drift + transport) per mesh size.
 
 The last table gives the ratio of every build's rate to the first build's. Strong/weak scaling
-over MPI ranks is not here yet (the MPI path is issue 7's next slice). Python standard library
+over MPI ranks is not here yet (perf/mpi_scaling.py measures the ranks). Python standard library
 only; exits non-zero when a benchmark fails or prints nothing it can read.
 """
 import argparse

@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
 # SPDX-License-Identifier: BSD-3-Clause
-"""Strong and weak MPI scaling of the domain-decomposed scenes (issue 7), measured on this
+"""Strong and weak MPI scaling of the domain-decomposed scenes, measured on this
 machine with the real binary under `mpiexec -n R`, with no output inside the time loop:
 
   * --scene advect (default): `granflow run cases/advect_box.yaml` made 3D (a box of NX*NY*NZ

@@ -35,6 +35,15 @@ struct ByteWriter {
   void view(const V& v) {  // host View, contiguous; the reader knows its extents
     out.append(reinterpret_cast<const char*>(v.data()), v.span() * sizeof(typename V::value_type));
   }
+  // The symmetric form (ByteReader has the same): one visit(ar, x) function packs and unpacks.
+  static constexpr bool reading = false;
+  template <class T>
+  void io(T& v) { raw(v); }
+  template <class T>
+  void io(std::vector<T>& v) { vec(v); }
+  void io(std::string& s) { str(s); }
+  template <class V>
+  void io_view(const V& v) { view(v); }
 };
 
 struct ByteReader {
@@ -72,6 +81,14 @@ struct ByteReader {
     take(v.data(), v.span() * sizeof(typename V::value_type));
   }
   bool done() const { return p == in.size(); }
+  static constexpr bool reading = true;
+  template <class T>
+  void io(T& v) { v = raw<T>(); }
+  template <class T>
+  void io(std::vector<T>& v) { v = vec<T>(); }
+  void io(std::string& s) { s = str(); }
+  template <class V>
+  void io_view(const V& v) { view(v); }
 };
 
 }  // namespace granflow

@@ -302,86 +302,60 @@ Mesh assemble(LocalPiece&& piece, Decomposition& dec) {
 
 // ---- a piece as bytes (rank 0 -> its rank) ----------------------------------------------------
 
+// Every member of a piece in one order, for packing (ByteWriter) and unpacking (ByteReader).
+template <class Ar>
+void visit_piece(Ar& ar, LocalPiece& pc) {
+  Mesh& m = pc.mesh;
+  ar.io(m.origin);
+  ar.io(m.dim);
+  ar.io(m.n_owned);
+  ar.io(m.n_local);
+  ar.io(m.n_faces);
+  ar.io(m.n_interior_faces);
+  auto np = static_cast<std::uint64_t>(m.patches.size());
+  ar.io(np);
+  if (Ar::reading) m.patches.assign(static_cast<std::size_t>(np), Patch{});
+  for (Patch& p : m.patches) {
+    ar.io(p.name);
+    ar.io(p.face_begin);
+    ar.io(p.face_end);
+  }
+  auto nr = static_cast<std::uint64_t>(m.region_names.size());
+  ar.io(nr);
+  if (Ar::reading) m.region_names.assign(static_cast<std::size_t>(nr), std::string());
+  for (auto& r : m.region_names) ar.io(r);
+  ar.io(m.points);
+  ar.io(m.shapes);
+  ar.io(m.cell_node_offsets);
+  ar.io(m.cell_nodes);
+  if (Ar::reading) pc.geom = HostGeometry(m.n_faces, m.n_local);
+  ar.io_view(pc.geom.area);
+  ar.io_view(pc.geom.normal);
+  ar.io_view(pc.geom.face_centroid);
+  ar.io_view(pc.geom.face_cells);
+  ar.io_view(pc.geom.volume);
+  ar.io_view(pc.geom.cell_centroid);
+  ar.io_view(pc.geom.region);
+  Decomposition& d = pc.dec;
+  ar.io(d.rank);
+  ar.io(d.nranks);
+  ar.io(d.n_global_cells);
+  ar.io(d.n_global_faces);
+  ar.io(d.cell_gid);
+  ar.io(d.face_gid);
+  ar.io(d.cell_rank);
+}
+
 std::string pack_piece(const LocalPiece& pc) {
   ByteWriter w;
-  const Mesh& m = pc.mesh;
-  w.str(m.origin);
-  w.raw(m.dim);
-  w.raw(m.n_owned);
-  w.raw(m.n_local);
-  w.raw(m.n_faces);
-  w.raw(m.n_interior_faces);
-  w.raw(static_cast<std::uint64_t>(m.patches.size()));
-  for (const Patch& p : m.patches) {
-    w.str(p.name);
-    w.raw(p.face_begin);
-    w.raw(p.face_end);
-  }
-  w.raw(static_cast<std::uint64_t>(m.region_names.size()));
-  for (const auto& r : m.region_names) w.str(r);
-  w.vec(m.points);
-  w.vec(m.shapes);
-  w.vec(m.cell_node_offsets);
-  w.vec(m.cell_nodes);
-  w.view(pc.geom.area);
-  w.view(pc.geom.normal);
-  w.view(pc.geom.face_centroid);
-  w.view(pc.geom.face_cells);
-  w.view(pc.geom.volume);
-  w.view(pc.geom.cell_centroid);
-  w.view(pc.geom.region);
-  const Decomposition& d = pc.dec;
-  w.raw(d.rank);
-  w.raw(d.nranks);
-  w.raw(d.n_global_cells);
-  w.raw(d.n_global_faces);
-  w.vec(d.cell_gid);
-  w.vec(d.face_gid);
-  w.vec(d.cell_rank);
+  visit_piece(w, const_cast<LocalPiece&>(pc));  // the writer only reads it
   return std::move(w.out);
 }
 
 LocalPiece unpack_piece(const std::string& bytes) {
   ByteReader r{bytes, "distribute_mesh: mesh piece"};
   LocalPiece pc;
-  Mesh& m = pc.mesh;
-  m.origin = r.str();
-  m.dim = r.raw<int>();
-  m.n_owned = r.raw<Index>();
-  m.n_local = r.raw<Index>();
-  m.n_faces = r.raw<Index>();
-  m.n_interior_faces = r.raw<Index>();
-  const auto np = r.raw<std::uint64_t>();
-  for (std::uint64_t i = 0; i < np; ++i) {
-    Patch p;
-    p.name = r.str();
-    p.face_begin = r.raw<Index>();
-    p.face_end = r.raw<Index>();
-    m.patches.push_back(p);
-  }
-  const auto nr = r.raw<std::uint64_t>();
-  m.region_names.clear();
-  for (std::uint64_t i = 0; i < nr; ++i) m.region_names.push_back(r.str());
-  m.points = r.vec<std::array<Real, 3>>();
-  m.shapes = r.vec<CellShape>();
-  m.cell_node_offsets = r.vec<Index>();
-  m.cell_nodes = r.vec<Index>();
-  pc.geom = HostGeometry(m.n_faces, m.n_local);
-  r.view(pc.geom.area);
-  r.view(pc.geom.normal);
-  r.view(pc.geom.face_centroid);
-  r.view(pc.geom.face_cells);
-  r.view(pc.geom.volume);
-  r.view(pc.geom.cell_centroid);
-  r.view(pc.geom.region);
-  Decomposition& d = pc.dec;
-  d.rank = r.raw<int>();
-  d.nranks = r.raw<int>();
-  d.n_global_cells = r.raw<Index>();
-  d.n_global_faces = r.raw<Index>();
-  d.cell_gid = r.vec<Index>();
-  d.face_gid = r.vec<Index>();
-  d.cell_rank = r.vec<int>();
+  visit_piece(r, pc);
   if (!r.done()) throw Error("distribute_mesh: mesh piece has trailing bytes");
   return pc;
 }

@@ -207,27 +207,20 @@ class AdvectScene : public Scene {
     // checkpoint is the 1-rank one (fractions gathered in global cell order; the scalars, v0 and
     // the transport's outflow sums are the same on every rank), so a run restarts on any rank
     // count; monitors and the output history live on rank 0.
-    void save(CheckpointState& s) override {
-      s.put("next_out", next_out);
-      s.put("worst_balance", worst_balance);
-      s.put("initial_class_volumes", v0);
-      s.put_cells("fractions", q, sc.dec_, comm);
-      tr.save(s, "transport.");
-      if (comm.root()) {
-        save_monitors(s, mon);
-        save_field_history(s, fw);
+    void visit(StateArchive& a) override {
+      a("next_out", next_out);
+      a("worst_balance", worst_balance);
+      a("initial_class_volumes", v0);
+      if (!a.saving()) {
+        if (static_cast<int>(v0.size()) != nk)
+          throw InputError(a.source() + ": checkpoint has another number of classes");
+        set_total();
       }
-    }
-    void restore(const CheckpointState& s, const std::string& path) override {
-      next_out = s.real("next_out");
-      worst_balance = s.real("worst_balance");
-      v0 = s.reals("initial_class_volumes");
-      if (static_cast<int>(v0.size()) != nk) throw InputError(path + ": checkpoint has another number of classes");
-      set_total();
-      s.get_cells("fractions", q, sc.dec_, comm);
-      tr.restore(s, "transport.");
-      if (comm.root()) restore_monitors(s, mon);
-      restore_field_history(s, fw);  // collective (the history is rank 0's, read on every rank)
+      a.cells("fractions", q, &sc.dec_, &comm);
+      StateArchive t = a.nested("transport.");
+      tr.visit(t);
+      visit_monitors(a, mon, comm.root());
+      visit_field_history(a, fw, comm.root());
     }
     bool more(double t) const override { return t < sc.t_end_ * (1 - kTimeRelTol); }
     double advance(double t, long step) override {

@@ -386,31 +386,27 @@ class BagStorageScene : public Scene {
     }
     // The model state and sums, the output cursor, the running maxima and counters, the profile
     // text so far, monitors and field history (dt follows from t and the schedule).
-    void save(CheckpointState& s) override {
-      model.save(s, "bag.");
-      s.put("next_output", static_cast<long>(next_out));
-      s.put("centre_change", centre_change);
-      s.put("worst_water", worst_water);
-      s.put("worst_energy", worst_energy);
-      s.put("counters", std::vector<long>{vapour_solves, vapour_its, heat_its, condensing_max, halvings, sub_steps});
-      s.put("profiles_csv", prof.str());
-      save_monitors(s, mon);
-      if (sc.fields_h5_) save_field_history(s, fw);
-    }
-    void restore(const CheckpointState& s, const std::string& path) override {
-      model.restore(s, "bag.");
-      next_out = static_cast<std::size_t>(s.integer("next_output"));
-      centre_change = s.real("centre_change");
-      worst_water = s.real("worst_water");
-      worst_energy = s.real("worst_energy");
-      const auto k = s.integers("counters");
-      if (k.size() != 6) throw InputError(path + ": bad counters entry");
+    void visit(StateArchive& a) override {
+      StateArchive b = a.nested("bag.");
+      model.visit(b);
+      a("next_output", next_out);
+      a("centre_change", centre_change);
+      a("worst_water", worst_water);
+      a("worst_energy", worst_energy);
+      std::vector<long> k{vapour_solves, vapour_its, heat_its, condensing_max, halvings, sub_steps};
+      a("counters", k);
+      if (k.size() != 6) throw InputError(a.source() + ": bad counters entry");
       vapour_solves = k[0], vapour_its = k[1], heat_its = k[2], condensing_max = k[3], halvings = k[4], sub_steps = k[5];
-      prof.str("");
-      prof << s.text("profiles_csv");
-      restore_monitors(s, mon);
-      if (sc.fields_h5_) restore_field_history(s, fw);
-      if (sc.profiles_csv_ && !mon.rows().empty()) write_text_atomic(join_path(out_dir, "profiles.csv"), prof.str());
+      std::string text = prof.str();
+      a("profiles_csv", text);
+      if (!a.saving()) {
+        prof.str("");
+        prof << text;
+      }
+      visit_monitors(a, mon, true);
+      if (sc.fields_h5_) visit_field_history(a, fw, true);
+      if (!a.saving() && sc.profiles_csv_ && !mon.rows().empty())
+        write_text_atomic(join_path(out_dir, "profiles.csv"), prof.str());
     }
     bool more(double t) const override { return t < sc.t_end_ - tiny; }
     // Up to the next of: t + dt_s, the end, the next output, the next event of an ambient schedule.

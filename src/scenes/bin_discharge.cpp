@@ -415,63 +415,38 @@ class BinDischargeScene : public Scene {
     }
     // The fractions, the flow model's memory of the last step, the transport's boundary sums and
     // every loop variable that later steps or outputs read.
-    void save(CheckpointState& s) override {
-      s.put_cells("fractions", q, sc.dec_, comm);
-      flow.save(s, "flow.");
-      tr.save(s, "transport.");
-      s.put("initial_class_volumes", v0);
-      s.put("axis_level_start", axis_start);
-      s.put("worst_balance", worst_balance);
-      s.put("hist_t", hist_t);
-      s.put("hist_out", hist_out, static_cast<std::size_t>(nk));
-      s.put("last_out", last_out);
-      s.put("last_mon_t", last_mon_t);
-      s.put("breakthrough", breakthrough);
-      s.put("next_out", next_out);
-      s.put("next_field", static_cast<long>(next_field));
-      s.put("next_field_regular", next_field_regular);
-      s.put("dt", dt);
-      s.put("max_cg", max_cg);
-      s.put("max_div", max_div);
-      s.put("limiter_steps", limiter_steps);
-      s.put("split_steps", split_steps);
-      s.put("exchange_substeps", exchange_substeps);
-      s.put("no_flow_since", no_flow_since);
-      s.put("min_fraction_seen", seen.min_fraction);
-      s.put("max_packing_seen", seen.max_packing);
-      if (comm.root()) {
-        save_monitors(s, mon);
-        save_field_history(s, fw);
+    void visit(StateArchive& a) override {
+      a.cells("fractions", q, &sc.dec_, &comm);
+      StateArchive f = a.nested("flow."), t = a.nested("transport.");
+      flow.visit(f);
+      tr.visit(t);
+      a("initial_class_volumes", v0);
+      if (!a.saving()) {
+        if (static_cast<int>(v0.size()) != nk)
+          throw InputError(a.source() + ": checkpoint has another number of classes");
+        set_total();
       }
-    }
-    void restore(const CheckpointState& cs, const std::string& path) override {
-      cs.get_cells("fractions", q, sc.dec_, comm);
-      flow.restore(cs, "flow.");
-      tr.restore(cs, "transport.");
-      v0 = cs.reals("initial_class_volumes");
-      if (static_cast<int>(v0.size()) != nk) throw InputError(path + ": checkpoint has another number of classes");
-      set_total();
-      axis_start = cs.real("axis_level_start");
-      worst_balance = cs.real("worst_balance");
-      hist_t = cs.reals("hist_t");
-      hist_out = cs.table("hist_out");
-      last_out = cs.reals("last_out");
-      last_mon_t = cs.real("last_mon_t");
-      breakthrough = cs.real("breakthrough");
-      next_out = cs.real("next_out");
-      next_field = static_cast<std::size_t>(cs.integer("next_field"));
-      next_field_regular = cs.real("next_field_regular");
-      dt = cs.real("dt");
-      max_cg = static_cast<int>(cs.integer("max_cg"));
-      max_div = cs.real("max_div");
-      limiter_steps = cs.integer("limiter_steps");
-      split_steps = cs.integer("split_steps");
-      exchange_substeps = cs.integer("exchange_substeps");
-      no_flow_since = cs.real("no_flow_since");
-      seen.min_fraction = cs.real("min_fraction_seen");
-      seen.max_packing = cs.real("max_packing_seen");
-      if (comm.root()) restore_monitors(cs, mon);
-      restore_field_history(cs, fw);  // collective (the history is rank 0's, read on every rank)
+      a("axis_level_start", axis_start);
+      a("worst_balance", worst_balance);
+      a("hist_t", hist_t);
+      a.table("hist_out", hist_out, static_cast<std::size_t>(nk));
+      a("last_out", last_out);
+      a("last_mon_t", last_mon_t);
+      a("breakthrough", breakthrough);
+      a("next_out", next_out);
+      a("next_field", next_field);
+      a("next_field_regular", next_field_regular);
+      a("dt", dt);
+      a("max_cg", max_cg);
+      a("max_div", max_div);
+      a("limiter_steps", limiter_steps);
+      a("split_steps", split_steps);
+      a("exchange_substeps", exchange_substeps);
+      a("no_flow_since", no_flow_since);
+      a("min_fraction_seen", seen.min_fraction);
+      a("max_packing_seen", seen.max_packing);
+      visit_monitors(a, mon, comm.root());
+      visit_field_history(a, fw, comm.root());
     }
     bool more(double t) const override { return t < sc.t_end_ * (1 - kTimeRelTol); }
     double advance(double t, long step) override {

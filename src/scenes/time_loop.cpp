@@ -11,12 +11,16 @@ namespace granflow {
 
 TimeLoopResult run_time_loop(const RunContext& ctx, const TimeLoopOptions& opt, TimeStepped& scene) {
   Checkpointer ck(opt.checkpoint);
-  auto save = [&scene](CheckpointState& s) { scene.save(s); };
+  auto save = [&scene](CheckpointState& s) {
+    StateArchive a = StateArchive::saving_into(s);
+    scene.visit(a);
+  };
   TimeLoopResult r;
   if (auto c = ck.restore()) {
     r.steps = c->step;
     r.t = c->time;
-    scene.restore(c->state, c->path);
+    StateArchive a = StateArchive::restoring_from(c->state, c->path);
+    scene.visit(a);
   } else {
     scene.start();
   }

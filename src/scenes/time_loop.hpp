@@ -22,10 +22,9 @@ class TimeStepped {
   virtual ~TimeStepped() = default;
   // A fresh start (no checkpoint): the initial outputs.
   virtual void start() = 0;
-  // Everything later steps and outputs read; restore is given the checkpoint's state after the
-  // driver has taken its step count and time.
-  virtual void save(CheckpointState& s) = 0;
-  virtual void restore(const CheckpointState& s, const std::string& path) = 0;
+  // Everything later steps and outputs read, named once: the same call saves a checkpoint and
+  // restores one (after the driver has taken its step count and time from it).
+  virtual void visit(StateArchive& a) = 0;
   // Whether the loop goes on at time t.
   virtual bool more(double t) const = 0;
   // One step from t (the step about to be taken is number step + 1): returns the time it reaches.

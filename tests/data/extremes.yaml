@@ -1,4 +1,4 @@
-# Extremes (issue 8, part 3), run by tests/physics/test_extremes.cpp (ctest label `physics`), one
+# Extremes, run by tests/physics/test_extremes.cpp (ctest label `physics`), one
 # gtest per row: `granflow run <case> --out <scratch>/out --quiet --no-figures [--set ...]`.
 #
 # outcome: bounded_conservative -- exit 0; summary.json's mass_balance_rel_error <= mass_tol
@@ -13,7 +13,7 @@
 # Rows are built like the hostile-input table's (base + replace/remove/append, then --set), see
 # tests/data/hostile_inputs.yaml. Keep each row to a few seconds: the suite runs on 2 cores.
 #
-# category = the issue's item: cfl, empty_next_to_full, zero_mass_class, size_ratio, zero_shear,
+# category = the kind of extreme: cfl, empty_next_to_full, zero_mass_class, size_ratio, zero_shear,
 # diffusivity, aspect_ratio, volume_ratio, saltation, air_velocity_60, caking_dt, caking_30_days.
 
 bases:

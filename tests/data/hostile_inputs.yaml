@@ -1,4 +1,4 @@
-# Hostile inputs (issue 8, part 4), run by tests/unit/test_hostile_inputs.cpp through the real
+# Hostile inputs, run by tests/unit/test_hostile_inputs.cpp through the real
 # binary as `granflow run <case> --out <scratch>/out_<id> --quiet --no-figures [--set ...]`.
 #
 # Each row must exit with `exit` (default 2 = input error; 4 = output error), never a signal, a
@@ -213,7 +213,7 @@ cases:
   - {id: hopper_wall_friction_out_of_range, category: size, base: hopper, set: [material.wall_friction_angle_deg=75], expect: [material.wall_friction_angle_deg]}
   - {id: msh_with_geo_parameters, category: unknown_key, base: bin_gmsh, set: ["mesh.geo_parameters={n_core: 2}"], expect: [mesh.geo_parameters, .geo mesh.file only]}
 
-  # ---- issue 16: external programs and .geo scripts (root causes 1 and 2) ----------------------
+  # ---- external programs and .geo scripts ------------------------------------------------------
   # A .geo is a program: scripts that run programs, read or write other files or set options
   # outside Mesh/Geometry are refused before gmsh starts (mesh.geo_trusted: true opts in), and gmsh
   # runs under mesh.gmsh_timeout_s / mesh.gmsh_memory_mb. Symlinks, manifests and the figure step:
@@ -230,7 +230,7 @@ cases:
   - {id: r2_gmsh_executable_other_program, category: mesh_file, base: hopper, set: [mesh.gmsh_executable=/usr/bin/env], expect: [mesh.gmsh_executable, "'/usr/bin/env' is a path or not a gmsh", mesh.geo_trusted]}
   - {id: r2_gmsh_executable_not_gmsh, category: mesh_file, base: hopper, set: [mesh.gmsh_executable=rm], expect: [mesh.gmsh_executable, "'rm' is a path or not a gmsh"]}
 
-  # ---- issue 16: command line and pre-run checks (root causes 7 and 8) ---------------------------
+  # ---- command line and pre-run checks ---------------------------------------------------------
   # --set paths: list indices must be plain decimal numbers inside the list; no key into a scalar.
   - {id: r2_set_huge_index, category: command_line, base: advect, set: [classes.99999999999999999999.name=x], expect: ["classes.99999999999999999999", "allowed indices 0..1"]}
   - {id: r2_set_negative_index, category: command_line, base: advect, set: [classes.-1.name=x], expect: ["'-1'", "whole number without sign", "allowed indices 0..1"]}
@@ -275,7 +275,7 @@ cases:
   - {id: r2_bin_field_every_microsecond, category: size, base: bin, set: [time.field_interval_s=1e-6], expect: [time.field_interval_s, field outputs, limit of 10000]}
   - {id: r2_conveyor_sweep_of_a_million, category: memory, base: conveyor, set: ["sweep={air_volumetric_flow_m3_s: [0.0300, 0.0301, 0.0302, 0.0303, 0.0304, 0.0305, 0.0306, 0.0307, 0.0308, 0.0309, 0.0310, 0.0311, 0.0312, 0.0313, 0.0314, 0.0315, 0.0316, 0.0317, 0.0318, 0.0319, 0.0320, 0.0321, 0.0322, 0.0323, 0.0324, 0.0325, 0.0326, 0.0327, 0.0328, 0.0329, 0.0330, 0.0331, 0.0332, 0.0333, 0.0334, 0.0335, 0.0336, 0.0337, 0.0338, 0.0339, 0.0340, 0.0341, 0.0342, 0.0343, 0.0344, 0.0345, 0.0346, 0.0347, 0.0348, 0.0349, 0.0350, 0.0351, 0.0352, 0.0353, 0.0354, 0.0355, 0.0356, 0.0357, 0.0358, 0.0359, 0.0360, 0.0361, 0.0362, 0.0363, 0.0364, 0.0365, 0.0366, 0.0367, 0.0368, 0.0369, 0.0370, 0.0371, 0.0372, 0.0373, 0.0374, 0.0375, 0.0376, 0.0377, 0.0378, 0.0379, 0.0380, 0.0381, 0.0382, 0.0383, 0.0384, 0.0385, 0.0386, 0.0387, 0.0388, 0.0389, 0.0390, 0.0391, 0.0392, 0.0393, 0.0394, 0.0395, 0.0396, 0.0397, 0.0398, 0.0399, 0.0400, 0.0401, 0.0402, 0.0403, 0.0404, 0.0405, 0.0406, 0.0407, 0.0408, 0.0409, 0.0410, 0.0411, 0.0412, 0.0413, 0.0414, 0.0415, 0.0416, 0.0417, 0.0418, 0.0419, 0.0420, 0.0421, 0.0422, 0.0423, 0.0424, 0.0425, 0.0426, 0.0427, 0.0428, 0.0429, 0.0430, 0.0431, 0.0432, 0.0433, 0.0434, 0.0435, 0.0436, 0.0437, 0.0438, 0.0439, 0.0440, 0.0441, 0.0442, 0.0443, 0.0444, 0.0445, 0.0446, 0.0447, 0.0448, 0.0449, 0.0450, 0.0451, 0.0452, 0.0453, 0.0454, 0.0455, 0.0456, 0.0457, 0.0458, 0.0459, 0.0460, 0.0461, 0.0462, 0.0463, 0.0464, 0.0465, 0.0466, 0.0467, 0.0468, 0.0469, 0.0470, 0.0471, 0.0472, 0.0473, 0.0474, 0.0475, 0.0476, 0.0477, 0.0478, 0.0479, 0.0480, 0.0481, 0.0482, 0.0483, 0.0484, 0.0485, 0.0486, 0.0487, 0.0488, 0.0489, 0.0490, 0.0491, 0.0492, 0.0493, 0.0494, 0.0495, 0.0496, 0.0497, 0.0498, 0.0499], solids_mass_flow_kg_s: [0.300, 0.305, 0.310, 0.315, 0.320, 0.325, 0.330, 0.335, 0.340, 0.345, 0.350, 0.355, 0.360, 0.365, 0.370, 0.375, 0.380, 0.385, 0.390, 0.395, 0.400, 0.405, 0.410, 0.415, 0.420, 0.425, 0.430, 0.435, 0.440, 0.445, 0.450, 0.455, 0.460, 0.465, 0.470, 0.475, 0.480, 0.485, 0.490, 0.495, 0.500, 0.505, 0.510, 0.515, 0.520, 0.525, 0.530, 0.535, 0.540, 0.545, 0.550, 0.555, 0.560, 0.565, 0.570, 0.575, 0.580, 0.585, 0.590, 0.595, 0.600, 0.605, 0.610, 0.615, 0.620, 0.625, 0.630, 0.635, 0.640, 0.645, 0.650, 0.655, 0.660, 0.665, 0.670, 0.675, 0.680, 0.685, 0.690, 0.695, 0.700, 0.705, 0.710, 0.715, 0.720, 0.725, 0.730, 0.735, 0.740, 0.745, 0.750, 0.755, 0.760, 0.765, 0.770, 0.775, 0.780, 0.785, 0.790, 0.795], pipe_diameter_m: [0.0500, 0.0501, 0.0502, 0.0503, 0.0504, 0.0505, 0.0506, 0.0507, 0.0508, 0.0509, 0.0510, 0.0511, 0.0512, 0.0513, 0.0514, 0.0515, 0.0516, 0.0517, 0.0518, 0.0519, 0.0520, 0.0521, 0.0522, 0.0523, 0.0524, 0.0525, 0.0526, 0.0527, 0.0528, 0.0529, 0.0530, 0.0531, 0.0532, 0.0533, 0.0534, 0.0535, 0.0536, 0.0537, 0.0538, 0.0539, 0.0540, 0.0541, 0.0542, 0.0543, 0.0544, 0.0545, 0.0546, 0.0547, 0.0548, 0.0549, 0.0550, 0.0551, 0.0552, 0.0553, 0.0554, 0.0555, 0.0556, 0.0557, 0.0558, 0.0559]}"], expect: [sweep.air_volumetric_flow_m3_s, "200 x 100 x 60 = 1.2e+06 scenarios", GB, limit of 1e+06]}
 
-  # ---- issue 16: readers, YAML, names (root causes 4, 5, 6, 9) ----------------------------------
+  # ---- readers, YAML, names ---------------------------------------------------------------------
   # Every input file is opened by src/core/input_file.cpp: a regular file (symlinks followed), within
   # its kind's size limit. FIFOs, oversized files and the run-and-restart of a > 64 KiB resolved case
   # are tests/unit/test_hostile_files.cpp.

@@ -114,7 +114,7 @@ def main():
     write("coincident_copy_cell.msh",
           text(nodes + copy_nodes, hexes + [copy_hex], quads,
                "good_block.msh plus a copy of its 1st hex on 8 new nodes at the same points"))
-    # Issue 16: a physical (patch) name that would add a path component, a CSV column and markup.
+    # Hostile: a physical (patch) name that would add a path component, a CSV column and markup.
     write("bad_patch_name.msh",
           text(nodes, hexes, quads, "the xmin patch is named x/min,<b>: not a valid name")
           .replace('2 1 "xmin"', '2 1 "x/min,<b>"'))

@@ -61,8 +61,8 @@ class Extremes : public ::testing::TestWithParam<std::string> {};
 
 }  // namespace
 
-TEST(ExtremesTable, ListsEveryIssueItem) {
-  // The issue's list of extremes; each must have at least one row.
+TEST(ExtremesTable, ListsEveryKindOfExtreme) {
+  // The kinds of extreme the table covers; each must have at least one row.
   const std::set<std::string> required{"cfl",        "empty_next_to_full", "zero_mass_class", "size_ratio",
                                        "zero_shear", "diffusivity",        "aspect_ratio",    "volume_ratio",
                                        "saltation",  "air_velocity_60",    "caking_dt",       "caking_30_days"};

@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: BSD-3-Clause
-// Numerical failure path end to end (issue 8, numerical guards): a NaN put into one cell after a
+// Numerical failure path end to end (the numerical guards): a NaN put into one cell after a
 // given step (the advect scene's GRANFLOW_TEST_INJECT_NAN_STEP hook) must be caught by the
 // per-step guard, reported with field, class, cell, position and time, leave a diagnostic dump of
 // the failing state next to the run's outputs, and exit 3 without a summary.json.

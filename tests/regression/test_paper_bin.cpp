@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: BSD-3-Clause
-// The paper's core-flow bin (Christakis et al. §3.1, src/README.md, issue 3) through the scene, at the case's
+// The paper's core-flow bin (Christakis et al. §3.1, src/README.md) through the scene, at the case's
 // default resolution (22 x 60 wedge, ~10 s on one core): summary keys, discharge time against the
 // geometry of the 32-degree stagnant cone, stagnant volume and angle, channel breakthrough, mass
 // balance, bounds (the run throws on any violation; the limiter never has to act), outlet
@@ -55,7 +55,7 @@ TEST(PaperBin, SummaryKeys) {
 }
 
 TEST(PaperBin, DischargeTimeFromTheConeGeometry) {
-  // 57.6 s = (bin - 32-degree cone) / 2.8e-3 m^3/s; issue 3 allows 5 %.
+  // 57.6 s = (bin - 32-degree cone) / 2.8e-3 m^3/s; 5 % allowed.
   const Json& s = paper_wedge();
   EXPECT_NEAR(s["geometric_discharge_time_s"].get<double>(), 57.59, 0.01);
   EXPECT_NEAR(s["discharge_time_s"].get<double>(), 57.59, 0.05 * 57.59);
@@ -143,8 +143,8 @@ TEST(PaperBin, ShearGradientDriftDrawsCoarseIntoTheChannelFirst) {
   EXPECT_GT(frac(s, "late_stage_outlet_mass_fraction_by_class", "fine"), 0.60);
 }
 
-// Issue 3 acceptance: late-stage outlet 70 % +- 7 % coarse (paper Figure 3). It cannot hold
-// together with the issue's other figures, whatever the segregation model: with 60 % fines in
+// The paper's late-stage outlet, 70 % +- 7 % coarse (paper Figure 3). It cannot hold
+// together with the paper's other figures, whatever the segregation model: with 60 % fines in
 // the fill and the 32-degree cone retained (s = 0.0217 / 0.1829 = 0.119 of the fill), a late
 // window (last 20 % of the discharged mass = 0.176 of the fill) with at most 37 % fines leaves at
 // least 0.600 - 0.065 - 0.119 x_s of fines for the first 80 % (0.705 of the fill), x_s being the

@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: BSD-3-Clause
-// The .geo policy (src/io/gmsh_geo.hpp, issue 16 root cause 2): what check_geo_script refuses and
+// The .geo policy (src/io/gmsh_geo.hpp): what check_geo_script refuses and
 // what it lets through (comments, strings, option names), that the shipped .geo passes, and that a
 // trusted script runs under gmsh's sandbox (its own working folder) while an untrusted one never
 // reaches gmsh.

@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: BSD-3-Clause
-// Issue 16 (root causes 4, 6, 9) where a row of tests/data/hostile_inputs.yaml cannot say it: input
+// Hostile input files where a row of tests/data/hostile_inputs.yaml cannot say it: input
 // files that are FIFOs (a reader that opens them blocking hangs) or larger than their kind's limit
 // (src/core/input_file.cpp), errors that must not quote a file reached through `..`, and a case
 // whose resolved YAML exceeds HDF5's 64 KiB attribute limit, which must run and restart and whose

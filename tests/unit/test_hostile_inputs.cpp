@@ -51,9 +51,9 @@ TEST(HostileInputs, EveryRowIsRefusedCleanly) {
   const Table t = load();
   const YAML::Node rows = t.doc["cases"];
   ASSERT_TRUE(rows && rows.IsSequence());
-  EXPECT_GE(rows.size(), 45u) << "the issue asks for at least 40 hostile inputs";
+  EXPECT_GE(rows.size(), 45u) << "the table must keep at least 40 hostile inputs";
 
-  // The categories the issue lists must all be present.
+  // Every category of hostile input must be present.
   const std::set<std::string> required{"syntax", "type", "unknown_key", "nonfinite", "size", "fractions", "geometry",
                                        "mesh_file", "mesh_cell", "memory"};
   std::set<std::string> seen, ids;
@@ -127,7 +127,7 @@ TEST(HostileInputs, EveryRowIsRefusedCleanly) {
   fs::remove_all(d);
 }
 
-// Issue 16, root cause 7: the KOKKOS_* environment variables Kokkos reads are checked before
+// The KOKKOS_* environment variables Kokkos reads are checked before
 // Kokkos::initialize (which aborts on them) and refused with exit 2, naming the variable and the
 // allowed values; a valid setting is still accepted. (The table cannot set the environment.)
 TEST(HostileInputs, KokkosEnvironmentIsChecked) {

@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: BSD-3-Clause
-// The run folder as a boundary (issue 16, root cause 3), through the real binary: a run writes
+// The run folder as a boundary (a hostile output path), through the real binary: a run writes
 // only inside its own folder and never through a symbolic link, keeps a manifest of what it wrote
 // (.granflow_run.json), and --overwrite / --restart delete only what a manifest lists; a folder
 // that is not a run is never used. Also the figure step with a hostile folder name (root cause 1)

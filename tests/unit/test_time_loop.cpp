@@ -27,14 +27,10 @@ struct Decay final : TimeStepped {
   int starts = 0, restores = 0, after = 0;
   std::vector<double> times;
   void start() override { ++starts; }
-  void save(CheckpointState& s) override {
-    s.put("x", x);
-    s.put("times", times);
-  }
-  void restore(const CheckpointState& s, const std::string&) override {
-    ++restores;
-    x = s.real("x");
-    times = s.reals("times");
+  void visit(StateArchive& a) override {
+    if (!a.saving()) ++restores;
+    a("x", x);
+    a("times", times);
   }
   bool more(double t) const override { return t < t_end * (1 - kTimeRelTol); }
   double advance(double t, long step) override {

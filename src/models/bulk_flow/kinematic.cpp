@@ -495,35 +495,22 @@ template <class E>
 ScalarFieldIn<MemOf<E>> KinematicFlowT<E>::surface_flux() const { return packed<E>("surface_flux", Js_, th_.phi_flow); }
 
 template <class E>
-void KinematicFlowT<E>::save(CheckpointState& s, const std::string& prefix) const {
-  s.put(prefix + "dt_prev", dt_prev_);
-  auto cells = [&](const std::string& key, const auto& v) {
-    if (par_.comm && par_.dec)
-      s.put_cells(prefix + key, v, *par_.dec, *par_.comm);
-    else
-      s.put_view(prefix + key, v);
-  };
-  cells("velocity", u_next_);
-  cells("shear_rate", gdot_next_);
-  cells("passed_on", pass_);
-  cells("state", state_as_real<E>(state_));
-}
-
-template <class E>
-void KinematicFlowT<E>::restore(const CheckpointState& s, const std::string& prefix) {
-  dt_prev_ = s.real(prefix + "dt_prev");
-  auto cells = [&](const std::string& key, const auto& v) {
-    if (par_.comm && par_.dec)
-      s.get_cells(prefix + key, v, *par_.dec, *par_.comm);
-    else
-      s.get_view(prefix + key, v);
-  };
-  cells("velocity", u_next_);
-  cells("shear_rate", gdot_next_);
-  cells("passed_on", pass_);
-  ScalarFieldIn<M> st = zeros_in<M>("state_restore", state_.extent(0));
-  cells("state", st);
-  state_from_real<E>(st, state_);
+void KinematicFlowT<E>::visit(StateArchive& a) {
+  a("dt_prev", dt_prev_);
+  const bool decomposed = par_.comm && par_.dec;
+  const Decomposition* dec = decomposed ? par_.dec : nullptr;
+  const Comm* comm = decomposed ? par_.comm : nullptr;
+  a.cells("velocity", u_next_, dec, comm);
+  a.cells("shear_rate", gdot_next_, dec, comm);
+  a.cells("passed_on", pass_, dec, comm);
+  // The cell states are small integers, stored as a real cell field.
+  if (a.saving()) {
+    a.cells("state", state_as_real<E>(state_), dec, comm);
+  } else {
+    ScalarFieldIn<M> st = zeros_in<M>("state_restore", state_.extent(0));
+    a.cells("state", st, dec, comm);
+    state_from_real<E>(st, state_);
+  }
 }
 
 template <class E>

@@ -27,7 +27,7 @@
 #include "core/mesh.hpp"
 #include "core/partition.hpp"
 #include "io/case.hpp"
-#include "io/checkpoint.hpp"
+#include "core/state.hpp"
 #include "kernels/kinematic_flow.hpp"
 
 namespace granflow {
@@ -153,8 +153,7 @@ class KinematicFlowT {
   // What the next update() reads from the last step (velocity and shear rate of its fluxes,
   // pass-on rates, state, dt), all cell fields (so a decomposed run's checkpoint is the 1-rank
   // one), for a bitwise restart; everything else is recomputed from the fractions.
-  void save(CheckpointState& s, const std::string& prefix) const;
-  void restore(const CheckpointState& s, const std::string& prefix);
+  void visit(StateArchive& a);
 
  private:
   void setup(const ColumnTopology& topo, Real phi_flow);

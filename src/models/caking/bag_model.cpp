@@ -305,38 +305,21 @@ void BagModel::initialise_equilibrium(Real temp_k, Real x0) {
   energy0_ = d.energy;
 }
 
-void BagModel::save(CheckpointState& s, const std::string& prefix) const {
-  s.put_view(prefix + "T", T_);
-  s.put_view(prefix + "rho_v", rv_);
-  s.put_view(prefix + "X", X_);
-  s.put_view(prefix + "W", W_);
-  s.put_view(prefix + "bridge_mass", S_);
-  s.put_view(prefix + "neck_radius", neck_);
-  s.put_view(prefix + "strength", sigma_);
-  s.put_view(prefix + "mdot", mdot_);
-  s.put_view(prefix + "mode", mode_);
-  s.put(prefix + "T0", T0_);
-  s.put(prefix + "water0", water0_);
-  s.put(prefix + "energy0", energy0_);
-  s.put(prefix + "heat_in", heat_in_);
-  s.put(prefix + "heat_gross", heat_gross_);
-}
-
-void BagModel::restore(const CheckpointState& s, const std::string& prefix) {
-  s.get_view(prefix + "T", T_);
-  s.get_view(prefix + "rho_v", rv_);
-  s.get_view(prefix + "X", X_);
-  s.get_view(prefix + "W", W_);
-  s.get_view(prefix + "bridge_mass", S_);
-  s.get_view(prefix + "neck_radius", neck_);
-  s.get_view(prefix + "strength", sigma_);
-  s.get_view(prefix + "mdot", mdot_);
-  s.get_view(prefix + "mode", mode_);
-  T0_ = s.real(prefix + "T0");
-  water0_ = s.real(prefix + "water0");
-  energy0_ = s.real(prefix + "energy0");
-  heat_in_ = s.real(prefix + "heat_in");
-  heat_gross_ = s.real(prefix + "heat_gross");
+void BagModel::visit(StateArchive& a) {
+  a.view("T", T_);
+  a.view("rho_v", rv_);
+  a.view("X", X_);
+  a.view("W", W_);
+  a.view("bridge_mass", S_);
+  a.view("neck_radius", neck_);
+  a.view("strength", sigma_);
+  a.view("mdot", mdot_);
+  a.view("mode", mode_);
+  a("T0", T0_);
+  a("water0", water0_);
+  a("energy0", energy0_);
+  a("heat_in", heat_in_);
+  a("heat_gross", heat_gross_);
 }
 
 template <class Exec>

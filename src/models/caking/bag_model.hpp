@@ -39,7 +39,7 @@
 #include <vector>
 
 #include "core/mesh.hpp"
-#include "io/checkpoint.hpp"
+#include "core/state.hpp"
 #include "models/caking/ambient.hpp"
 #include "models/caking/bridges.hpp"
 #include "models/caking/implicit_diffusion.hpp"
@@ -147,8 +147,7 @@ class BagModel {
   Index matrix_nnz() const { return heat_.nnz(); }
   // Checkpoint: the state fields, the condensation modes and the balance references and sums.
   // Everything else is recomputed within each step, so a restored model continues bitwise.
-  void save(CheckpointState& s, const std::string& prefix) const;
-  void restore(const CheckpointState& s, const std::string& prefix);
+  void visit(StateArchive& a);
 
   // One backward-Euler step, no retry (step() wraps it with the halving fallback). Public only
   // because nvcc refuses extended device lambdas inside private member functions.

@@ -292,20 +292,19 @@ void TransportT<E>::step(const CellFieldIn<M>& q, const ConstScalarFieldIn<M>& U
 }
 
 template <class E>
-void TransportT<E>::save(CheckpointState& s, const std::string& prefix) const {
-  s.put(prefix + "boundary_outflow", outflow_, static_cast<std::size_t>(ncls_));
-  s.put(prefix + "steps", steps_);
-  s.put(prefix + "limited_stages", limited_stages_);
-}
-
-template <class E>
-void TransportT<E>::restore(const CheckpointState& s, const std::string& prefix) {
-  auto t = s.table(prefix + "boundary_outflow");
-  if (t.size() != outflow_.size() || (!t.empty() && t[0].size() != static_cast<std::size_t>(ncls_)))
-    throw Error("checkpoint: boundary outflow table does not match the mesh patches and classes");
-  outflow_ = std::move(t);
-  steps_ = s.integer(prefix + "steps");
-  limited_stages_ = s.has(prefix + "limited_stages") ? s.integer(prefix + "limited_stages") : 0;
+void TransportT<E>::visit(StateArchive& a) {
+  auto t = outflow_;
+  a.table("boundary_outflow", t, static_cast<std::size_t>(ncls_));
+  if (!a.saving()) {
+    if (t.size() != outflow_.size() || (!t.empty() && t[0].size() != static_cast<std::size_t>(ncls_)))
+      throw Error("checkpoint: boundary outflow table does not match the mesh patches and classes");
+    outflow_ = std::move(t);
+  }
+  a("steps", steps_);
+  if (a.has("limited_stages"))
+    a("limited_stages", limited_stages_);
+  else
+    limited_stages_ = 0;
 }
 
 template <class E>

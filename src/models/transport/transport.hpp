@@ -12,7 +12,7 @@
 #include "core/exec_spaces.hpp"
 #include "core/mesh.hpp"
 #include "io/case.hpp"
-#include "io/checkpoint.hpp"
+#include "core/state.hpp"
 #include "kernels/face_flux.hpp"
 #include "kernels/gradient.hpp"
 
@@ -100,8 +100,7 @@ class TransportT {
   long limited_stages() const { return limited_stages_; }
   // Checkpoint of what carries over between steps (the boundary outflow sums and the step count;
   // the work arrays are recomputed every stage). The fractions themselves are the caller's View.
-  void save(CheckpointState& s, const std::string& prefix) const;
-  void restore(const CheckpointState& s, const std::string& prefix);
+  void visit(StateArchive& a);
 
  private:
   void stage(const ConstCellFieldIn<M>& q_base, const ConstCellFieldIn<M>& q_in, Real a, Real b, Real weight, Real dt,

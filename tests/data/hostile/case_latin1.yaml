@@ -1,4 +1,4 @@
-# A valid advect case but for one Latin-1 byte (0xE9) in the comment on line 3 (issue 16):
+# A valid advect case but for one Latin-1 byte (0xE9) in the comment on line 3:
 # refused as not UTF-8, naming line 3 and its byte column.
 # café au lait
 scene: advect

@@ -57,5 +57,5 @@ bridges:
   # Rumpf (1958): sigma = C_R (1 - eps)/eps F/d^2 with C_R = 9/8 when k eps ~ pi (k coordination number).
   rumpf_coefficient: 1.125
   coordination_voidage_product: 3.1416
-# Issue 16: an alias that refers to the list containing it (a cycle).
+# An alias that refers to the list containing it (a cycle).
 extra: &loop [*loop]
