@@ -174,7 +174,7 @@ class BinDischargeScene : public Scene {
   // The outflow rate (packed bulk, full bin): prescribed, or Beverloo's correlation; and the
   // fill-mean diameter d_mean_ it and the flow model read.
   void read_outflow(const CaseNode& bf, int nk) {
-    bf.choice("model", "kinematic", {"kinematic"});
+    flow_model_ = bf.choice("model", "kinematic", {"kinematic"});
     const CaseNode of = bf.child("outflow");
     const std::string otype = of.choice("type", {"prescribed", "beverloo"});
     d_mean_ = 0;
@@ -302,8 +302,8 @@ class BinDischargeScene : public Scene {
           outlet(static_cast<std::size_t>(m.find_patch(scene.kopt_.outlet_patch) - m.patches.data())),
           seg(m, diameters(scene.classes_), scene.sopt_),
           tr(m, nk, scene.topt_, outflow_bcs(m, outlet), seg.active()),
-          flow(m, scene.kopt_, scene.phi_flow_, scene.Q_full_, scene.geo_.sector, scene.topo_,
-               FlowParallel{&comm, &scene.halo_, &scene.dec_}),
+          flow_model(scene.make_flow(comm)),
+          flow(*flow_model),
           q(GF_LABEL("fractions"), m.n_local, nk),
           w_axis(GF_LABEL("axis_weight"), m.n_local),
           no_flux(GF_LABEL("bin_no_flux"), m.n_faces),
@@ -455,7 +455,7 @@ class BinDischargeScene : public Scene {
       max_cg = std::max(max_cg, fs.cg_iterations);
       max_div = std::max(max_div, fs.max_divergence);
       seg.set_shear_rate(flow.shear_rate());
-      if (sc.debug_) sc.debug_check(flow);
+      if (sc.debug_) sc.debug_check(kinematic_of(flow));
       const double rb = flow.bulk_rate();
       dt_bulk = rb > 0 ? sc.topt_.cfl / rb : 1e300;
       dt_seg = comm.min(seg.stable_dt(q, kExchangeShare));
@@ -480,7 +480,7 @@ class BinDischargeScene : public Scene {
         ++split_steps;
         limited = exchange_substeps_over(t) || limited;
       }
-      if (sc.debug_) sc.debug_report(q, flow);
+      if (sc.debug_) sc.debug_report(q, kinematic_of(flow));
       if (limited) ++limiter_steps;
       if (sc.debug_)
         spdlog::info("step {} t {:.4f} dt {:.3g} (bulk {:.3g}, seg {:.3g}) cg {} div {:.2e} flowing {} surface {} sweeps {}",
@@ -561,7 +561,7 @@ class BinDischargeScene : public Scene {
         sc.write_fields_impl(fw, q, flow, ftimes[next_field]);
       }
       balance();
-      if (sc.debug_ && !comm.parallel()) sc.debug_dump(q, flow, ctx);
+      if (sc.debug_ && !comm.parallel()) sc.debug_dump(q, kinematic_of(flow), ctx);
     }
 
     BinDischargeScene& sc;
@@ -571,7 +571,8 @@ class BinDischargeScene : public Scene {
     std::size_t outlet;  // the outlet patch
     Segregation seg;
     Transport tr;
-    KinematicFlow flow;
+    std::unique_ptr<BulkFlowModel> flow_model;  // bulk_flow.model
+    BulkFlowModel& flow;
     CellField q;
     ScalarField w_axis;
     const ScalarField no_flux;
@@ -729,7 +730,7 @@ class BinDischargeScene : public Scene {
     s["shear_band_sweeps"] = lp.flow.stats().band_sweeps;
     s["steps_with_exchange_substeps"] = lp.split_steps;
     s["exchange_substeps"] = lp.exchange_substeps;
-    s["shear_band_sigma_m"] = lp.flow.options().band_sigma_m;
+    s["shear_band_sigma_m"] = lp.flow.shear_band_sigma_m();
     s["min_fraction_seen"] = lp.seen.min_fraction;
     s["max_packing_seen"] = lp.seen.max_packing;
     s["phi_max"] = topt_.phi_max;
@@ -743,6 +744,19 @@ class BinDischargeScene : public Scene {
                                                                  lp.flow.device_bytes() + lp.q.span() * sizeof(Real)) /
                                              m.n_owned);  // the largest over the ranks
     return s;
+  }
+
+  // The bulk-flow model the case names (bulk_flow.model; read_outflow checks the name).
+  std::unique_ptr<BulkFlowModel> make_flow(const Comm& comm) {
+    if (flow_model_ != "kinematic") throw Error("bin_discharge: no bulk-flow model '" + flow_model_ + "'");
+    return std::make_unique<KinematicBulkFlow>(*mesh_, kopt_, phi_flow_, Q_full_, geo_.sector, topo_,
+                                               FlowParallel{&comm, &halo_, &dec_});
+  }
+  // The debug aids read the kinematic level's own fluxes.
+  static KinematicFlow& kinematic_of(BulkFlowModel& f) {
+    auto* k = dynamic_cast<KinematicBulkFlow*>(&f);
+    if (!k) throw Error("bin_discharge: the debug output (GRANFLOW_BIN_DEBUG) needs bulk_flow.model: kinematic");
+    return k->kinematic();
   }
 
   // Debug aid (GRANFLOW_BIN_DEBUG): the first cell whose new content is not finite or above the
@@ -798,7 +812,7 @@ class BinDischargeScene : public Scene {
     return os.str();
   }
 
-  void write_fields_impl(FieldWriter& fw, const CellField& q, const KinematicFlow& flow, double t) const {
+  void write_fields_impl(FieldWriter& fw, const CellField& q, const BulkFlowModel& flow, double t) const {
     const Mesh& m = *mesh_;
     auto fields = to_host("f", q, m.n_owned, class_names(classes_));
     fields.push_back(to_host("phi", flow.phi(), m.n_owned));
@@ -1145,6 +1159,7 @@ class BinDischargeScene : public Scene {
     return rad_to_deg(std::atan(slope));
   }
 
+  std::string flow_model_ = "kinematic";  // bulk_flow.model
   std::vector<SizeClass> classes_;
   double rho_b_ = 1000, repose_deg_ = 32, d_mean_ = 0, Q_full_ = 0, phi_flow_ = 0.64;
   TransportOptions topt_;

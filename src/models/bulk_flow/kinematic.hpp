@@ -17,6 +17,7 @@
 
 #include <string>
 #include <type_traits>
+#include <utility>
 #include <vector>
 
 #include "core/constants.hpp"
@@ -28,6 +29,7 @@
 #include "core/partition.hpp"
 #include "io/case.hpp"
 #include "core/state.hpp"
+#include "models/bulk_flow/bulk_flow.hpp"
 #include "kernels/kinematic_flow.hpp"
 
 namespace granflow {
@@ -97,14 +99,6 @@ struct FlowParallel {
   const Decomposition* dec = nullptr;
 };
 
-struct FlowStats {
-  int cg_iterations = 0;    // kept for the monitors: the channel model needs no solve
-  Real max_divergence = 0;  // |sum J| / sum |J| over full channel cells below full cells (last step)
-  Index flowing_cells = 0;  // state > 0 (last step)
-  Index surface_cells = 0;  // state == 2 (last step)
-  Index channel_columns = 0;
-  int band_sweeps = 0;      // sweeps of the shear-band filter per step (fixed by the mesh)
-};
 
 // E: the execution space of the flow kernels (ExecSpace in production: `KinematicFlow`), M its
 // memory space; instantiated for every space of the build (core/exec_spaces.hpp) for the
@@ -193,5 +187,32 @@ GRANFLOW_FOR_EACH_EXEC_SPACE(GRANFLOW_KINEMATIC_EXTERN)
 #undef GRANFLOW_KINEMATIC_EXTERN
 
 using KinematicFlow = KinematicFlowT<ExecSpace>;
+
+// The kinematic level as the bin scene's BulkFlowModel (`bulk_flow.model: kinematic`).
+class KinematicBulkFlow final : public BulkFlowModel {
+ public:
+  template <class... A>
+  explicit KinematicBulkFlow(A&&... args) : f_(std::forward<A>(args)...) {}
+  FlowStats update(const ConstCellField& q) override { return f_.update(q); }
+  void build_step_flux(Real dt, Real share) override { f_.build_step_flux(dt, share); }
+  const FlowStats& stats() const override { return f_.stats(); }
+  const ScalarField& transport_flux() const override { return f_.transport_flux(); }
+  const ScalarField& shear_rate() const override { return f_.shear_rate(); }
+  const VecField& cell_velocity() const override { return f_.cell_velocity(); }
+  const ScalarField& phi() const override { return f_.phi(); }
+  const Kokkos::View<int*, Layout, MemSpace>& state() const override { return f_.state(); }
+  const ScalarField& column_surface() const override { return f_.column_surface(); }
+  Real bulk_rate() const override { return f_.bulk_rate(); }
+  Real outlet_rate() const override { return f_.outlet_rate(); }
+  Real shear_band_sigma_m() const override { return f_.options().band_sigma_m; }
+  std::size_t device_bytes() const override { return f_.device_bytes(); }
+  void visit(StateArchive& a) override { f_.visit(a); }
+  // The model itself, for what only the kinematic level has (its channel and surface fluxes).
+  const KinematicFlow& kinematic() const { return f_; }
+  KinematicFlow& kinematic() { return f_; }
+
+ private:
+  KinematicFlow f_;
+};
 
 }  // namespace granflow
