@@ -17,6 +17,11 @@ if(GRANFLOW_ENABLE_MPI)
   target_link_libraries(granflow_halo_worker PRIVATE granflow_core granflow_warnings)
 endif()
 
+# Test files with a test of more than ~20 s on the 2-core machine (tests/README.md lists the label
+# times) also carry the label `slow`, so `ctest -LE slow` is the quick pass. The discovered tests
+# exist only when ctest runs, so the label is added by a ctest-time include read after theirs.
+set(_granflow_slow_tests test_paper_bin test_mpi_bin test_mpi_field_pieces test_hostile_inputs)
+set(_granflow_slow_labels)
 foreach(label IN LISTS _granflow_test_labels)
   file(GLOB _tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${label}/test_*.cpp)
   if(GRANFLOW_EXCLUDE_REGEX)
@@ -37,9 +42,20 @@ foreach(label IN LISTS _granflow_test_labels)
                                                  GRANFLOW_HALO_WORKER="$<TARGET_FILE:granflow_halo_worker>")
       add_dependencies(${name} granflow_halo_worker)
     endif()
+    if(name IN_LIST _granflow_slow_tests)
+      list(APPEND _granflow_slow_labels "${name}" "${label}")
+    endif()
     gtest_discover_tests(${name} DISCOVERY_MODE PRE_TEST PROPERTIES LABELS ${label} TIMEOUT 900)
   endforeach()
 endforeach()
+set(_slow_script "${CMAKE_CURRENT_BINARY_DIR}/granflow_slow_labels.cmake")
+set(_slow_text "")
+while(_granflow_slow_labels)
+  list(POP_FRONT _granflow_slow_labels _exe _label)
+  string(APPEND _slow_text "foreach(_t IN LISTS ${_exe}_TESTS)\n  set_tests_properties(\"\${_t}\" PROPERTIES LABELS \"${_label};slow\")\nendforeach()\n")
+endwhile()
+file(WRITE "${_slow_script}" "${_slow_text}")
+set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES "${_slow_script}")
 
 # The process-chain report (cases/make_report.py) against its summary.json, rendered in headless
 # Chromium (Debian packages chromium, python3-yaml; Debian's /usr/bin/python3 carries matplotlib).
