@@ -1,5 +1,6 @@
 // SPDX-License-Identifier: BSD-3-Clause
-// Checkpoint files (HDF5 C API), the checksum, the keep-K rotation and the signal flag.
+// Checkpoint files (HDF5 C API through io/h5.hpp), the checksum, the case comparison, the keep-K
+// rotation and the Checkpointer. The state is core/state.hpp, the signal flag io/signals.cpp.
 #include "io/checkpoint.hpp"
 
 #include <fcntl.h>
@@ -23,6 +24,7 @@
 #include "core/partition.hpp"
 #include "io/case.hpp"
 #include "io/field_writer.hpp"
+#include "io/h5.hpp"
 #include "io/output.hpp"
 
 namespace granflow {
@@ -33,17 +35,6 @@ namespace {
 
 constexpr const char* kFormat = "granflow-checkpoint-1";
 
-// Closes an HDF5 handle on scope exit so an error path never leaks an open file.
-struct H5Obj {
-  hid_t id;
-  herr_t (*close)(hid_t);
-  H5Obj(hid_t i, herr_t (*c)(hid_t)) : id(i), close(c) {}
-  H5Obj(const H5Obj&) = delete;
-  H5Obj& operator=(const H5Obj&) = delete;
-  ~H5Obj() {
-    if (id >= 0) close(id);
-  }
-};
 
 double wall_now() {
   return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
@@ -100,39 +91,12 @@ std::string io_reason(int err) {
   return "";
 }
 
-void h5check(herr_t e, const std::string& what) {
-  if (e < 0) throw OutputError(what);
-}
-
-void write_attr_string(hid_t obj, const char* name, const std::string& v, const std::string& path) {
-  H5Obj type(H5Tcopy(H5T_C_S1), H5Tclose);
-  H5Tset_size(type.id, v.empty() ? 1 : v.size());
-  H5Obj space(H5Screate(H5S_SCALAR), H5Sclose);
-  H5Obj a(H5Acreate2(obj, name, type.id, space.id, H5P_DEFAULT, H5P_DEFAULT), H5Aclose);
-  if (a.id < 0) throw OutputError(path + ": cannot create attribute " + name);
-  h5check(H5Awrite(a.id, type.id, v.empty() ? "" : v.c_str()), path + ": cannot write attribute " + name);
-}
-
-template <class T>
-void write_attr_scalar(hid_t obj, const char* name, hid_t type, T v, const std::string& path) {
-  H5Obj space(H5Screate(H5S_SCALAR), H5Sclose);
-  H5Obj a(H5Acreate2(obj, name, type, space.id, H5P_DEFAULT, H5P_DEFAULT), H5Aclose);
-  if (a.id < 0) throw OutputError(path + ": cannot create attribute " + name);
-  h5check(H5Awrite(a.id, type, &v), path + ": cannot write attribute " + name);
-}
-
 void write_data(hid_t loc, const std::string& name, hid_t type, const void* data, const std::vector<std::uint64_t>& dims,
                 int kind, const std::string& path, bool cells = false) {
-  std::vector<hsize_t> hd(dims.begin(), dims.end());
-  H5Obj space(hd.empty() ? H5Screate(H5S_SCALAR) : H5Screate_simple(static_cast<int>(hd.size()), hd.data(), nullptr),
-              H5Sclose);
-  if (space.id < 0) throw OutputError(path + ": cannot create dataspace for " + name);
-  H5Obj ds(H5Dcreate2(loc, name.c_str(), type, space.id, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Dclose);
-  if (ds.id < 0) throw OutputError(path + ": cannot create dataset " + name);
-  if (count(dims) > 0)
-    h5check(H5Dwrite(ds.id, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data), path + ": cannot write " + name + " (out of memory?)");
-  write_attr_scalar<int>(ds.id, "type", H5T_NATIVE_INT, kind, path);
-  if (cells) write_attr_scalar<int>(ds.id, "cells", H5T_NATIVE_INT, 1, path);
+  const h5::Handle ds = h5::write_dataset(loc, name, type, data, std::vector<hsize_t>(dims.begin(), dims.end()), path,
+                                          /*groups=*/false);
+  h5::write_scalar_attr<int>(ds.id, "type", H5T_NATIVE_INT, kind, path);
+  if (cells) h5::write_scalar_attr<int>(ds.id, "cells", H5T_NATIVE_INT, 1, path);
 }
 
 void fsync_path(const std::string& p, bool dir) {
@@ -151,11 +115,11 @@ void fsync_path(const std::string& p, bool dir) {
 
 std::string read_attr_string(hid_t obj, const char* name, const std::string& path) {
   if (H5Aexists(obj, name) <= 0) corrupt(path, std::string("attribute ") + name + " missing");
-  H5Obj a(H5Aopen(obj, name, H5P_DEFAULT), H5Aclose);
-  H5Obj ft(H5Aget_type(a.id), H5Tclose);
+  h5::Handle a(H5Aopen(obj, name, H5P_DEFAULT), H5Aclose);
+  h5::Handle ft(H5Aget_type(a.id), H5Tclose);
   if (a.id < 0 || ft.id < 0 || H5Tget_class(ft.id) != H5T_STRING) corrupt(path, std::string("attribute ") + name);
   const std::size_t n = H5Tget_size(ft.id);
-  H5Obj mt(H5Tcopy(H5T_C_S1), H5Tclose);
+  h5::Handle mt(H5Tcopy(H5T_C_S1), H5Tclose);
   H5Tset_size(mt.id, n);
   std::string s(n, '\0');
   if (H5Aread(a.id, mt.id, s.data()) < 0) corrupt(path, std::string("cannot read attribute ") + name);
@@ -165,14 +129,14 @@ std::string read_attr_string(hid_t obj, const char* name, const std::string& pat
 template <class T>
 T read_attr_scalar(hid_t obj, const char* name, hid_t type, const std::string& path) {
   if (H5Aexists(obj, name) <= 0) corrupt(path, std::string("attribute ") + name + " missing");
-  H5Obj a(H5Aopen(obj, name, H5P_DEFAULT), H5Aclose);
+  h5::Handle a(H5Aopen(obj, name, H5P_DEFAULT), H5Aclose);
   T v{};
   if (a.id < 0 || H5Aread(a.id, type, &v) < 0) corrupt(path, std::string("cannot read attribute ") + name);
   return v;
 }
 
 std::vector<std::uint64_t> dims_of(hid_t ds, const std::string& path, const std::string& name) {
-  H5Obj sp(H5Dget_space(ds), H5Sclose);
+  h5::Handle sp(H5Dget_space(ds), H5Sclose);
   const int rank = H5Sget_simple_extent_ndims(sp.id);
   if (rank < 0 || rank > 8) corrupt(path, "bad dataspace of " + name);
   std::vector<hsize_t> d(rank);
@@ -225,14 +189,6 @@ std::string describe_case_difference(const std::string& ckpt, const std::string&
   return s;
 }
 
-// ---- signals ----------------------------------------------------------------------------------
-
-volatile std::sig_atomic_t g_signal = 0;
-struct sigaction g_old_int, g_old_term;
-int g_installed = 0;
-
-extern "C" void granflow_on_signal(int sig) { g_signal = sig; }
-
 }  // namespace
 
 std::uint64_t fnv1a64(const void* data, std::size_t n, std::uint64_t h) {
@@ -267,20 +223,20 @@ std::string case_for_checkpoint(const std::string& resolved_yaml) {
 
 void write_checkpoint_file(const std::string& path, const std::string& scene, const std::string& case_text, long step,
                            double time, const CheckpointState& s) {
-  H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+  h5::silence_errors();
   // Built in memory and written with checked write/fsync/close (write_h5_file_atomic): a full disk
   // fails a plain write() that names this path, the temporary is removed, nothing is renamed.
   write_h5_file_atomic(
       path,
       [&](hid_t f) {
-        write_attr_string(f, "format", kFormat, path);
-        write_attr_string(f, "scene", scene, path);
-        write_attr_string(f, "case_hash", hex64(fnv1a64(case_text.data(), case_text.size())), path);
-        write_attr_scalar<long long>(f, "step", H5T_NATIVE_LLONG, step, path);
-        write_attr_scalar<double>(f, "time", H5T_NATIVE_DOUBLE, time, path);
-        write_attr_string(f, "checksum", hex64(payload_checksum(scene, case_text, step, time, s)), path);
+        h5::write_string_attr(f, "format", kFormat, path);
+        h5::write_string_attr(f, "scene", scene, path);
+        h5::write_string_attr(f, "case_hash", hex64(fnv1a64(case_text.data(), case_text.size())), path);
+        h5::write_scalar_attr<long long>(f, "step", H5T_NATIVE_LLONG, step, path);
+        h5::write_scalar_attr<double>(f, "time", H5T_NATIVE_DOUBLE, time, path);
+        h5::write_string_attr(f, "checksum", hex64(payload_checksum(scene, case_text, step, time, s)), path);
         write_data(f, "case", H5T_NATIVE_UCHAR, case_text.data(), {case_text.size()}, 0, path);
-        H5Obj g(H5Gcreate2(f, "state", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Gclose);
+        h5::Handle g(H5Gcreate2(f, "state", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Gclose);
         if (g.id < 0) throw OutputError(path + ": cannot create group /state");
         for (const auto& [key, e] : s.entries()) {
           const int kind = static_cast<int>(e.type);
@@ -298,11 +254,11 @@ void write_checkpoint_file(const std::string& path, const std::string& scene, co
 }
 
 Checkpoint read_checkpoint_file(const std::string& path, std::string* scene_out, std::string* case_out) {
-  H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+  h5::silence_errors();
   std::error_code ec;
   if (!fs::is_regular_file(path, ec)) corrupt(path, "not a file");
   if (H5Fis_hdf5(path.c_str()) <= 0) corrupt(path, "not an HDF5 file (truncated?)");
-  H5Obj f(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose);
+  h5::Handle f(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose);
   if (f.id < 0) corrupt(path, "cannot be opened (truncated?)");
   if (read_attr_string(f.id, "format", path) != kFormat) corrupt(path, "not a granflow checkpoint of this version");
   Checkpoint c;
@@ -313,14 +269,14 @@ Checkpoint read_checkpoint_file(const std::string& path, std::string* scene_out,
   const std::string sum = read_attr_string(f.id, "checksum", path);
   std::string case_text;
   {
-    H5Obj ds(H5Dopen2(f.id, "case", H5P_DEFAULT), H5Dclose);
+    h5::Handle ds(H5Dopen2(f.id, "case", H5P_DEFAULT), H5Dclose);
     if (ds.id < 0) corrupt(path, "dataset case missing");
     const auto d = dims_of(ds.id, path, "case");
     if (d.size() != 1) corrupt(path, "bad dataset case");
     case_text.resize(d[0]);
     read_data(ds.id, H5T_NATIVE_UCHAR, case_text.data(), case_text.size(), path, "case");
   }
-  H5Obj g(H5Gopen2(f.id, "state", H5P_DEFAULT), H5Gclose);
+  h5::Handle g(H5Gopen2(f.id, "state", H5P_DEFAULT), H5Gclose);
   if (g.id < 0) corrupt(path, "group /state missing");
   H5G_info_t info;
   if (H5Gget_info(g.id, &info) < 0) corrupt(path, "cannot list /state");
@@ -328,7 +284,7 @@ Checkpoint read_checkpoint_file(const std::string& path, std::string* scene_out,
     char name[512];
     const ssize_t len = H5Lget_name_by_idx(g.id, ".", H5_INDEX_NAME, H5_ITER_INC, i, name, sizeof(name), H5P_DEFAULT);
     if (len < 0 || len >= static_cast<ssize_t>(sizeof(name))) corrupt(path, "bad entry name in /state");
-    H5Obj ds(H5Dopen2(g.id, name, H5P_DEFAULT), H5Dclose);
+    h5::Handle ds(H5Dopen2(g.id, name, H5P_DEFAULT), H5Dclose);
     if (ds.id < 0) corrupt(path, std::string("cannot open /state/") + name);
     const int kind = read_attr_scalar<int>(ds.id, "type", H5T_NATIVE_INT, path);
     CheckpointState::Entry& e = c.state.raw(name);
@@ -377,28 +333,6 @@ std::vector<std::pair<long, std::string>> list_checkpoints(const std::string& di
   std::sort(out.begin(), out.end());
   return out;
 }
-
-// ---- signals ----------------------------------------------------------------------------------
-
-void install_interrupt_handlers() {
-  if (g_installed++ > 0) return;
-  struct sigaction sa;
-  std::memset(&sa, 0, sizeof(sa));
-  sa.sa_handler = granflow_on_signal;
-  sigemptyset(&sa.sa_mask);
-  sa.sa_flags = SA_RESETHAND;  // a second signal terminates at once
-  sigaction(SIGINT, &sa, &g_old_int);
-  sigaction(SIGTERM, &sa, &g_old_term);
-}
-
-void restore_interrupt_handlers() {
-  if (g_installed == 0 || --g_installed > 0) return;
-  sigaction(SIGINT, &g_old_int, nullptr);
-  sigaction(SIGTERM, &g_old_term, nullptr);
-}
-
-int interrupt_signal() { return static_cast<int>(g_signal); }
-void clear_interrupt_signal() { g_signal = 0; }
 
 // ---- Checkpointer -----------------------------------------------------------------------------
 

@@ -60,6 +60,7 @@
 #include "core/error.hpp"
 #include "core/state.hpp"
 #include "core/types.hpp"
+#include "io/signals.hpp"
 
 namespace granflow {
 
@@ -98,12 +99,6 @@ struct CheckpointCorrupt : Error {
 };
 Checkpoint read_checkpoint_file(const std::string& path, std::string* scene, std::string* case_text);
 
-// Signal handling: the handler only records the signal number (async-signal-safe); the time loop
-// polls interrupt_signal() at the end of a step. SA_RESETHAND: a second signal kills at once.
-void install_interrupt_handlers();
-void restore_interrupt_handlers();
-int interrupt_signal();  // 0, or SIGINT/SIGTERM once received
-void clear_interrupt_signal();
 
 // What a Checkpointer needs from the run; scenes get it from Scene::checkpoint_setup(ctx).
 struct CheckpointSetup {

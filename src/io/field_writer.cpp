@@ -19,70 +19,12 @@
 #include "core/comm.hpp"
 #include "core/error.hpp"
 #include "core/partition.hpp"
+#include "io/h5.hpp"
 #include "io/output.hpp"
 
 namespace granflow {
 
 namespace {
-
-// Closes an HDF5 handle on scope exit so an error path never leaks an open file.
-struct H5Handle {
-  hid_t id;
-  herr_t (*close)(hid_t);
-  ~H5Handle() {
-    if (id >= 0) close(id);
-  }
-  // Closes now and reports the result (a file's close writes its last metadata, and may fail).
-  herr_t close_now() {
-    const herr_t e = id >= 0 ? close(id) : 0;
-    id = -1;
-    return e;
-  }
-};
-
-void check(herr_t e, const std::string& what) {
-  if (e < 0) throw OutputError(what);
-}
-
-
-void write_dataset(hid_t file, const std::string& name, hid_t type, const void* data, const std::vector<hsize_t>& dims,
-                   const std::string& path) {
-  H5Handle space{H5Screate_simple(static_cast<int>(dims.size()), dims.data(), nullptr), H5Sclose};
-  if (space.id < 0) throw OutputError(path + ": cannot create dataspace for " + name);
-  H5Handle lcpl{H5Pcreate(H5P_LINK_CREATE), H5Pclose};
-  H5Pset_create_intermediate_group(lcpl.id, 1);
-  H5Handle ds{H5Dcreate2(file, name.c_str(), type, space.id, lcpl.id, H5P_DEFAULT, H5P_DEFAULT), H5Dclose};
-  if (ds.id < 0) throw OutputError(path + ": cannot create dataset " + name);
-  check(H5Dwrite(ds.id, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data), path + ": cannot write " + name + " (out of memory?)");
-}
-
-// A fixed-length string attribute as before for text up to kCompactStringAttr bytes (the shipped
-// cases' files stay byte for byte the same); longer text, which would not fit HDF5's 64 KiB
-// object-header message (a large resolved case), as a variable-length string, whose bytes live
-// in the file's global heap. read_string_attribute reads both.
-constexpr std::size_t kCompactStringAttr = 60 * 1024;
-
-void write_string_attr(hid_t obj, const std::string& name, const std::string& value, const std::string& path) {
-  const bool vlen = value.size() > kCompactStringAttr;
-  H5Handle type{H5Tcopy(H5T_C_S1), H5Tclose};
-  H5Tset_size(type.id, vlen ? H5T_VARIABLE : (value.empty() ? 1 : value.size()));
-  H5Handle space{H5Screate(H5S_SCALAR), H5Sclose};
-  H5Handle attr{H5Acreate2(obj, name.c_str(), type.id, space.id, H5P_DEFAULT, H5P_DEFAULT), H5Aclose};
-  if (attr.id < 0) throw OutputError(path + ": cannot create attribute " + name);
-  if (vlen) {
-    const char* p = value.c_str();
-    check(H5Awrite(attr.id, type.id, &p), path + ": cannot write attribute " + name);
-  } else {
-    check(H5Awrite(attr.id, type.id, value.empty() ? "" : value.c_str()), path + ": cannot write attribute " + name);
-  }
-}
-
-void write_int_attr(hid_t obj, const std::string& name, int value, const std::string& path) {
-  H5Handle space{H5Screate(H5S_SCALAR), H5Sclose};
-  H5Handle attr{H5Acreate2(obj, name.c_str(), H5T_NATIVE_INT, space.id, H5P_DEFAULT, H5P_DEFAULT), H5Aclose};
-  if (attr.id < 0) throw OutputError(path + ": cannot create attribute " + name);
-  check(H5Awrite(attr.id, H5T_NATIVE_INT, &value), path + ": cannot write attribute " + name);
-}
 
 // XDMF cell type codes for Mixed topologies, and VTK/XDMF node order from Gmsh order.
 int xdmf_code(CellShape s) {
@@ -113,28 +55,27 @@ void push_nodes(std::vector<long long>& out, CellShape s, const Index* n) {
   for (int k = 0; k < shape_nodes(s); ++k) out.push_back(n[k]);
 }
 
-void with_h5_errors_silenced() { H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr); }
 
 }  // namespace
 
 static_assert(std::is_same_v<hid_t, std::int64_t>, "write_h5_file_atomic passes hid_t as int64_t");
 
 void write_h5_file_atomic(const std::string& path, const std::function<void(std::int64_t)>& fill, bool sync) {
-  with_h5_errors_silenced();
+  h5::silence_errors();
   std::vector<unsigned char> image;
   {
-    H5Handle fapl{H5Pcreate(H5P_FILE_ACCESS), H5Pclose};
+    h5::Handle fapl{H5Pcreate(H5P_FILE_ACCESS), H5Pclose};
     if (fapl.id < 0 || H5Pset_fapl_core(fapl.id, 1 << 20, 0) < 0)
       throw OutputError(path + ": cannot set up the in-memory HDF5 file");
-    H5Handle f{H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, fapl.id), H5Fclose};
+    h5::Handle f{H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, fapl.id), H5Fclose};
     if (f.id < 0) throw OutputError(path + ": cannot create the HDF5 file in memory");
     fill(f.id);
-    check(H5Fflush(f.id, H5F_SCOPE_GLOBAL), path + ": cannot finish the HDF5 file in memory");
+    h5::check(H5Fflush(f.id, H5F_SCOPE_GLOBAL), path + ": cannot finish the HDF5 file in memory");
     const ssize_t n = H5Fget_file_image(f.id, nullptr, 0);
     if (n <= 0) throw OutputError(path + ": cannot get the HDF5 file image");
     image.resize(static_cast<std::size_t>(n));
     if (H5Fget_file_image(f.id, image.data(), image.size()) != n) throw OutputError(path + ": cannot get the HDF5 file image");
-    check(f.close_now(), path + ": cannot close the in-memory HDF5 file");
+    h5::check(f.close_now(), path + ": cannot close the in-memory HDF5 file");
   }
   write_bytes_atomic(path, image.data(), image.size(), sync);  // never through a link; checked writes
   record_output(path);
@@ -240,29 +181,29 @@ FieldWriter::Grid write_mesh_file(const std::string& path, const Mesh& mesh, Ind
     for (Index c = 0; c < n_cells; ++c) region[c] = r(c);
   }
   write_h5_file_atomic(path, [&](hid_t f) {
-    write_dataset(f, "/points", H5T_NATIVE_DOUBLE, pts.data(), {static_cast<hsize_t>(g.points), 3}, path);
-    write_dataset(f, "/topology", H5T_NATIVE_LLONG, topo.data(), {static_cast<hsize_t>(topo.size())}, path);
-    write_dataset(f, "/cell_volume", H5T_NATIVE_DOUBLE, vol.data(), {static_cast<hsize_t>(n_cells)}, path);
-    write_dataset(f, "/cell_region", H5T_NATIVE_INT, region.data(), {static_cast<hsize_t>(n_cells)}, path);
-    if (gid) write_dataset(f, "/cell_gid", H5T_NATIVE_LLONG, gid->data(), {static_cast<hsize_t>(gid->size())}, path);
-    write_string_attr(f, "case", resolved_case, path);
-    write_int_attr(f, "xdmf_cell_type", g.cell_type, path);
+    h5::write_dataset(f, "/points", H5T_NATIVE_DOUBLE, pts.data(), {static_cast<hsize_t>(g.points), 3}, path, /*groups=*/true);
+    h5::write_dataset(f, "/topology", H5T_NATIVE_LLONG, topo.data(), {static_cast<hsize_t>(topo.size())}, path, /*groups=*/true);
+    h5::write_dataset(f, "/cell_volume", H5T_NATIVE_DOUBLE, vol.data(), {static_cast<hsize_t>(n_cells)}, path, /*groups=*/true);
+    h5::write_dataset(f, "/cell_region", H5T_NATIVE_INT, region.data(), {static_cast<hsize_t>(n_cells)}, path, /*groups=*/true);
+    if (gid) h5::write_dataset(f, "/cell_gid", H5T_NATIVE_LLONG, gid->data(), {static_cast<hsize_t>(gid->size())}, path, /*groups=*/true);
+    h5::write_string_attr(f, "case", resolved_case, path);
+    h5::write_scalar_attr<int>(f, "xdmf_cell_type", H5T_NATIVE_INT, g.cell_type, path);
   }, false);
   return g;
 }
 
 // The grid of a mesh file written earlier (a restart's outputs of another piece count).
 FieldWriter::Grid read_mesh_grid(const std::string& path) {
-  with_h5_errors_silenced();
+  h5::silence_errors();
   auto fail = [&](const std::string& what) {
     return OutputError(path + ": " + what + " (the mesh of an earlier output, needed for fields.xdmf)");
   };
-  H5Handle f{H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose};
+  h5::Handle f{H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose};
   if (f.id < 0) throw fail("cannot open");
   auto dims = [&](const char* name) {
-    H5Handle d{H5Dopen2(f.id, name, H5P_DEFAULT), H5Dclose};
+    h5::Handle d{H5Dopen2(f.id, name, H5P_DEFAULT), H5Dclose};
     if (d.id < 0) throw fail(std::string("no dataset ") + name);
-    H5Handle sp{H5Dget_space(d.id), H5Sclose};
+    h5::Handle sp{H5Dget_space(d.id), H5Sclose};
     hsize_t n[2] = {0, 0};
     if (H5Sget_simple_extent_dims(sp.id, n, nullptr) < 0) throw fail(std::string("cannot read ") + name);
     return n[0];
@@ -271,7 +212,7 @@ FieldWriter::Grid read_mesh_grid(const std::string& path) {
   g.cells = static_cast<Index>(dims("/cell_volume"));
   g.points = static_cast<long long>(dims("/points"));
   g.topology_len = static_cast<long long>(dims("/topology"));
-  H5Handle attr{H5Aopen(f.id, "xdmf_cell_type", H5P_DEFAULT), H5Aclose};
+  h5::Handle attr{H5Aopen(f.id, "xdmf_cell_type", H5P_DEFAULT), H5Aclose};
   if (attr.id < 0 || H5Aread(attr.id, H5T_NATIVE_INT, &g.cell_type) < 0)
     throw fail("no xdmf_cell_type attribute (written by an older granflow: continue with --field-files gathered)");
   return g;
@@ -279,13 +220,13 @@ FieldWriter::Grid read_mesh_grid(const std::string& path) {
 
 // /cell_gid of a piece mesh written earlier (empty when it is missing or unreadable).
 std::vector<long long> read_cell_gid(const std::string& path) {
-  with_h5_errors_silenced();
+  h5::silence_errors();
   std::vector<long long> gid;
-  H5Handle f{H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose};
+  h5::Handle f{H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose};
   if (f.id < 0) return gid;
-  H5Handle d{H5Dopen2(f.id, "/cell_gid", H5P_DEFAULT), H5Dclose};
+  h5::Handle d{H5Dopen2(f.id, "/cell_gid", H5P_DEFAULT), H5Dclose};
   if (d.id < 0) return gid;
-  H5Handle sp{H5Dget_space(d.id), H5Sclose};
+  h5::Handle sp{H5Dget_space(d.id), H5Sclose};
   gid.resize(static_cast<std::size_t>(H5Sget_simple_extent_npoints(sp.id)));
   if (H5Dread(d.id, H5T_NATIVE_LLONG, H5S_ALL, H5S_ALL, H5P_DEFAULT, gid.data()) < 0) gid.clear();
   return gid;
@@ -311,7 +252,7 @@ std::string agreed_failure(const Comm* comm, const std::string& err) {
 
 FieldWriter::FieldWriter(std::string dir, const Mesh& mesh, std::string resolved_case)
     : dir_(std::move(dir)), resolved_case_(std::move(resolved_case)) {
-  with_h5_errors_silenced();
+  h5::silence_errors();
   grids_[0] = {write_mesh_file(join_path(dir_, "mesh.h5"), mesh, mesh.n_owned, false, nullptr, resolved_case_)};
 }
 
@@ -319,7 +260,7 @@ FieldWriter::FieldWriter(std::string dir, const Mesh& local, const Mesh* global,
                          const Comm& comm, const Decomposition& dec, FieldFiles files)
     : dir_(std::move(dir)), resolved_case_(std::move(resolved_case)), comm_(&comm), dec_(&dec), files_(files),
       root_(comm.root()) {
-  with_h5_errors_silenced();
+  h5::silence_errors();
   if (files_ == FieldFiles::PerRank) {
     // Written with the first output, or found in place by restore_history: a restart must not
     // overwrite the piece meshes of earlier outputs.
@@ -397,11 +338,11 @@ void FieldWriter::write(double time, const std::vector<HostField>& fields) {
           if (static_cast<Index>(fld.values.size()) != n_cells)
             throw OutputError(path + ": field " + fld.name + " has " + std::to_string(fld.values.size()) +
                               " values for " + std::to_string(n_cells) + " cells");
-          write_dataset(f, "/fields/" + fld.name, H5T_NATIVE_DOUBLE, fld.values.data(),
-                        {static_cast<hsize_t>(n_cells)}, path);
+          h5::write_dataset(f, "/fields/" + fld.name, H5T_NATIVE_DOUBLE, fld.values.data(),
+                            {static_cast<hsize_t>(n_cells)}, path, /*groups=*/true);
         }
-        write_dataset(f, "/time", H5T_NATIVE_DOUBLE, &time, {1}, path);
-        write_string_attr(f, "case", resolved_case_, path);
+        h5::write_dataset(f, "/time", H5T_NATIVE_DOUBLE, &time, {1}, path, /*groups=*/true);
+        h5::write_string_attr(f, "case", resolved_case_, path);
       }, false);
       written = true;
     } catch (const OutputError& e) {
@@ -530,15 +471,15 @@ void FieldWriter::write_xdmf() {
 }
 
 std::string read_string_attribute(const std::string& path, const std::string& name) {
-  H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
-  H5Handle f{H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose};
+  h5::silence_errors();
+  h5::Handle f{H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose};
   if (f.id < 0) throw OutputError(path + ": cannot open the HDF5 file");
   if (H5Aexists(f.id, name.c_str()) <= 0) throw OutputError(path + ": no attribute " + name);
-  H5Handle attr{H5Aopen(f.id, name.c_str(), H5P_DEFAULT), H5Aclose};
-  H5Handle ft{attr.id >= 0 ? H5Aget_type(attr.id) : -1, H5Tclose};
+  h5::Handle attr{H5Aopen(f.id, name.c_str(), H5P_DEFAULT), H5Aclose};
+  h5::Handle ft{attr.id >= 0 ? H5Aget_type(attr.id) : -1, H5Tclose};
   if (attr.id < 0 || ft.id < 0 || H5Tget_class(ft.id) != H5T_STRING)
     throw OutputError(path + ": attribute " + name + " is not a string");
-  H5Handle mt{H5Tcopy(H5T_C_S1), H5Tclose};
+  h5::Handle mt{H5Tcopy(H5T_C_S1), H5Tclose};
   if (H5Tis_variable_str(ft.id) > 0) {
     H5Tset_size(mt.id, H5T_VARIABLE);
     char* p = nullptr;

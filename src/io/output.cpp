@@ -525,4 +525,13 @@ void MonitorTable::flush() const {
   });
 }
 
+std::string format_list(const std::vector<double>& v, int precision) {
+  std::ostringstream os;
+  os.precision(precision);
+  os << "[";
+  for (std::size_t i = 0; i < v.size(); ++i) os << (i ? ", " : "") << v[i];
+  os << "]";
+  return os.str();
+}
+
 }  // namespace granflow

@@ -26,6 +26,9 @@ using Json = nlohmann::ordered_json;
 // `path`. Throws OutputError naming the path (unwritable folder, full disk).
 void write_file_atomic(const std::string& path, const std::function<void(std::ostream&)>& fill);
 void write_text_atomic(const std::string& path, const std::string& text);
+
+// "[a, b, c]" with `precision` significant digits (17: the value read back exactly, also as YAML).
+std::string format_list(const std::vector<double>& v, int precision);
 void write_json_atomic(const std::string& path, const Json& j);
 
 // Renames a finished temporary file (e.g. an HDF5 file written by the HDF5 library) into place.

@@ -803,14 +803,7 @@ class BinDischargeScene : public Scene {
     });
   }
 
-  static std::string format_vec(const std::vector<double>& v) {
-    std::ostringstream os;
-    os.precision(6);
-    os << "[";
-    for (std::size_t i = 0; i < v.size(); ++i) os << (i ? ", " : "") << v[i];
-    os << "]";
-    return os.str();
-  }
+  static std::string format_vec(const std::vector<double>& v) { return format_list(v, 6); }
 
   void write_fields_impl(FieldWriter& fw, const CellField& q, const BulkFlowModel& flow, double t) const {
     const Mesh& m = *mesh_;

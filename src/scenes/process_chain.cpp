@@ -27,14 +27,7 @@ struct Stage {
   std::unique_ptr<Scene> obj;
 };
 
-std::string yaml_list(const std::vector<double>& v) {
-  std::ostringstream os;
-  os.precision(17);
-  os << "[";
-  for (std::size_t i = 0; i < v.size(); ++i) os << (i ? ", " : "") << v[i];
-  os << "]";
-  return os.str();
-}
+std::string yaml_list(const std::vector<double>& v) { return format_list(v, 17); }
 
 // A stage's fractions by class, from a summary that holds either a list (with "class_names") or an
 // object keyed by class name.
