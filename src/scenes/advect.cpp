@@ -134,12 +134,10 @@ class AdvectScene : public Scene {
  private:
   // The state of one run's time loop (run_time_loop drives it): the fractions, the transport, the
   // outputs, and the balance and bounds seen so far.
-  struct Loop final : TimeStepped {
-    Loop(AdvectScene& scene, const RunContext& ctx, const Comm& comm_)
-        : sc(scene),
-          m(*scene.mesh_),
-          comm(comm_),
-          nk(static_cast<int>(scene.classes_.size())),
+  struct Loop final : MeshLoop {
+    Loop(AdvectScene& scene, const RunContext& ctx, const Comm& ranks)
+        : MeshLoop(*scene.mesh_, ranks, static_cast<int>(scene.classes_.size())),
+          sc(scene),
           tr(m, nk, scene.topt_, scene.bcs_, false),
           q(GF_LABEL("fractions"), m.n_local, nk),
           U(GF_LABEL("bulk_face_flux"), m.n_faces),
@@ -242,9 +240,6 @@ class AdvectScene : public Scene {
     }
 
     AdvectScene& sc;
-    const Mesh& m;
-    const Comm& comm;
-    int nk;
     Transport tr;
     CellField q;
     ScalarField U;

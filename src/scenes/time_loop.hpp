@@ -16,6 +16,7 @@
 namespace granflow {
 
 class Comm;
+struct Mesh;
 
 class TimeStepped {
  public:
@@ -34,6 +35,15 @@ class TimeStepped {
   virtual bool after_step(double t, long step, double dt) = 0;
   // The message a numerical failure of a step is reported (and its diagnostic written) with.
   virtual std::string explain(const NumericalError& e) const { return e.what(); }
+};
+
+// What the loop state of a scene on a mesh starts with: the mesh (this rank's), the ranks that
+// run together and the number of size classes.
+struct MeshLoop : TimeStepped {
+  MeshLoop(const Mesh& mesh, const Comm& ranks, int classes) : m(mesh), comm(ranks), nk(classes) {}
+  const Mesh& m;
+  const Comm& comm;
+  int nk;
 };
 
 struct TimeLoopOptions {
