@@ -16,23 +16,16 @@
 // to the newest `keep`, so a failed write (full disk, unwritable folder: OutputError) never
 // destroys the last good checkpoint.
 //
-// Using it in a scene's run() (about 30 lines; advect.cpp and bag_storage.cpp do exactly this):
+// Scenes do not use it directly: run_time_loop (scenes/time_loop.hpp) restores from the newest
+// valid checkpoint or starts fresh, calls end_of_step after every step and write_diagnostic on a
+// numerical failure, and the scene's visit(StateArchive&) (core/state.hpp) names its state once:
 //
-//   Checkpointer ck(checkpoint_setup(ctx));
-//   auto save = [&](CheckpointState& s) {            // everything the next step reads
-//     s.put("t", t); s.put("next_out", next_out); s.put("worst", worst);   // loop scalars
-//     s.put_view("q", q);                            // every state View (device or host)
-//     model.save(s, "model.");                       // a model's own accumulators
-//     save_monitors(s, mon); save_field_history(s, fw);
-//   };
-//   if (auto c = ck.restore()) {                     // ctx.restart and a valid checkpoint
-//     step = c->step; t = c->time; next_out = c->state.real("next_out"); ...
-//     c->state.get_view("q", q); model.restore(c->state, "model.");
-//     restore_monitors(c->state, mon); restore_field_history(c->state, fw);
-//   } else {
-//     record(0.0);                                   // fresh start: initial output
+//   void visit(StateArchive& a) override {   // everything the next step reads
+//     a("next_out", next_out); a("worst", worst);            // loop scalars
+//     a.cells("q", q, &dec, &comm);                         // cell fields
+//     StateArchive m = a.nested("model."); model.visit(m);  // a model's own state
+//     visit_monitors(a, mon, comm.root()); visit_field_history(a, fw, comm.root());
 //   }
-//   while (...) { ...step...; outputs...; ck.end_of_step(step, t, save); }
 //
 // end_of_step writes when a step or wall-clock interval is due, and after SIGINT/SIGTERM
 // (ctx.handle_signals) writes a final checkpoint and throws Interrupted (CLI exit code 5).
