@@ -154,7 +154,7 @@ class AdvectScene : public Scene {
       v0 = tr.class_volumes(q);  // balance reference: the initial volumes
       set_total();
       dt_cfl = tr.stable_dt(U);
-      next_out = sc.out_dt_;
+      monitors = OutputTimes::every(sc.out_dt_, sc.t_end_, /*and_at_end=*/true);
       // Test hook: GRANFLOW_TEST_INJECT_NAN_STEP=N puts a NaN into class 0 of the middle cell
       // (global id n/2, on the rank that owns it) after step N, so the guard -> diagnostic dump ->
       // exit 3 path can be tested end to end, on one rank or several.
@@ -206,7 +206,7 @@ class AdvectScene : public Scene {
     // the transport's outflow sums are the same on every rank), so a run restarts on any rank
     // count; monitors and the output history live on rank 0.
     void visit(StateArchive& a) override {
-      a("next_out", next_out);
+      monitors.visit(a, "next_out");
       a("worst_balance", worst_balance);
       a("initial_class_volumes", v0);
       if (!a.saving()) {
@@ -221,23 +221,20 @@ class AdvectScene : public Scene {
       visit_field_history(a, fw, comm.root());
     }
     bool more(double t) const override { return t < sc.t_end_ * (1 - kTimeRelTol); }
-    double advance(double t, long step) override {
-      const double dt = std::min(dt_cfl, std::min(next_out, sc.t_end_) - t);
+    std::vector<OutputTimes*> outputs() override { return {&monitors}; }
+    double advance(double t, long step, double stop) override {
+      const double dt = std::min(dt_cfl, stop - t);
       tr.step(q, U, dt);
       if (step + 1 == inject_step && inject_cell >= 0)
         Kokkos::deep_copy(Kokkos::subview(q, inject_cell, 0), std::numeric_limits<Real>::quiet_NaN());
       return t + dt;
     }
-    bool after_step(double t, long step, double dt) override {
+    void after_step(double t, long /*step*/, double /*dt*/) override {
       const Transport::Bounds b = tr.check(q, t, "f");
       seen.min_fraction = std::min(seen.min_fraction, b.min_fraction);
       seen.max_packing = std::max(seen.max_packing, b.max_packing);
-      if (t >= next_out * (1 - kTimeRelTol) || t >= sc.t_end_ * (1 - kTimeRelTol)) {
-        record(t, step, dt);
-        next_out += sc.out_dt_;
-      }
-      return true;
     }
+    void output(std::size_t /*which*/, double t, long step, double dt) override { record(t, step, dt); }
 
     AdvectScene& sc;
     Transport tr;
@@ -247,7 +244,8 @@ class AdvectScene : public Scene {
     MonitorTable mon;
     Transport::Bounds seen;
     std::vector<double> v0;
-    double v0_total = 0, worst_balance = 0, next_out = 0, dt_cfl = 0;
+    OutputTimes monitors;  // a monitor row and a field output each, and at the end
+    double v0_total = 0, worst_balance = 0, dt_cfl = 0;
     long inject_step = -1;
     Index inject_cell = -1;
   };
@@ -283,12 +281,7 @@ class AdvectScene : public Scene {
     s["mass_balance_rel_error"] = lp.worst_balance;
     s["l1_error_vs_exact"] = l1_ref > 0 ? l1 / l1_ref : 0.0;
     s["memory_bytes_per_cell"] = bytes_per_cell;  // the largest over the ranks
-    s["final_time_s"] = r.t;
-    // Time loop only (no mesh build, partition or initial output; outputs inside the loop count).
-    s["time_loop_wall_s"] = r.loop_wall_s;
-    s["cell_steps_per_s"] = r.loop_wall_s > 0 ? static_cast<double>(dec_.n_global_cells) *
-                                                    static_cast<double>(r.steps_this_run) / r.loop_wall_s
-                                              : 0.0;
+    add_loop_summary(s, r, static_cast<double>(dec_.n_global_cells));
     // Extremes over every step (the guard refuses f < -1e-12 or a packing above phi_max).
     s["min_fraction_seen"] = lp.seen.min_fraction;
     s["max_packing_seen"] = lp.seen.max_packing;

@@ -316,6 +316,7 @@ class BagStorageScene : public Scene {
               "liquid_percent,relative_humidity,bridge_mass_kg_kg,neck_radius_m,caking_strength_pa,mixing_ratio_kg_kg\n";
       for (const auto& bc : sc.settings_.heat_bcs)
         if (bc.kind != HeatBCKind::Adiabatic) amb = &bc.ambient;
+      outs = OutputTimes::at(sc.out_times_, 0, tiny);
     }
     std::pair<Real, Real> balances(const BagDiagnostics& d) {
       const Real ew = std::fabs(d.water_total - model.initial_water()) / model.initial_water();
@@ -381,7 +382,7 @@ class BagStorageScene : public Scene {
     void start() override {
       if (!sc.out_times_.empty() && sc.out_times_[0] <= 0) {
         record(0.0);
-        next_out = 1;
+        outs.passed(0.0);
       }
     }
     // The model state and sums, the output cursor, the running maxima and counters, the profile
@@ -389,7 +390,7 @@ class BagStorageScene : public Scene {
     void visit(StateArchive& a) override {
       StateArchive b = a.nested("bag.");
       model.visit(b);
-      a("next_output", next_out);
+      outs.visit(a, "next_output");
       a("centre_change", centre_change);
       a("worst_water", worst_water);
       a("worst_energy", worst_energy);
@@ -409,10 +410,11 @@ class BagStorageScene : public Scene {
         write_text_atomic(join_path(out_dir, "profiles.csv"), prof.str());
     }
     bool more(double t) const override { return t < sc.t_end_ - tiny; }
-    // Up to the next of: t + dt_s, the end, the next output, the next event of an ambient schedule.
-    double advance(double t, long /*step*/) override {
-      Real target = std::min(t + sc.dt_, sc.t_end_);
-      if (next_out < sc.out_times_.size()) target = std::min(target, sc.out_times_[next_out]);
+    std::vector<OutputTimes*> outputs() override { return {&outs}; }
+    // Up to the next of: t + dt_s, the end or the next output (stop), the next event of an ambient
+    // schedule.
+    double advance(double t, long /*step*/, double stop) override {
+      Real target = std::min(t + sc.dt_, stop);
       for (const auto& bc : sc.settings_.heat_bcs) target = std::min(target, bc.ambient.next_event_after(t));
       const Real dt = target - t;
       StepStats ss;
@@ -432,14 +434,10 @@ class BagStorageScene : public Scene {
       sub_steps += ss.sub_steps;
       return target;
     }
-    bool after_step(double t, long /*step*/, double /*dt*/) override {
+    void after_step(double /*t*/, long /*step*/, double /*dt*/) override {
       centre_change = std::max(centre_change, std::fabs(model.value_at(model.temperature(), centre) - sc.T0_));
-      while (next_out < sc.out_times_.size() && sc.out_times_[next_out] <= t + tiny) {
-        record(t);
-        ++next_out;
-      }
-      return true;
     }
+    void output(std::size_t /*which*/, double t, long /*step*/, double /*dt*/) override { record(t); }
 
     const BagStorageScene& sc;
     const Mesh mesh;
@@ -455,7 +453,7 @@ class BagStorageScene : public Scene {
     std::ostringstream prof;
     const AmbientSchedule* amb = nullptr;
     Real worst_water = 0, worst_energy = 0, centre_change = 0;
-    std::size_t next_out = 0;
+    OutputTimes outs;  // the case's output times: a monitor row, the profiles and a field output each
     long vapour_solves = 0, vapour_its = 0, heat_its = 0, condensing_max = 0, halvings = 0, sub_steps = 0;
   };
 

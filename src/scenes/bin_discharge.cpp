@@ -47,11 +47,13 @@ struct BinDischargeScene::Loop final : MeshLoop {
     mon = MonitorTable(comm.root() ? join_path(ctx.out_dir, "monitors.csv") : std::string(), cols);
     v0 = tr.class_volumes(q);
     set_total();
-    ftimes = sc.field_times_;
+    std::vector<double> ftimes = sc.field_times_;
     std::sort(ftimes.begin(), ftimes.end());
-    while (next_field < ftimes.size() && ftimes[next_field] <= 0) ++next_field;
-    next_field_regular = sc.field_dt_ > 0 ? sc.field_dt_ : 1e300;
-    next_out = sc.out_dt_;
+    std::size_t first = 0;  // t = 0 is written by start()
+    while (first < ftimes.size() && ftimes[first] <= 0) ++first;
+    monitors = OutputTimes::every(sc.out_dt_, sc.t_end_, /*and_at_end=*/true);
+    listed_fields = OutputTimes::at(std::move(ftimes), first, /*abs_tol=*/0);
+    regular_fields = OutputTimes::every(sc.field_dt_, sc.t_end_, /*and_at_end=*/false);
   }
   static std::vector<Real> diameters(const std::vector<SizeClass>& classes) {
     std::vector<Real> d;
@@ -149,9 +151,9 @@ struct BinDischargeScene::Loop final : MeshLoop {
     a("last_out", last_out);
     a("last_mon_t", last_mon_t);
     a("breakthrough", breakthrough);
-    a("next_out", next_out);
-    a("next_field", next_field);
-    a("next_field_regular", next_field_regular);
+    monitors.visit(a, "next_out");
+    listed_fields.visit(a, "next_field");
+    regular_fields.visit(a, "next_field_regular");
     a("dt", dt);
     a("max_cg", max_cg);
     a("max_div", max_div);
@@ -165,7 +167,8 @@ struct BinDischargeScene::Loop final : MeshLoop {
     visit_field_history(a, fw, comm.root());
   }
   bool more(double t) const override { return t < sc.t_end_ * (1 - kTimeRelTol); }
-  double advance(double t, long step) override {
+  std::vector<OutputTimes*> outputs() override { return {&monitors, &listed_fields, &regular_fields}; }
+  double advance(double t, long step, double stop) override {
     // Every step: the step's fluxes are budgeted on the current content (bounds by construction).
     fs = flow_update();
     max_cg = std::max(max_cg, fs.cg_iterations);
@@ -175,9 +178,6 @@ struct BinDischargeScene::Loop final : MeshLoop {
     const double rb = flow.bulk_rate();
     dt_bulk = rb > 0 ? sc.topt_.cfl / rb : 1e300;
     dt_seg = comm.min(seg.stable_dt(q, kExchangeShare));
-    double stop = std::min(next_out, sc.t_end_);
-    if (next_field < ftimes.size()) stop = std::min(stop, ftimes[next_field]);
-    stop = std::min(stop, next_field_regular);
     // The step is the bulk flow's (its CFL, the output times); where the segregation exchange
     // is stiffer it is sub-cycled after the advection (Lie splitting). The exchange is volume-
     // neutral face by face, so phi, and with it every budget of the flow's fluxes, is untouched.
@@ -227,7 +227,7 @@ struct BinDischargeScene::Loop final : MeshLoop {
     }
     return limited;
   }
-  bool after_step(double t, long /*step*/, double dt_) override {
+  void after_step(double t, long /*step*/, double /*dt*/) override {
     const Transport::Bounds b = tr.check(q, t, "f");
     seen.min_fraction = std::min(seen.min_fraction, b.min_fraction);
     seen.max_packing = std::max(seen.max_packing, b.max_packing);
@@ -237,21 +237,20 @@ struct BinDischargeScene::Loop final : MeshLoop {
       const double a = axis_level();
       if (a < axis_start - sc.breakthrough_depth_ * sc.fill_.level) breakthrough = t;
     }
-    if (t >= next_out * (1 - kTimeRelTol) || t >= sc.t_end_ * (1 - kTimeRelTol)) {
+    wrote_fields = false;
+  }
+  // Stream 0: a monitor row; 1: the listed field times; 2: the regular field interval (one field
+  // output when both are due).
+  void output(std::size_t which, double t, long /*step*/, double dt_) override {
+    if (which == 0) {
       record(t, dt_);
-      next_out += sc.out_dt_;
-    }
-    bool wrote = false;
-    if (next_field < ftimes.size() && t >= ftimes[next_field] * (1 - kTimeRelTol)) {
+    } else if (which == 1 || !wrote_fields) {
       sc.write_fields_impl(fw, q, flow, t);
-      wrote = true;
-      while (next_field < ftimes.size() && ftimes[next_field] <= t * (1 + kTimeRelTol)) ++next_field;
+      wrote_fields = true;
     }
-    if (t >= next_field_regular * (1 - kTimeRelTol)) {
-      if (!wrote) sc.write_fields_impl(fw, q, flow, t);
-      next_field_regular += sc.field_dt_;
-    }
-    // Stop once the outlet has carried (almost) nothing for stop_window seconds.
+  }
+  // Stop once the outlet has carried (almost) nothing for stop_window seconds.
+  bool go_on(double t, double dt_) override {
     if (sc.stop_window_ > 0 && hist_t.size() > 2) {
       double win_out = 0;
       const auto& a = hist_out.back();
@@ -272,9 +271,9 @@ struct BinDischargeScene::Loop final : MeshLoop {
   // no longer changes, so it is written there), the final balance and the debug dump.
   void finish(double t, const RunContext& ctx) {
     if (hist_t.back() > last_mon_t) record(t, dt);
-    for (; next_field < ftimes.size(); ++next_field) {
+    for (const double tf : listed_fields.remaining()) {
       fs = flow_update();
-      sc.write_fields_impl(fw, q, flow, ftimes[next_field]);
+      sc.write_fields_impl(fw, q, flow, tf);
     }
     balance();
     if (sc.debug_ && !comm.parallel()) sc.debug_dump(q, kinematic_of(flow), ctx);
@@ -297,11 +296,12 @@ struct BinDischargeScene::Loop final : MeshLoop {
   MonitorTable mon;
   Transport::Bounds seen;
   FlowStats fs;
-  std::vector<double> v0, ftimes;
+  std::vector<double> v0;
+  OutputTimes monitors, listed_fields, regular_fields;
+  bool wrote_fields = false;  // a field output was made after this step
   double mean_achieved = 0, axis_area = 0, axis_start = 0, v0_total = 0, worst_balance = 0, last_mon_t = 0;
-  double breakthrough = -1, next_out = 0, next_field_regular = 0, dt = 0, dt_bulk = 1e300, dt_seg = 1e300;
+  double breakthrough = -1, dt = 0, dt_bulk = 1e300, dt_seg = 1e300;
   double max_div = 0, no_flow_since = -1;
-  std::size_t next_field = 0;
   int max_cg = 0;
   long limiter_steps = 0;
   long split_steps = 0, exchange_substeps = 0;  // steps whose exchange was sub-cycled; its sub-steps
@@ -404,12 +404,7 @@ Json BinDischargeScene::summary(const Loop& lp, const TimeLoopResult& r, const R
   s["min_fraction_seen"] = lp.seen.min_fraction;
   s["max_packing_seen"] = lp.seen.max_packing;
   s["phi_max"] = topt_.phi_max;
-  s["final_time_s"] = r.t;
-  // Time loop only (no mesh build, partition or initial output; outputs inside the loop count).
-  s["time_loop_wall_s"] = r.loop_wall_s;
-  s["cell_steps_per_s"] = r.loop_wall_s > 0 ? static_cast<double>(dec_.n_global_cells) *
-                                                  static_cast<double>(r.steps_this_run) / r.loop_wall_s
-                                            : 0.0;
+  add_loop_summary(s, r, static_cast<double>(dec_.n_global_cells));
   s["memory_bytes_per_cell"] = lp.comm.max(static_cast<double>(m.device_bytes() + lp.tr.device_bytes() +
                                                                lp.flow.device_bytes() + lp.q.span() * sizeof(Real)) /
                                            m.n_owned);  // the largest over the ranks

@@ -1,8 +1,9 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // The shared time loop (src/scenes/time_loop.hpp) with a scripted scene: it steps until more()
-// is false, ends early when after_step says so, refuses a step beyond max_steps with a
-// diagnostic dump, rewrites a step's failure with the scene's explanation, and on restart
-// continues from the checkpoint it wrote (restore, not start) to the same end.
+// is false, ends early when go_on says so, ends steps at the output times and makes each output
+// once, refuses a step beyond max_steps with a diagnostic dump, rewrites a step's failure with
+// the scene's explanation, and on restart continues from the checkpoint it wrote (restore, not
+// start) to the same end.
 #include <gtest/gtest.h>
 #include <unistd.h>
 
@@ -33,17 +34,28 @@ struct Decay final : TimeStepped {
     a("times", times);
   }
   bool more(double t) const override { return t < t_end * (1 - kTimeRelTol); }
-  double advance(double t, long step) override {
+  std::vector<OutputTimes*> outputs() override {
+    if (!with_outputs) return {};
+    return {&every_quarter, &listed};
+  }
+  double advance(double t, long step, double stop) override {
     if (step + 1 == fail_at) throw NumericalError("x went bad");
-    const double h = std::min(dt, t_end - t);
+    const double h = std::min(dt, stop - t);
     x -= h * x;
     return t + h;
   }
-  bool after_step(double t, long step, double) override {
+  void after_step(double t, long step, double) override {
     ++after;
     times.push_back(t);
-    return step != stop_after;
+    last_step = step;
   }
+  void output(std::size_t which, double t, long, double) override { (which == 0 ? quarters : lists).push_back(t); }
+  bool go_on(double, double) override { return last_step != stop_after; }
+  OutputTimes every_quarter = OutputTimes::every(0.25, 1.0, true);
+  OutputTimes listed = OutputTimes::at({0.05, 0.55, 0.55000000000000001, 2.0}, 0, 0);
+  std::vector<double> quarters, lists;
+  long last_step = 0;
+  bool with_outputs = false;
   std::string explain(const NumericalError& e) const override { return std::string("decay: ") + e.what(); }
 };
 
@@ -103,7 +115,7 @@ TEST(TimeLoop, StepsToTheEndAndCountsTheSteps) {
   EXPECT_GE(r.loop_wall_s, 0.0);
 }
 
-TEST(TimeLoop, AfterStepFalseEndsTheLoop) {
+TEST(TimeLoop, GoOnFalseEndsTheLoop) {
   const fs::path out = scratch("early");
   Decay d;
   d.stop_after = 3;
@@ -156,4 +168,25 @@ TEST(TimeLoop, RestartContinuesFromTheCheckpointToTheSameEnd) {
   EXPECT_EQ(r.steps_this_run, 4);  // steps 7 to 10
   EXPECT_EQ(second.x, ref.x);      // bitwise
   EXPECT_EQ(second.times, ref.times);
+}
+
+TEST(TimeLoop, StepsEndAtTheOutputTimesAndEachOutputIsMadeOnce) {
+  const fs::path out = scratch("outputs");
+  Decay d;
+  d.with_outputs = true;
+  const TimeLoopResult r = run_time_loop(context(out), options(out, false), d);
+  // Every 0.25 s and at the end; at 0.05 and 0.55 (0.55000000000000001 is the same time within
+  // the relative tolerance, so one output), never at 2.0 (after the end).
+  EXPECT_EQ(d.quarters, (std::vector<double>{0.25, 0.5, 0.75, 1.0}));
+  ASSERT_EQ(d.lists.size(), 2u);
+  EXPECT_NEAR(d.lists[0], 0.05, 1e-15);
+  EXPECT_NEAR(d.lists[1], 0.55, 1e-15);
+  // Steps of 0.1 s cut at the output times: 0.05, 0.15, 0.25, 0.35, 0.45, 0.5, 0.55, 0.65, 0.75,
+  // 0.85, 0.95, 1.0.
+  EXPECT_EQ(r.steps, 12);
+  for (double t : {0.05, 0.25, 0.5, 0.55, 0.75}) {
+    bool hit = false;
+    for (double s : d.times) hit = hit || std::fabs(s - t) < 1e-12;
+    EXPECT_TRUE(hit) << "no step ends at " << t;
+  }
 }
