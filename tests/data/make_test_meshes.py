@@ -1,4 +1,5 @@
 #!/usr/bin/env python3
+# SPDX-License-Identifier: BSD-3-Clause
 """Writes the small Gmsh 4.1 ASCII hex meshes used by the hostile-input and extremes tables.
 
     python3 tests/data/make_test_meshes.py        # rewrites tests/data/meshes/*.msh
