@@ -30,7 +30,7 @@ struct BinDischargeScene::Loop final : MeshLoop {
     if (comm.parallel()) tr.set_parallel(&comm, &sc.halo_, &sc.dec_);
     mean_achieved = sc.set_fill(q);
     spdlog::info("bin_discharge: fill profile exponent n = {:.4g}; achieved mean composition {}", sc.fill_.exponent,
-                 format_vec(sc.fill_mean_));
+                 format_list(sc.fill_mean_, 6));
     seen = tr.check(q, 0.0, "f");
     set_axis_weights();
     axis_start = axis_level();

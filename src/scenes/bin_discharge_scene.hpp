@@ -146,8 +146,6 @@ class BinDischargeScene : public Scene {
   // Debug aid: the final state per cell (debug_cells.csv, one rank only).
   void debug_dump(const CellField& q, KinematicFlow& flow, const RunContext& ctx) const;
 
-  static std::string format_vec(const std::vector<double>& v) { return format_list(v, 6); }
-
   void write_fields_impl(FieldWriter& fw, const CellField& q, const BulkFlowModel& flow, double t) const;
 
   void debug_check(const KinematicFlow& flow) const;

@@ -28,6 +28,7 @@
 #include <thread>
 
 #include "io/checkpoint.hpp"
+#include "scratch.hpp"
 
 namespace fs = std::filesystem;
 using namespace std::chrono_literals;
@@ -222,12 +223,7 @@ void expect_same_results(const fs::path& ref, const fs::path& out) {
     EXPECT_EQ(e.path().string().find(".tmp."), std::string::npos) << "leftover " << e.path();
 }
 
-fs::path scratch(const std::string& tag) {
-  const fs::path p = fs::temp_directory_path() / ("granflow_restart_" + std::to_string(::getpid())) / tag;
-  fs::remove_all(p);
-  fs::create_directories(p.parent_path());
-  return p;
-}
+fs::path scratch(const std::string& tag) { return granflow_test::scratch_path("granflow_restart", tag); }
 
 // Uninterrupted reference run of a scene, made once; returns its folder and wall time.
 struct Reference {
@@ -297,17 +293,8 @@ void kill_restart_and_compare(const std::string& scene) {
   if (::testing::Test::HasFailure()) std::printf("%s\n", slurp(log).c_str());
 }
 
-// Removes the scratch folders after a run in which every test passed.
-class Cleanup : public ::testing::Environment {
- public:
-  void TearDown() override {
-    if (::testing::UnitTest::GetInstance()->Passed()) {
-      std::error_code ec;
-      fs::remove_all(fs::temp_directory_path() / ("granflow_restart_" + std::to_string(::getpid())), ec);
-    }
-  }
-};
-::testing::Environment* const cleanup = ::testing::AddGlobalTestEnvironment(new Cleanup);
+::testing::Environment* const cleanup =
+    ::testing::AddGlobalTestEnvironment(new granflow_test::ScratchCleanup("granflow_restart"));
 
 }  // namespace
 

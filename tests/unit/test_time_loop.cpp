@@ -15,6 +15,7 @@
 #include "core/constants.hpp"
 #include "core/error.hpp"
 #include "scenes/time_loop.hpp"
+#include "scratch.hpp"
 
 using namespace granflow;
 namespace fs = std::filesystem;
@@ -74,8 +75,7 @@ TimeLoopOptions options(const fs::path& out, bool restart, long every = 0, long 
 }
 
 fs::path scratch(const std::string& tag) {
-  const fs::path p = fs::temp_directory_path() / ("granflow_time_loop_" + std::to_string(::getpid())) / tag;
-  fs::remove_all(p);
+  const fs::path p = granflow_test::scratch_path("granflow_time_loop", tag);
   fs::create_directories(p);
   return p;
 }
@@ -87,17 +87,8 @@ RunContext context(const fs::path& out) {
   return c;
 }
 
-// Removes the scratch folders after a run in which every test passed.
-class Cleanup : public ::testing::Environment {
- public:
-  void TearDown() override {
-    if (::testing::UnitTest::GetInstance()->Passed()) {
-      std::error_code ec;
-      fs::remove_all(fs::temp_directory_path() / ("granflow_time_loop_" + std::to_string(::getpid())), ec);
-    }
-  }
-};
-::testing::Environment* const cleanup = ::testing::AddGlobalTestEnvironment(new Cleanup);
+::testing::Environment* const cleanup =
+    ::testing::AddGlobalTestEnvironment(new granflow_test::ScratchCleanup("granflow_time_loop"));
 
 }  // namespace
 
