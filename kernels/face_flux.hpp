@@ -2,8 +2,10 @@
 // Face fluxes of the size-class fractions carried by the bulk volumetric face flux U (m^3/s,
 // positive from owner to neighbour): first-order upwind or MUSCL with a TVD limiter in the
 // unstructured r-factor form r = 2 grad(q_C).d_CD / (q_D - q_C) - 1 (reduces to the classic
-// ratio of successive differences on uniform 1D grids). Boundary fluxes are separate kernels
-// per patch kind, so the interior kernel never branches on boundary type.
+// ratio of successive differences on uniform 1D grids). The interior face fluxes are functors
+// (the face kernels here and the fused stage, kernels/fused_stage.hpp, run the same arithmetic);
+// the boundary ones are one kernel over all boundary faces, so the interior never branches on
+// boundary type.
 #pragma once
 
 #include "kernels/mesh_views.hpp"
@@ -30,27 +32,119 @@ KOKKOS_INLINE_FUNCTION Real muscl_face_value(Limiter l, Real qc, Real qd, Real g
   return qc + 0.5 * limiter_psi(l, r) * dq;
 }
 
+// Most classes the fused stage (kernels/fused_stage.hpp) holds in registers; above it the stage
+// takes the general path.
+constexpr Index kMaxFaceClasses = 16;
+
+// Where a face-flux functor puts the flux of class k: the face-flux array (the face kernels) or
+// registers (the fused stage).
+template <class M>
+struct FaceArraySink {
+  FaceFieldIn<M> F;
+  Index f;
+  KOKKOS_INLINE_FUNCTION void operator()(const Index k, const Real v) const { F(f, k) = v; }
+};
+struct RegisterSink {
+  Real* Fk;
+  KOKKOS_INLINE_FUNCTION void operator()(const Index k, const Real v) const { Fk[k] = v; }
+};
+
+// The flux of every class through interior face f, handed to `out(k, F)`: one definition of the
+// arithmetic shared by the face kernels below and the fused stage, so both give the same bits.
+// MUSCL fraction reconstruction; `grad` may be empty for Limiter::Upwind.
+template <class M>
+struct FractionFaceFlux {
+  ConstFaceCellsViewIn<M> fc;
+  ConstVecFieldIn<M> xc;
+  ConstScalarFieldIn<M> U;
+  ConstCellFieldIn<M> q;
+  Kokkos::View<const Real** [3], Layout, M> grad;
+  Limiter lim;
+  Index ncls;
+  template <class Sink>
+  KOKKOS_INLINE_FUNCTION void operator()(const Index f, const Sink& out) const {
+    run<0>(f, out);
+  }
+  // NK > 0: the class count known at compile time (== ncls), so the loops unroll into registers.
+  template <int NK, class Sink>
+  KOKKOS_INLINE_FUNCTION void run(const Index f, const Sink& out) const {
+    const Index nk = NK > 0 ? NK : ncls;
+    const Real u = U(f);
+    const Index C = u >= 0 ? fc(f, 0) : fc(f, 1);
+    const Index D = u >= 0 ? fc(f, 1) : fc(f, 0);
+    for (Index k = 0; k < nk; ++k) {
+      Real gd = 0;
+      if (lim != Limiter::Upwind)
+        for (int d = 0; d < 3; ++d) gd += grad(C, k, d) * (xc(D, d) - xc(C, d));
+      out(k, u * muscl_face_value(lim, q(C, k), q(D, k), gd));
+    }
+  }
+};
+
+// Runs a face-flux functor over the interior faces into F (faces x classes).
+template <class E, class Flux>
+inline void interior_flux_with(const E& exec, const char* label, Index n_interior_faces, const Flux& flux,
+                               const FaceFieldIn<MemOf<E>>& F) {
+  Kokkos::parallel_for(
+      label, Kokkos::RangePolicy<E>(exec, 0, n_interior_faces),
+      KOKKOS_LAMBDA(const Index f) { flux(f, FaceArraySink<MemOf<E>>{F, f}); });
+}
+
+// First-order upwind: F = U q_C, the value FractionFaceFlux gives with Limiter::Upwind (bitwise:
+// muscl_face_value returns q_C), without reading the downwind cell or the limiter.
+template <class M>
+struct UpwindFaceFlux {
+  ConstFaceCellsViewIn<M> fc;
+  ConstScalarFieldIn<M> U;
+  ConstCellFieldIn<M> q;
+  Index ncls;
+  template <class Sink>
+  KOKKOS_INLINE_FUNCTION void operator()(const Index f, const Sink& out) const {
+    run<0>(f, out);
+  }
+  template <int NK, class Sink>
+  KOKKOS_INLINE_FUNCTION void run(const Index f, const Sink& out) const {
+    const Index nk = NK > 0 ? NK : ncls;
+    const Real u = U(f);
+    const Index C = u >= 0 ? fc(f, 0) : fc(f, 1);
+    for (Index k = 0; k < nk; ++k) out(k, u * q(C, k));
+  }
+};
+
+// Fluxes already in a face array (computed once per face by interior_flux_with): what the fused
+// stage reads when recomputing a face from both of its cells would cost more than the array's
+// traffic (MUSCL: two divisions per face and class).
+template <class M>
+struct StoredFaceFlux {
+  Kokkos::View<const Real**, Layout, M> F;
+  template <class Sink>
+  KOKKOS_INLINE_FUNCTION void operator()(const Index f, const Sink& out) const {
+    run<0>(f, out);
+  }
+  template <int NK, class Sink>
+  KOKKOS_INLINE_FUNCTION void run(const Index f, const Sink& out) const {
+    const Index nk = NK > 0 ? NK : static_cast<Index>(F.extent(1));
+    for (Index k = 0; k < nk; ++k) out(k, F(f, k));
+  }
+};
+
+template <class M>
+UpwindFaceFlux<M> upwind_face_flux(const MeshViewsIn<M>& m, const ConstScalarFieldIn<M>& U, const ConstCellFieldIn<M>& q) {
+  return UpwindFaceFlux<M>{m.face_cells, U, q, static_cast<Index>(q.extent(1))};
+}
+
+template <class M>
+FractionFaceFlux<M> fraction_face_flux(const MeshViewsIn<M>& m, const ConstScalarFieldIn<M>& U, const ConstCellFieldIn<M>& q,
+                                       const Kokkos::View<const Real** [3], Layout, M>& grad, Limiter lim) {
+  return FractionFaceFlux<M>{m.face_cells, m.cell_centroid, U, q, grad, lim, static_cast<Index>(q.extent(1))};
+}
+
 // F(f, k) = U(f) * q_face(f, k) on interior faces. `grad` may be empty for Limiter::Upwind.
 template <class E>
 inline void interior_flux(const E& exec, const MeshViewsIn<MemOf<E>>& m, const ConstScalarFieldIn<MemOf<E>>& U,
                           const ConstCellFieldIn<MemOf<E>>& q, const Kokkos::View<const Real** [3], Layout, MemOf<E>>& grad,
                           Limiter lim, const FaceFieldIn<MemOf<E>>& F) {
-  const Index ncls = static_cast<Index>(q.extent(1));
-  auto fc = m.face_cells;
-  auto xc = m.cell_centroid;
-  Kokkos::parallel_for(
-      GF_LABEL("face_flux_interior"), Kokkos::RangePolicy<E>(exec, 0, m.n_interior_faces),
-      KOKKOS_LAMBDA(const Index f) {
-        const Real u = U(f);
-        const Index C = u >= 0 ? fc(f, 0) : fc(f, 1);
-        const Index D = u >= 0 ? fc(f, 1) : fc(f, 0);
-        for (Index k = 0; k < ncls; ++k) {
-          Real gd = 0;
-          if (lim != Limiter::Upwind)
-            for (int d = 0; d < 3; ++d) gd += grad(C, k, d) * (xc(D, d) - xc(C, d));
-          F(f, k) = u * muscl_face_value(lim, q(C, k), q(D, k), gd);
-        }
-      });
+  interior_flux_with(exec, GF_LABEL("face_flux_interior"), m.n_interior_faces, fraction_face_flux<MemOf<E>>(m, U, q, grad, lim), F);
 }
 
 // Composition reconstruction (`transport.reconstruction: composition`): the solids flux of a face
@@ -83,90 +177,111 @@ inline void outflow_share(const E& exec, const MeshViewsIn<MemOf<E>>& m, const C
       });
 }
 
+template <class M>
+struct CompositionFaceFlux {
+  ConstFaceCellsViewIn<M> fc;
+  ConstVecFieldIn<M> xc;
+  ConstScalarFieldIn<M> U;
+  ConstCellFieldIn<M> q;
+  ConstCellFieldIn<M> c;
+  Kokkos::View<const Real** [3], Layout, M> grad;
+  Limiter lim;
+  ConstScalarFieldIn<M> theta;
+  Real share, phi_min;
+  Index ncls;
+  template <class Sink>
+  KOKKOS_INLINE_FUNCTION void operator()(const Index f, const Sink& out) const {
+    run<0>(f, out);
+  }
+  // NK > 0: the class count known at compile time (== ncls), so the loops unroll into registers.
+  template <int NK, class Sink>
+  KOKKOS_INLINE_FUNCTION void run(const Index f, const Sink& out) const {
+    const Index nk = NK > 0 ? NK : ncls;
+    const Real u = U(f);
+    const Index C = u >= 0 ? fc(f, 0) : fc(f, 1);
+    const Index D = u >= 0 ? fc(f, 1) : fc(f, 0);
+    Real phiC = 0, phiD = 0;
+    for (Index k = 0; k < nk; ++k) {
+      phiC += q(C, k);
+      phiD += q(D, k);
+    }
+    Real ch[NK > 0 ? NK : kMaxFaceClasses];
+    Real sum = 0;
+    const bool recon = u != 0.0 && phiC > phi_min && phiD > phi_min && nk <= kMaxFaceClasses;
+    if (recon)
+      for (Index k = 0; k < nk; ++k) {
+        Real gd = 0;
+        for (int d = 0; d < 3; ++d) gd += grad(C, k, d) * (xc(D, d) - xc(C, d));
+        ch[k] = muscl_face_value(lim, c(C, k), c(D, k), gd);
+        sum += ch[k];
+      }
+    if (!recon || !(sum > 0)) {
+      for (Index k = 0; k < nk; ++k) out(k, u * q(C, k));
+      return;
+    }
+    // The blend: c_C + lambda (ch - c_C) <= c_C share / theta_C for every class.
+    const Real th = theta(C);
+    Real lambda = 1.0;
+    for (Index k = 0; k < nk; ++k) {
+      ch[k] /= sum;
+      const Real cc = c(C, k), up = ch[k] - cc;
+      if (up <= 0) continue;
+      const Real room = th > 0 ? cc * (share / th - 1.0) : up;
+      lambda = math::min(lambda, room > 0 ? room / up : 0.0);
+    }
+    for (Index k = 0; k < nk; ++k) out(k, u * phiC * (c(C, k) + lambda * (ch[k] - c(C, k))));
+  }
+};
+
+template <class M>
+CompositionFaceFlux<M> composition_face_flux(const MeshViewsIn<M>& m, const ConstScalarFieldIn<M>& U, const ConstCellFieldIn<M>& q,
+                                             const ConstCellFieldIn<M>& c, const Kokkos::View<const Real** [3], Layout, M>& grad,
+                                             Limiter lim, const ConstScalarFieldIn<M>& theta, Real share, Real phi_min) {
+  return CompositionFaceFlux<M>{m.face_cells, m.cell_centroid, U, q, c, grad, lim, theta, share, phi_min,
+                                static_cast<Index>(q.extent(1))};
+}
+
 template <class E>
 inline void interior_flux_composition(const E& exec, const MeshViewsIn<MemOf<E>>& m, const ConstScalarFieldIn<MemOf<E>>& U,
                                       const ConstCellFieldIn<MemOf<E>>& q, const ConstCellFieldIn<MemOf<E>>& c,
                                       const Kokkos::View<const Real** [3], Layout, MemOf<E>>& grad, Limiter lim,
                                       const ConstScalarFieldIn<MemOf<E>>& theta, Real share, Real phi_min,
                                       const FaceFieldIn<MemOf<E>>& F) {
-  constexpr int kMax = 16;
-  const Index ncls = static_cast<Index>(q.extent(1));
-  auto fc = m.face_cells;
-  auto xc = m.cell_centroid;
-  Kokkos::parallel_for(
-      GF_LABEL("face_flux_interior_composition"), Kokkos::RangePolicy<E>(exec, 0, m.n_interior_faces),
-      KOKKOS_LAMBDA(const Index f) {
-        const Real u = U(f);
-        const Index C = u >= 0 ? fc(f, 0) : fc(f, 1);
-        const Index D = u >= 0 ? fc(f, 1) : fc(f, 0);
-        Real phiC = 0, phiD = 0;
-        for (Index k = 0; k < ncls; ++k) {
-          phiC += q(C, k);
-          phiD += q(D, k);
-        }
-        Real ch[kMax];
-        Real sum = 0;
-        const bool recon = u != 0.0 && phiC > phi_min && phiD > phi_min && ncls <= kMax;
-        if (recon)
-          for (Index k = 0; k < ncls; ++k) {
-            Real gd = 0;
-            for (int d = 0; d < 3; ++d) gd += grad(C, k, d) * (xc(D, d) - xc(C, d));
-            ch[k] = muscl_face_value(lim, c(C, k), c(D, k), gd);
-            sum += ch[k];
-          }
-        if (!recon || !(sum > 0)) {
-          for (Index k = 0; k < ncls; ++k) F(f, k) = u * q(C, k);
-          return;
-        }
-        // The blend: c_C + lambda (ch - c_C) <= c_C share / theta_C for every class.
-        const Real th = theta(C);
-        Real lambda = 1.0;
-        for (Index k = 0; k < ncls; ++k) {
-          ch[k] /= sum;
-          const Real cc = c(C, k), up = ch[k] - cc;
-          if (up <= 0) continue;
-          const Real room = th > 0 ? cc * (share / th - 1.0) : up;
-          lambda = math::min(lambda, room > 0 ? room / up : 0.0);
-        }
-        for (Index k = 0; k < ncls; ++k) F(f, k) = u * phiC * (c(C, k) + lambda * (ch[k] - c(C, k)));
-      });
+  interior_flux_with(exec, GF_LABEL("face_flux_interior_composition"), m.n_interior_faces,
+                     composition_face_flux<MemOf<E>>(m, U, q, c, grad, lim, theta, share, phi_min), F);
 }
 
-// Walls and symmetry planes: no flux of any class.
-template <class E>
-inline void zero_flux_patch(const E& exec, Index begin, Index end, const FaceFieldIn<MemOf<E>>& F) {
-  const Index ncls = static_cast<Index>(F.extent(1));
-  Kokkos::parallel_for(
-      GF_LABEL("face_flux_wall"), Kokkos::RangePolicy<E>(exec, begin, end), KOKKOS_LAMBDA(const Index f) {
-        for (Index k = 0; k < ncls; ++k) F(f, k) = 0.0;
-      });
-}
+// What a boundary patch does to the class fluxes (walls and symmetry planes: Zero).
+enum class BoundaryFlux : int { Zero = 0, Inflow = 1, Outflow = 2 };
 
-// Inflow patch: entering flux carries the prescribed fractions q_in; leaving flux the owner's.
+// Every boundary patch in one launch: patch_of(f - n_interior_faces) is the patch of boundary face
+// f (-1: none, the face is left alone), kind(p) its BoundaryFlux as an int and q_in(p, k) an
+// inflow patch's fractions. Walls and symmetry planes pass nothing; an inflow patch lets the
+// prescribed fractions in where the flux enters and the owner's out where it leaves; an outflow
+// patch passes the owner's fractions at the face flux either way (a reversed flux re-enters with
+// the owner's composition: zero gradient).
 template <class E>
-inline void inflow_patch(const E& exec, const MeshViewsIn<MemOf<E>>& m, Index begin, Index end, const ConstScalarFieldIn<MemOf<E>>& U,
-                         const ConstCellFieldIn<MemOf<E>>& q, const Kokkos::View<const Real*, Layout, MemOf<E>>& q_in,
-                         const FaceFieldIn<MemOf<E>>& F) {
-  const Index ncls = static_cast<Index>(q.extent(1));
-  auto fc = m.face_cells;
-  Kokkos::parallel_for(
-      GF_LABEL("face_flux_inflow"), Kokkos::RangePolicy<E>(exec, begin, end), KOKKOS_LAMBDA(const Index f) {
-        const Real u = U(f);
-        for (Index k = 0; k < ncls; ++k) F(f, k) = u * (u < 0 ? q_in(k) : q(fc(f, 0), k));
-      });
-}
-
-// Outflow patch: the owner's fractions leave at the face flux (prescribed by the velocity field);
-// a reversed face flux re-enters with the owner's composition (zero gradient).
-template <class E>
-inline void outflow_patch(const E& exec, const MeshViewsIn<MemOf<E>>& m, Index begin, Index end, const ConstScalarFieldIn<MemOf<E>>& U,
+inline void boundary_flux(const E& exec, const MeshViewsIn<MemOf<E>>& m, const ConstIndexViewIn<MemOf<E>>& patch_of,
+                          const Kokkos::View<const int*, Layout, MemOf<E>>& kind,
+                          const Kokkos::View<const Real**, Layout, MemOf<E>>& q_in, const ConstScalarFieldIn<MemOf<E>>& U,
                           const ConstCellFieldIn<MemOf<E>>& q, const FaceFieldIn<MemOf<E>>& F) {
   const Index ncls = static_cast<Index>(q.extent(1));
+  const Index nif = m.n_interior_faces;
   auto fc = m.face_cells;
   Kokkos::parallel_for(
-      GF_LABEL("face_flux_outflow"), Kokkos::RangePolicy<E>(exec, begin, end), KOKKOS_LAMBDA(const Index f) {
+      GF_LABEL("face_flux_boundary"), Kokkos::RangePolicy<E>(exec, nif, m.n_faces), KOKKOS_LAMBDA(const Index f) {
+        const Index p = patch_of(f - nif);
+        if (p < 0) return;
+        const int kd = kind(p);
         const Real u = U(f);
-        for (Index k = 0; k < ncls; ++k) F(f, k) = u * q(fc(f, 0), k);
+        for (Index k = 0; k < ncls; ++k) {
+          if (kd == static_cast<int>(BoundaryFlux::Inflow))
+            F(f, k) = u * (u < 0 ? q_in(p, k) : q(fc(f, 0), k));
+          else if (kd == static_cast<int>(BoundaryFlux::Outflow))
+            F(f, k) = u * q(fc(f, 0), k);
+          else
+            F(f, k) = 0.0;
+        }
       });
 }
 

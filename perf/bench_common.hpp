@@ -11,6 +11,8 @@
 
 #include "core/types.hpp"
 
+#include <impl/Kokkos_Profiling.hpp>
+
 namespace granflow::perf {
 
 inline bool has_flag(int argc, char** argv, const char* flag) {
@@ -43,6 +45,47 @@ inline double stream_triad_bandwidth(std::size_t n, int reps = 5) {
         GF_LABEL("stream_triad"), Kokkos::RangePolicy<ExecSpace>(0, n), KOKKOS_LAMBDA(const std::size_t i) { a(i) = b(i) + s * c(i); });
   });
   return 24.0 * static_cast<double>(n) / t;
+}
+
+// Kernel launches (parallel_for / reduce / scan, Kokkos' own included) and deep copies counted
+// through the Kokkos Tools callbacks while one object is alive (one at a time).
+class LaunchCounter {
+ public:
+  LaunchCounter() {
+    kernels_ = copies_ = 0;
+    namespace kt = Kokkos::Tools::Experimental;
+    kt::set_begin_parallel_for_callback(&on_kernel);
+    kt::set_begin_parallel_reduce_callback(&on_kernel);
+    kt::set_begin_parallel_scan_callback(&on_kernel);
+    kt::set_begin_deep_copy_callback(&on_copy);
+  }
+  ~LaunchCounter() {
+    namespace kt = Kokkos::Tools::Experimental;
+    kt::set_begin_parallel_for_callback(nullptr);
+    kt::set_begin_parallel_reduce_callback(nullptr);
+    kt::set_begin_parallel_scan_callback(nullptr);
+    kt::set_begin_deep_copy_callback(nullptr);
+  }
+  LaunchCounter(const LaunchCounter&) = delete;
+  LaunchCounter& operator=(const LaunchCounter&) = delete;
+  long kernels() const { return kernels_; }
+  long copies() const { return copies_; }
+
+ private:
+  static void on_kernel(const char*, uint32_t, uint64_t*) { ++kernels_; }
+  static void on_copy(Kokkos_Profiling_SpaceHandle, const char*, const void*, Kokkos_Profiling_SpaceHandle, const char*, const void*,
+                      uint64_t) {
+    ++copies_;
+  }
+  static inline long kernels_ = 0, copies_ = 0;
+};
+
+// Launches of one call of f: {kernels, deep copies}.
+inline std::pair<long, long> launches_of(const std::function<void()>& f) {
+  LaunchCounter c;
+  f();
+  Kokkos::fence();
+  return {c.kernels(), c.copies()};
 }
 
 }  // namespace granflow::perf

@@ -92,13 +92,13 @@ void expect_labelled(const std::map<std::string, long>& seen, const std::vector<
 
 TEST(KernelLabels, AdvectTransportSteps) {
   const auto seen = launches_of("advect_box.yaml", {"mesh.cells=[16,16,1]", "time.end_s=0.05", "time.output_interval_s=0.05"});
-  expect_labelled(seen, {"granflow::cell_gather_update", "granflow::face_flux_interior", "granflow::limiter_positivity"});
+  expect_labelled(seen, {"granflow::transport_fused_stage", "granflow::face_flux_interior", "granflow::face_flux_boundary"});
 }
 
 TEST(KernelLabels, BinDischargeSteps) {
   const auto seen = launches_of("paper_bin.yaml", {"mesh.nr=8", "mesh.nz=20", "time.end_s=1.0", "time.output_interval_s=0.5",
                                                    "time.field_times_s=[]"});
-  expect_labelled(seen, {"granflow::cell_gather_update", "granflow::drift_exchange", "granflow::kinematic_channel_flux"});
+  expect_labelled(seen, {"granflow::transport_fused_stage", "granflow::drift_exchange", "granflow::kinematic_channel_flux"});
 }
 
 TEST(KernelLabels, BagStorageSteps) {

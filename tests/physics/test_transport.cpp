@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <algorithm>
 #include <utility>
 #include <random>
@@ -362,6 +363,101 @@ TYPED_TEST(Transport, SolidBodyRotationReturnsTheBlob) {
   EXPECT_LT(errs[1], 0.09);
   EXPECT_GT(errs[0] / errs[1], 2.5) << "error must fall at better than first order with resolution";
 }
+
+// The fused stage (kernels/fused_stage.hpp) against the general path (flux, limiter, gather):
+// bitwise the same fractions, boundary outflows and limited-stage counts, for both
+// reconstructions, every RK order, with and without an exchange flux, in a flow that piles
+// material against a wall (so the limiter acts in some stages and the fused pass hands them over).
+namespace {
+template <class E>
+struct FusedRun {
+  std::vector<Real> q;
+  std::vector<double> outflow;
+  long limited = 0, fused = 0, fallbacks = 0;
+};
+
+template <class E>
+FusedRun<E> fused_run(const Mesh& m, kernels::Limiter lim, int rk, bool composition, bool exchange, bool fused) {
+  using M = MemOf<E>;
+  auto bcs = all_walls(m);
+  set_bc(bcs, m, "xmin", BCKind::Inflow, {0.2, 0.3});
+  set_bc(bcs, m, "ymax", BCKind::Outflow);
+  TransportOptions o = opts(lim, rk, 0.45);
+  o.composition = composition;
+  o.fused = fused;
+  TransportT<E> tr(m, 2, o, bcs, exchange);
+  CellFieldIn<M> q = cell_field<M>(m, 2, [](Real x, Real y, int k) {
+    return (x > 0.3 && x < 0.7 && y > 0.2 && y < 0.8) ? (k == 0 ? 0.3 : 0.1) : (k == 1 ? 0.02 : 0.02 * x);
+  });
+  // Converging on the xmax wall below y = 0.5, leaving through ymax above it.
+  ScalarFieldIn<M> U = face_flux<M>(m, [](Real x, Real y, Real) {
+    return std::array<Real, 3>{1.0 - 0.5 * x * y, 0.8 * y * x, 0};
+  });
+  auto hU = granflow_test::host(U);
+  auto hfc = granflow_test::host(m.face_cells);
+  // A volume-neutral exchange that depends on the stage state: class 0 one way, class 1 back.
+  typename TransportT<E>::ExchangeHook hook = [&](const ConstCellFieldIn<M>& qs, const FaceFieldIn<M>& G) {
+    auto hq = granflow_test::host(qs);
+    auto hG = Kokkos::create_mirror_view(G);
+    Kokkos::deep_copy(hG, 0.0);
+    for (Index f = 0; f < m.n_interior_faces; ++f) {
+      const Index a = hfc(f, 0), b = hfc(f, 1);
+      const Real g = 0.4 * std::fabs(hU(f)) * (hq(a, 0) * hq(b, 1) - hq(b, 0) * hq(a, 1));
+      hG(f, 0) = g;
+      hG(f, 1) = -g;
+    }
+    Kokkos::deep_copy(G, hG);
+  };
+  const Real dt = tr.stable_dt(U);
+  for (int s = 0; s < 40; ++s) tr.step(q, U, dt, exchange ? hook : nullptr);
+  FusedRun<E> r;
+  auto h = granflow_test::host(q);
+  for (Index c = 0; c < m.n_owned; ++c)
+    for (int k = 0; k < 2; ++k) r.q.push_back(h(c, k));
+  for (const auto& p : tr.boundary_outflow()) r.outflow.insert(r.outflow.end(), p.begin(), p.end());
+  r.limited = tr.limited_stages();
+  r.fused = tr.fused_stages();
+  r.fallbacks = tr.fused_fallbacks();
+  return r;
+}
+}  // namespace
+
+TYPED_TEST(Transport, FusedStageIsBitwiseTheGeneralPath) {
+  using E = TypeParam;
+  const Mesh m = square(24);
+  long fallbacks = 0;
+  std::vector<Real> without_exchange;
+  for (auto lim : {kernels::Limiter::Upwind, kernels::Limiter::VanLeer})
+    for (int rk : {1, 2, 3})
+      for (bool composition : {false, true})
+        for (bool exchange : {false, true}) {
+          if (composition && lim == kernels::Limiter::Upwind) continue;  // composition is a MUSCL option
+          SCOPED_TRACE("limiter " + std::to_string(static_cast<int>(lim)) + " rk " + std::to_string(rk) +
+                       (composition ? " composition" : " fractions") + (exchange ? " with exchange" : ""));
+          const FusedRun<E> general = fused_run<E>(m, lim, rk, composition, exchange, false);
+          const FusedRun<E> fused = fused_run<E>(m, lim, rk, composition, exchange, true);
+          EXPECT_EQ(general.fused, 0);
+          EXPECT_GT(fused.fused, 0) << "the fused pass never ran";
+          EXPECT_EQ(fused.fused + fused.fallbacks, 40L * rk);
+          EXPECT_EQ(fused.limited, general.limited);
+          EXPECT_EQ(fused.fallbacks, general.limited) << "the fused pass hands over exactly the limited stages";
+          fallbacks += fused.fallbacks;
+          if (!exchange)
+            without_exchange = fused.q;
+          else
+            EXPECT_NE(fused.q, without_exchange) << "the exchange flux changed nothing";
+          std::printf("limiter %d rk %d %s%s: %ld fused stages, %ld handed to the general path\n", static_cast<int>(lim), rk,
+                      composition ? "composition" : "fractions", exchange ? " + exchange" : "", fused.fused, fused.fallbacks);
+          ASSERT_EQ(fused.q.size(), general.q.size());
+          std::size_t differ = 0;
+          for (std::size_t i = 0; i < general.q.size(); ++i) differ += fused.q[i] != general.q[i] ? 1 : 0;
+          EXPECT_EQ(differ, 0u) << "fractions not bitwise equal";
+          ASSERT_EQ(fused.outflow.size(), general.outflow.size());
+          for (std::size_t i = 0; i < general.outflow.size(); ++i) EXPECT_EQ(fused.outflow[i], general.outflow[i]);
+        }
+  EXPECT_GT(fallbacks, 0) << "the limiter never acted: the hand-over to the general path was not exercised";
+}
+
 
 // Gather-based kernels promise the same bits on every space (cell_update.hpp: each cell sums its
 // faces in a fixed order; the limiter's reductions are min/max, exact in any order). RK3 steps

@@ -119,7 +119,7 @@ TYPED_TEST(Kernels, UpwindFluxAndGatherOnThreeCells) {
   Kokkos::deep_copy(U, hu);
   FaceFieldIn<M> F("F", m.n_faces, 1);
   kernels::interior_flux(exec, mv, U, q, GradFieldIn<M>(), Limiter::Upwind, F);
-  kernels::zero_flux_patch(exec, m.n_interior_faces, m.n_faces, F);
+  // (the boundary faces' fluxes stay 0: the View is allocated zeroed)
   CellFieldIn<M> out("out", 3, 1);
   kernels::gather_update(exec, mv, q, q, F, FaceFieldIn<M>(), 0.1, 0.0, 1.0, out);
   auto ho = Kokkos::create_mirror_view_and_copy(HostMemSpace(), out);

@@ -12,6 +12,7 @@
 #include "core/partition.hpp"
 #include "kernels/cell_update.hpp"
 #include "kernels/flux_limiter.hpp"
+#include "kernels/fused_stage.hpp"
 #include "kernels/guards.hpp"
 
 namespace granflow {
@@ -28,6 +29,64 @@ Real face_range_sum(const E& exec, const FaceFieldIn<MemOf<E>>& F, int k, Index 
       KOKKOS_LAMBDA(const Index f, CompensatedSum& acc) { acc.add(F(f, k)); }, NeumaierSum<>(s));
   return s.value();
 }
+
+// The per-(patch, class) sums of the boundary fluxes in one launch: a reduction over all boundary
+// faces into kMaxSlots compensated accumulators (slot of class k on patch p: patch_slot(p) + k).
+// Each slot adds its faces in face order, as face_range_sum does per slot; on the Serial backend
+// the results are bitwise those of face_range_sum.
+constexpr int kMaxSlots = 32;
+struct SlotSums {
+  CompensatedSum v[kMaxSlots];
+};
+struct SlotSumReducer {
+  using reducer = SlotSumReducer;
+  using value_type = SlotSums;
+  using result_view_type = Kokkos::View<value_type, Kokkos::HostSpace, Kokkos::MemoryUnmanaged>;
+  value_type& value;
+  KOKKOS_INLINE_FUNCTION explicit SlotSumReducer(value_type& v) : value(v) {}
+  KOKKOS_INLINE_FUNCTION void join(value_type& dest, const value_type& src) const {
+    for (int i = 0; i < kMaxSlots; ++i) dest.v[i].add(src.v[i]);
+  }
+  KOKKOS_INLINE_FUNCTION void join(volatile value_type& dest, const volatile value_type& src) const {
+    for (int i = 0; i < kMaxSlots; ++i) {
+      CompensatedSum d, o;
+      d.s = dest.v[i].s;
+      d.c = dest.v[i].c;
+      o.s = src.v[i].s;
+      o.c = src.v[i].c;
+      d.add(o);
+      dest.v[i].s = d.s;
+      dest.v[i].c = d.c;
+    }
+  }
+  KOKKOS_INLINE_FUNCTION void init(value_type& v) const {
+    for (int i = 0; i < kMaxSlots; ++i) v.v[i].s = v.v[i].c = 0;
+  }
+  KOKKOS_INLINE_FUNCTION value_type& reference() const { return value; }
+  KOKKOS_INLINE_FUNCTION result_view_type view() const { return result_view_type(&value); }
+  KOKKOS_INLINE_FUNCTION bool references_scalar() const { return true; }
+};
+
+template <class E>
+std::vector<Real> boundary_slot_sums(const E& exec, const FaceFieldIn<MemOf<E>>& F, const ConstIndexViewIn<MemOf<E>>& patch_of,
+                                     const Kokkos::View<const int*, Layout, MemOf<E>>& patch_slot, Index nif, Index nf,
+                                     int n_slots) {
+  const Index ncls = static_cast<Index>(F.extent(1));
+  SlotSums r;
+  Kokkos::parallel_reduce(
+      GF_LABEL("boundary_flux_sums"), Kokkos::RangePolicy<E>(exec, nif, nf),
+      KOKKOS_LAMBDA(const Index f, SlotSums& acc) {
+        const Index p = patch_of(f - nif);
+        if (p < 0 || patch_slot(p) < 0) return;
+        const int s0 = patch_slot(p);
+        for (Index k = 0; k < ncls; ++k) acc.v[s0 + k].add(F(f, k));
+      },
+      SlotSumReducer(r));
+  std::vector<Real> out(static_cast<std::size_t>(n_slots));
+  for (int i = 0; i < n_slots; ++i) out[i] = r.v[i].value();
+  return out;
+}
+
 // The halo exchanges Views of the default memory space; a Transport on another space (a test
 // instance, tests/backends.hpp) runs on one rank only (set_parallel refuses it).
 template <class V>
@@ -112,15 +171,34 @@ TransportT<E>::TransportT(const Mesh& mesh, int n_classes, TransportOptions opt,
   alpha_a_ = ScalarFieldIn<M>(Kokkos::view_alloc(GF_LABEL("limiter_alpha_a"), noinit), mesh.n_local);
   alpha_b_ = ScalarFieldIn<M>(Kokkos::view_alloc(GF_LABEL("limiter_alpha_b"), noinit), mesh.n_local);
   outflow_.assign(mesh.patches.size(), std::vector<double>(ncls_, 0.0));
-  for (std::size_t p = 0; p < bcs_.size(); ++p) {
-    Kokkos::View<Real*, Layout, M> v(GF_LABEL("inflow_fractions"), ncls_);
-    if (bcs_[p].kind == BCKind::Inflow) {
-      auto h = Kokkos::create_mirror_view(v);
-      for (int k = 0; k < ncls_; ++k) h(k) = bcs_[p].inflow_fractions[k];
-      Kokkos::deep_copy(v, h);
-    }
-    inflow_views_.push_back(v);
+  // The boundary tables: patch of each boundary face, patch kinds, inflow fractions, sum slots.
+  const Index nb = mesh.n_faces - mesh.n_interior_faces;
+  const Index np = static_cast<Index>(bcs_.size());
+  patch_of_ = IndexViewIn<M>(GF_LABEL("boundary_face_patch"), nb);
+  patch_kind_ = Kokkos::View<int*, Layout, M>(GF_LABEL("patch_kind"), np);
+  patch_inflow_ = Kokkos::View<Real**, Layout, M>(GF_LABEL("patch_inflow_fractions"), np, ncls_);
+  patch_slot_ = Kokkos::View<int*, Layout, M>(GF_LABEL("patch_sum_slot"), np);
+  auto h_of = Kokkos::create_mirror_view(patch_of_);
+  auto h_kind = Kokkos::create_mirror_view(patch_kind_);
+  auto h_in = Kokkos::create_mirror_view(patch_inflow_);
+  auto h_slot = Kokkos::create_mirror_view(patch_slot_);
+  for (Index f = 0; f < nb; ++f) h_of(f) = -1;
+  for (Index p = 0; p < np; ++p) {
+    const Patch& pa = mesh.patches[p];
+    for (Index f = pa.face_begin; f < pa.face_end; ++f) h_of(f - mesh.n_interior_faces) = p;
+    const BCKind k = bcs_[p].kind;
+    h_kind(p) = static_cast<int>(k == BCKind::Inflow    ? kernels::BoundaryFlux::Inflow
+                                 : k == BCKind::Outflow ? kernels::BoundaryFlux::Outflow
+                                                        : kernels::BoundaryFlux::Zero);
+    for (int c = 0; c < ncls_; ++c) h_in(p, c) = k == BCKind::Inflow ? bcs_[p].inflow_fractions[c] : 0.0;
+    const bool summed = k == BCKind::Inflow || k == BCKind::Outflow;
+    h_slot(p) = summed ? n_slots_ : -1;
+    if (summed) n_slots_ += ncls_;
   }
+  Kokkos::deep_copy(patch_of_, h_of);
+  Kokkos::deep_copy(patch_kind_, h_kind);
+  Kokkos::deep_copy(patch_inflow_, h_in);
+  Kokkos::deep_copy(patch_slot_, h_slot);
 }
 
 template <class E>
@@ -137,7 +215,8 @@ void TransportT<E>::set_parallel(const Comm* comm, const Halo* halo, const Decom
 template <class E>
 std::size_t TransportT<E>::device_bytes() const {
   return sizeof(Real) * (F_.span() + G_.span() + grad_.span() + comp_.span() + theta_.span() + q1_.span() + q2_.span() +
-                         beta_.span() + alpha_a_.span() + alpha_b_.span());
+                         beta_.span() + alpha_a_.span() + alpha_b_.span() + patch_inflow_.span()) +
+         sizeof(Index) * patch_of_.span() + sizeof(int) * (patch_kind_.span() + patch_slot_.span());
 }
 
 template <class E>
@@ -148,14 +227,65 @@ Real TransportT<E>::stable_dt(const ConstScalarFieldIn<M>& U) const {
 }
 
 template <class E>
+void TransportT<E>::add_boundary_outflow(Real weight, Real dt) {
+  // Per patch and class: sum_f F over the patch, added with the stage's weight in the RK
+  // combination. One launch for all slots when they fit, else one per slot.
+  std::vector<double> part;
+  if (n_slots_ <= transport_detail::kMaxSlots) {
+    if (n_slots_ > 0)
+      part = transport_detail::boundary_slot_sums(exec_, F_, patch_of_, patch_slot_, mesh_.n_interior_faces, mesh_.n_faces,
+                                                  n_slots_);
+  } else {
+    for (std::size_t p = 0; p < bcs_.size(); ++p) {
+      const Patch& pa = mesh_.patches[p];
+      if (bcs_[p].kind == BCKind::Wall || bcs_[p].kind == BCKind::Symmetry) continue;
+      for (int k = 0; k < ncls_; ++k)
+        part.push_back(pa.size() == 0 ? 0.0 : transport_detail::face_range_sum(exec_, F_, k, pa.face_begin, pa.face_end));
+    }
+  }
+  // Across ranks: per-rank sums of the faces each rank owns (every boundary face has exactly one
+  // owner), added in rank order: one collective per stage whatever the local patch sizes.
+  if (parallel() && !part.empty()) part = comm_->sum_ordered(part);
+  std::size_t i = 0;
+  for (std::size_t p = 0; p < bcs_.size(); ++p) {
+    if (bcs_[p].kind == BCKind::Wall || bcs_[p].kind == BCKind::Symmetry) continue;
+    for (int k = 0; k < ncls_; ++k) outflow_[p][k] += weight * dt * part[i++];
+  }
+}
+
+template <class E>
+template <class Flux>
+bool TransportT<E>::fused(const Flux& flux, const ConstCellFieldIn<M>& q_base, const ConstCellFieldIn<M>& q_in, Real a, Real b,
+                          Real dt, const ConstScalarFieldIn<M>& U, const CellFieldIn<M>& q_out, const CellFieldIn<M>& q_spare) {
+  // The in-place stage writes its speculative result into the spare array and copies it over
+  // q_base only once the limiter is known to have nothing to do.
+  const bool in_place = q_out.data() == q_base.data();
+  const CellFieldIn<M> target = in_place ? q_spare : q_out;
+  Index n_limited = kernels::fused_stage(exec_, mv_, flux, U, F_, G_, q_base, q_in, dt, a, b, opt_.phi_max, target);
+  if (parallel()) n_limited = static_cast<Index>(comm_->max(static_cast<Real>(n_limited)));
+  if (n_limited > 0) return false;
+  if (in_place) {
+    // Owned rows only, as the general path's gather: q_out's ghosts keep their values.
+    if (mesh_.n_owned == mesh_.n_local)
+      Kokkos::deep_copy(exec_, q_out, target);
+    else
+      Kokkos::deep_copy(exec_, Kokkos::subview(q_out, std::make_pair(Index(0), mesh_.n_owned), Kokkos::ALL),
+                        Kokkos::subview(target, std::make_pair(Index(0), mesh_.n_owned), Kokkos::ALL));
+  }
+  return true;
+}
+
+template <class E>
 void TransportT<E>::stage(const ConstCellFieldIn<M>& q_base, const ConstCellFieldIn<M>& q_in, Real a, Real b, Real weight, Real dt,
-                      const ConstScalarFieldIn<M>& U, const ExchangeHook& hook, const CellFieldIn<M>& q_out) {
+                          const ConstScalarFieldIn<M>& U, const ExchangeHook& hook, const CellFieldIn<M>& q_out,
+                          const CellFieldIn<M>& q_spare) {
   // q_in's ghosts are current (step() exchanges each stage's input); gradients are computed for
   // owned cells and exchanged, since the face values of owned/ghost faces read the ghost's.
-  if (comp_.extent(0) > 0) {
+  const bool composition = comp_.extent(0) > 0;
+  const Real phi_min = 1e-9 * opt_.phi_max;
+  if (composition) {
     // Composition reconstruction: the gradients of c, each cell's outflow share (ghost donors'
     // from their owners), and fluxes whose solids part is the upwind one.
-    const Real phi_min = 1e-9 * opt_.phi_max;
     kernels::composition_of(exec_, mesh_.n_local, q_in, phi_min, comp_);
     kernels::cell_gradient(exec_, opt_.gradient, mv_, comp_, grad_);
     kernels::outflow_share(exec_, mv_, U, dt, theta_);
@@ -163,31 +293,52 @@ void TransportT<E>::stage(const ConstCellFieldIn<M>& q_base, const ConstCellFiel
       transport_detail::halo_exchange(halo_, grad_);
       transport_detail::halo_exchange(halo_, theta_);
     }
-    kernels::interior_flux_composition(exec_, mv_, U, q_in, comp_, grad_, opt_.limiter, theta_, opt_.composition_share,
-                                       phi_min, F_);
-  } else {
-    if (opt_.limiter != kernels::Limiter::Upwind) {
-      kernels::cell_gradient(exec_, opt_.gradient, mv_, q_in, grad_);
-      if (parallel()) transport_detail::halo_exchange(halo_, grad_);
-    }
-    kernels::interior_flux(exec_, mv_, U, q_in, grad_, opt_.limiter, F_);
+  } else if (opt_.limiter != kernels::Limiter::Upwind) {
+    kernels::cell_gradient(exec_, opt_.gradient, mv_, q_in, grad_);
+    if (parallel()) transport_detail::halo_exchange(halo_, grad_);
   }
-  for (std::size_t p = 0; p < bcs_.size(); ++p) {
-    const Patch& pa = mesh_.patches[p];
-    if (pa.size() == 0) continue;
-    switch (bcs_[p].kind) {
-      case BCKind::Wall:
-      case BCKind::Symmetry: kernels::zero_flux_patch(exec_, pa.face_begin, pa.face_end, F_); break;
-      case BCKind::Inflow:
-        kernels::inflow_patch(exec_, mv_, pa.face_begin, pa.face_end, U, q_in, inflow_views_[p], F_);
-        break;
-      case BCKind::Outflow: kernels::outflow_patch(exec_, mv_, pa.face_begin, pa.face_end, U, q_in, F_); break;
-    }
-  }
+  kernels::boundary_flux(exec_, mv_, patch_of_, patch_kind_, patch_inflow_, U, q_in, F_);
   if (G_.extent(0) > 0) {
     Kokkos::deep_copy(exec_, G_, 0.0);
     if (hook) hook(q_in, G_);
   }
+  const auto frac_flux = kernels::fraction_face_flux<M>(mv_, U, q_in, grad_, opt_.limiter);
+  const auto comp_flux =
+      kernels::composition_face_flux<M>(mv_, U, q_in, comp_, grad_, opt_.limiter, theta_, opt_.composition_share, phi_min);
+  const auto upwind_flux = kernels::upwind_face_flux<M>(mv_, U, q_in);
+  const bool upwind = !composition && opt_.limiter == kernels::Limiter::Upwind;
+  // The fused pass first; the general path below when it is off, the classes do not fit its
+  // registers, or the limiter has to act. Upwind fluxes are recomputed from both cells of a face
+  // inside the pass; MUSCL ones (two divisions per face and class) are computed once per face
+  // into F_ and the pass reads them.
+  const Index nif = mesh_.n_interior_faces;
+  auto interior_fluxes = [&] {
+    if (composition)
+      kernels::interior_flux_with(exec_, GF_LABEL("face_flux_interior_composition"), nif, comp_flux, F_);
+    else if (upwind)
+      kernels::interior_flux_with(exec_, GF_LABEL("face_flux_interior"), nif, upwind_flux, F_);
+    else
+      kernels::interior_flux_with(exec_, GF_LABEL("face_flux_interior"), nif, frac_flux, F_);
+  };
+  bool have_fluxes = false;
+  if (opt_.fused && ncls_ <= kernels::kMaxFaceClasses) {
+    bool done;
+    if (upwind) {
+      done = fused(upwind_flux, q_base, q_in, a, b, dt, U, q_out, q_spare);
+    } else {
+      interior_fluxes();
+      have_fluxes = true;
+      done = fused(kernels::StoredFaceFlux<M>{F_}, q_base, q_in, a, b, dt, U, q_out, q_spare);
+    }
+    if (done) {
+      ++fused_stages_;
+      last_sweeps_ = 1;
+      add_boundary_outflow(weight, dt);
+      return;
+    }
+    ++fused_fallbacks_;
+  }
+  if (!have_fluxes) interior_fluxes();
   Real min_beta = kernels::positivity_factors(exec_, mv_, q_in, U, F_, G_, dt, beta_);
   // Across ranks: the limiter's decisions (unit beta, sweep count, limited) are global, exactly
   // as on one rank (min and max are exact), and the factors a kernel reads at a ghost donor or
@@ -227,33 +378,7 @@ void TransportT<E>::stage(const ConstCellFieldIn<M>& q_base, const ConstCellFiel
     if (!alpha_fresh) transport_detail::halo_exchange(halo_, a_old);
     kernels::apply_flux_factors(exec_, mv_, U, beta_, a_old, F_);
   }
-  // Boundary accounting with the stage's weight in the RK combination.
-  if (!parallel()) {
-    for (std::size_t p = 0; p < bcs_.size(); ++p) {
-      const Patch& pa = mesh_.patches[p];
-      if (pa.size() == 0 || bcs_[p].kind == BCKind::Wall || bcs_[p].kind == BCKind::Symmetry) continue;
-      for (int k = 0; k < ncls_; ++k)
-        outflow_[p][k] += weight * dt * transport_detail::face_range_sum(exec_, F_, k, pa.face_begin, pa.face_end);
-    }
-  } else {
-    // Per-rank sums of the faces each rank owns (every boundary face has exactly one owner),
-    // added in rank order: one collective per stage whatever the local patch sizes.
-    std::vector<double> part;
-    for (std::size_t p = 0; p < bcs_.size(); ++p) {
-      const Patch& pa = mesh_.patches[p];
-      if (bcs_[p].kind == BCKind::Wall || bcs_[p].kind == BCKind::Symmetry) continue;
-      for (int k = 0; k < ncls_; ++k)
-        part.push_back(pa.size() == 0 ? 0.0 : transport_detail::face_range_sum(exec_, F_, k, pa.face_begin, pa.face_end));
-    }
-    if (!part.empty()) {
-      const std::vector<double> sum = comm_->sum_ordered(part);
-      std::size_t i = 0;
-      for (std::size_t p = 0; p < bcs_.size(); ++p) {
-        if (bcs_[p].kind == BCKind::Wall || bcs_[p].kind == BCKind::Symmetry) continue;
-        for (int k = 0; k < ncls_; ++k) outflow_[p][k] += weight * dt * sum[i++];
-      }
-    }
-  }
+  add_boundary_outflow(weight, dt);
   kernels::gather_update(exec_, mv_, q_base, q_in, F_, G_, dt, a, b, q_out);
 }
 
@@ -270,22 +395,24 @@ void TransportT<E>::step(const CellFieldIn<M>& q, const ConstScalarFieldIn<M>& U
   switch (opt_.rk_order) {
     case 1:
       fresh(q);
-      stage(q, q, 0.0, 1.0, 1.0, dt, U, hook, q1_);
+      stage(q, q, 0.0, 1.0, 1.0, dt, U, hook, q1_, q1_);
       Kokkos::deep_copy(exec_, q, q1_);
       break;
     case 2:
       fresh(q);
-      stage(q, q, 0.0, 1.0, 0.5, dt, U, hook, q1_);
+      stage(q, q, 0.0, 1.0, 0.5, dt, U, hook, q1_, q1_);
       fresh(q1_);
-      stage(q, q1_, 0.5, 0.5, 0.5, dt, U, hook, q);  // q is only read at cell c before being written there
+      // q is only read at cell c before being written there; the fused pass writes into beta_ (not
+      // needed when it succeeds) and copies.
+      stage(q, q1_, 0.5, 0.5, 0.5, dt, U, hook, q, beta_);
       break;
     default:
       fresh(q);
-      stage(q, q, 0.0, 1.0, 1.0 / 6.0, dt, U, hook, q1_);
+      stage(q, q, 0.0, 1.0, 1.0 / 6.0, dt, U, hook, q1_, q1_);
       fresh(q1_);
-      stage(q, q1_, 0.75, 0.25, 1.0 / 6.0, dt, U, hook, q2_);
+      stage(q, q1_, 0.75, 0.25, 1.0 / 6.0, dt, U, hook, q2_, q2_);
       fresh(q2_);
-      stage(q, q2_, 1.0 / 3.0, 2.0 / 3.0, 2.0 / 3.0, dt, U, hook, q);
+      stage(q, q2_, 1.0 / 3.0, 2.0 / 3.0, 2.0 / 3.0, dt, U, hook, q, q1_);
       break;
   }
   ++steps_;

@@ -35,6 +35,10 @@ struct TransportOptions {
   // a cell's advective outflow may take in one stage.
   bool composition = false;
   Real composition_share = 0.7;
+  // A stage in one pass over the cells when the limiter finds nothing to limit
+  // (kernels/fused_stage.hpp), bitwise the general path's result; false: always the general path
+  // (the reference the tests compare the fused one with).
+  bool fused = true;
 };
 
 struct PatchBC {
@@ -98,13 +102,23 @@ class TransportT {
   int last_limiter_sweeps() const { return last_sweeps_; }
   // Stages (over all steps) in which the bound-preserving limiter scaled some flux.
   long limited_stages() const { return limited_stages_; }
+  // Stages (over all steps) done by the fused pass, and those it handed to the general path
+  // because the limiter had to act (not counted in a checkpoint: a run's own statistics).
+  long fused_stages() const { return fused_stages_; }
+  long fused_fallbacks() const { return fused_fallbacks_; }
   // Checkpoint of what carries over between steps (the boundary outflow sums and the step count;
   // the work arrays are recomputed every stage). The fractions themselves are the caller's View.
   void visit(StateArchive& a);
 
  private:
+  // q_spare: a work array the stage may use when q_out aliases q_base (the in-place last stage).
   void stage(const ConstCellFieldIn<M>& q_base, const ConstCellFieldIn<M>& q_in, Real a, Real b, Real weight, Real dt,
-             const ConstScalarFieldIn<M>& U, const ExchangeHook& hook, const CellFieldIn<M>& q_out);
+             const ConstScalarFieldIn<M>& U, const ExchangeHook& hook, const CellFieldIn<M>& q_out, const CellFieldIn<M>& q_spare);
+  // The fused pass; false when the limiter would act (q_out then untouched when it aliases q_base).
+  template <class Flux>
+  bool fused(const Flux& flux, const ConstCellFieldIn<M>& q_base, const ConstCellFieldIn<M>& q_in, Real a, Real b, Real dt,
+             const ConstScalarFieldIn<M>& U, const CellFieldIn<M>& q_out, const CellFieldIn<M>& q_spare);
+  void add_boundary_outflow(Real weight, Real dt);
 
   bool parallel() const { return halo_ != nullptr; }
 
@@ -116,7 +130,13 @@ class TransportT {
   int ncls_;
   TransportOptions opt_;
   std::vector<PatchBC> bcs_;
-  std::vector<Kokkos::View<Real*, Layout, M>> inflow_views_;
+  // All patches in one launch: the patch of each boundary face, each patch's kernels::BoundaryFlux,
+  // the inflow fractions per patch, and the first outflow-sum slot of each patch (-1: walls).
+  IndexViewIn<M> patch_of_;
+  Kokkos::View<int*, Layout, M> patch_kind_;
+  Kokkos::View<Real**, Layout, M> patch_inflow_;
+  Kokkos::View<int*, Layout, M> patch_slot_;
+  int n_slots_ = 0;
   FaceFieldIn<M> F_, G_;
   GradFieldIn<M> grad_;
   CellFieldIn<M> comp_;       // composition reconstruction: c = q / phi per cell
@@ -127,6 +147,7 @@ class TransportT {
   long steps_ = 0;
   int last_sweeps_ = 0;
   long limited_stages_ = 0;
+  long fused_stages_ = 0, fused_fallbacks_ = 0;
   E exec_;
 };
 
