@@ -82,12 +82,26 @@ struct FractionFaceFlux {
 };
 
 // Runs a face-flux functor over the interior faces into F (faces x classes).
+// NK > 0: the class count at compile time (the functor's loops unroll).
+template <int NK, class E, class Flux>
+inline void interior_flux_n(const E& exec, const char* label, Index n_interior_faces, const Flux& flux,
+                            const FaceFieldIn<MemOf<E>>& F) {
+  Kokkos::parallel_for(
+      label, Kokkos::RangePolicy<E>(exec, 0, n_interior_faces),
+      KOKKOS_LAMBDA(const Index f) { flux.template run<NK>(f, FaceArraySink<MemOf<E>>{F, f}); });
+}
+
 template <class E, class Flux>
 inline void interior_flux_with(const E& exec, const char* label, Index n_interior_faces, const Flux& flux,
                                const FaceFieldIn<MemOf<E>>& F) {
-  Kokkos::parallel_for(
-      label, Kokkos::RangePolicy<E>(exec, 0, n_interior_faces),
-      KOKKOS_LAMBDA(const Index f) { flux(f, FaceArraySink<MemOf<E>>{F, f}); });
+  switch (F.extent(1)) {
+    case 1: return interior_flux_n<1>(exec, label, n_interior_faces, flux, F);
+    case 2: return interior_flux_n<2>(exec, label, n_interior_faces, flux, F);
+    case 3: return interior_flux_n<3>(exec, label, n_interior_faces, flux, F);
+    case 4: return interior_flux_n<4>(exec, label, n_interior_faces, flux, F);
+    case 5: return interior_flux_n<5>(exec, label, n_interior_faces, flux, F);
+    default: return interior_flux_n<0>(exec, label, n_interior_faces, flux, F);
+  }
 }
 
 // First-order upwind: F = U q_C, the value FractionFaceFlux gives with Limiter::Upwind (bitwise:

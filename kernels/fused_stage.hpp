@@ -27,8 +27,8 @@
 namespace granflow::kernels {
 
 // NK > 0: the class count at compile time (the loops unroll and the per-class sums stay in
-// registers); NK = 0: any count up to kMaxFaceClasses.
-template <int NK, class E, class Flux>
+// registers); NK = 0: any count up to kMaxFaceClasses. HasG: an exchange flux G is given.
+template <int NK, bool HasG, class E, class Flux>
 inline Index fused_stage_n(const E& exec, const MeshViewsIn<MemOf<E>>& m, const Flux& flux, const ConstScalarFieldIn<MemOf<E>>& U,
                            const Kokkos::View<const Real**, Layout, MemOf<E>>& F_boundary,
                            const Kokkos::View<const Real**, Layout, MemOf<E>>& G, const ConstCellFieldIn<MemOf<E>>& q_base,
@@ -36,7 +36,7 @@ inline Index fused_stage_n(const E& exec, const MeshViewsIn<MemOf<E>>& m, const 
                            const CellFieldIn<MemOf<E>>& q_out) {
   constexpr int kN = NK > 0 ? NK : static_cast<int>(kMaxFaceClasses);
   const Index ncls = NK > 0 ? NK : static_cast<Index>(q_in.extent(1));
-  const bool has_g = G.extent(0) > 0;
+  constexpr bool has_g = HasG;
   const Index nif = m.n_interior_faces;
   auto off = m.cell_face_offsets;
   auto cf = m.cell_faces;
@@ -107,14 +107,19 @@ inline Index fused_stage(const E& exec, const MeshViewsIn<MemOf<E>>& m, const Fl
                          const Kokkos::View<const Real**, Layout, MemOf<E>>& G, const ConstCellFieldIn<MemOf<E>>& q_base,
                          const ConstCellFieldIn<MemOf<E>>& q_in, Real dt, Real a, Real b_coef, Real phi_max,
                          const CellFieldIn<MemOf<E>>& q_out) {
+  const bool g = G.extent(0) > 0;
+#define GRANFLOW_FUSED_CASE(N)                                                                                           \
+  return g ? fused_stage_n<N, true>(exec, m, flux, U, F_boundary, G, q_base, q_in, dt, a, b_coef, phi_max, q_out)     \
+           : fused_stage_n<N, false>(exec, m, flux, U, F_boundary, G, q_base, q_in, dt, a, b_coef, phi_max, q_out)
   switch (q_in.extent(1)) {
-    case 1: return fused_stage_n<1>(exec, m, flux, U, F_boundary, G, q_base, q_in, dt, a, b_coef, phi_max, q_out);
-    case 2: return fused_stage_n<2>(exec, m, flux, U, F_boundary, G, q_base, q_in, dt, a, b_coef, phi_max, q_out);
-    case 3: return fused_stage_n<3>(exec, m, flux, U, F_boundary, G, q_base, q_in, dt, a, b_coef, phi_max, q_out);
-    case 4: return fused_stage_n<4>(exec, m, flux, U, F_boundary, G, q_base, q_in, dt, a, b_coef, phi_max, q_out);
-    case 5: return fused_stage_n<5>(exec, m, flux, U, F_boundary, G, q_base, q_in, dt, a, b_coef, phi_max, q_out);
-    default: return fused_stage_n<0>(exec, m, flux, U, F_boundary, G, q_base, q_in, dt, a, b_coef, phi_max, q_out);
+    case 1: GRANFLOW_FUSED_CASE(1);
+    case 2: GRANFLOW_FUSED_CASE(2);
+    case 3: GRANFLOW_FUSED_CASE(3);
+    case 4: GRANFLOW_FUSED_CASE(4);
+    case 5: GRANFLOW_FUSED_CASE(5);
+    default: GRANFLOW_FUSED_CASE(0);
   }
+#undef GRANFLOW_FUSED_CASE
 }
 
 }  // namespace granflow::kernels

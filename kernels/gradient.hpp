@@ -57,42 +57,80 @@ inline void green_gauss_gradient(const E& exec, const MeshViewsIn<MemOf<E>>& m, 
       });
 }
 
-template <class E>
-inline void least_squares_gradient(const E& exec, const MeshViewsIn<MemOf<E>>& m, const ConstCellFieldIn<MemOf<E>>& q,
-                                   const GradFieldIn<MemOf<E>>& grad) {
-  const Index ncls = static_cast<Index>(q.extent(1));
+// The least-squares normal matrix of each owned cell, inverted: per cell its cofactors c00, c01,
+// c02, c11, c12, c22 and 1/det (0 for a singular matrix), in that order. It depends on the mesh
+// only, so a solver computes it once (least_squares_geometry) and every gradient reuses it.
+template <class M>
+using LsqGeometryIn = Kokkos::View<Real* [7], Layout, M>;
+
+template <class MV>
+KOKKOS_INLINE_FUNCTION void least_squares_matrix(const MV& m, const Index c, Real* g) {
   auto off = m.cell_face_offsets;
   auto cf = m.cell_faces;
   auto fc = m.face_cells;
   auto xf = m.face_centroid;
   auto xc = m.cell_centroid;
+  // Symmetric normal matrix, assembled once per cell and shared by all classes.
+  Real a00 = 0, a01 = 0, a02 = 0, a11 = 0, a12 = 0, a22 = 0;
+  for (Index j = off(c); j < off(c + 1); ++j) {
+    const Index f = cf(j);
+    const Index n = other_cell(fc, f, c);
+    Real d[3];
+    for (int e = 0; e < 3; ++e) d[e] = (n >= 0 ? xc(n, e) : xf(f, e)) - xc(c, e);
+    const Real w = 1.0 / (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+    a00 += w * d[0] * d[0];
+    a01 += w * d[0] * d[1];
+    a02 += w * d[0] * d[2];
+    a11 += w * d[1] * d[1];
+    a12 += w * d[1] * d[2];
+    a22 += w * d[2] * d[2];
+  }
+  g[0] = a11 * a22 - a12 * a12;
+  g[1] = a02 * a12 - a01 * a22;
+  g[2] = a01 * a12 - a02 * a11;
+  g[3] = a00 * a22 - a02 * a02;
+  g[4] = a01 * a02 - a00 * a12;
+  g[5] = a00 * a11 - a01 * a01;
+  const Real det = a00 * g[0] + a01 * g[1] + a02 * g[2];
+  g[6] = det != 0 ? 1.0 / det : 0.0;
+}
+
+template <class E>
+inline void least_squares_geometry(const E& exec, const MeshViewsIn<MemOf<E>>& m, const LsqGeometryIn<MemOf<E>>& geo) {
+  Kokkos::parallel_for(
+      GF_LABEL("gradient_least_squares_geometry"), Kokkos::RangePolicy<E>(exec, 0, m.n_owned), KOKKOS_LAMBDA(const Index c) {
+        Real g[7];
+        least_squares_matrix(m, c, g);
+        for (int i = 0; i < 7; ++i) geo(c, i) = g[i];
+      });
+}
+
+// NK > 0: the class count at compile time (one block of NK right-hand sides in registers);
+// NK = 0: blocks of 8 classes. The same arithmetic in the same order either way.
+template <int NK, class E>
+inline void least_squares_gradient_n(const E& exec, const MeshViewsIn<MemOf<E>>& m, const ConstCellFieldIn<MemOf<E>>& q,
+                                     const GradFieldIn<MemOf<E>>& grad, const LsqGeometryIn<MemOf<E>>& geo) {
+  const Index ncls = NK > 0 ? NK : static_cast<Index>(q.extent(1));
+  const bool cached = geo.extent(0) > 0;
+  auto off = m.cell_face_offsets;
+  auto cf = m.cell_faces;
+  auto fc = m.face_cells;
+  auto xc = m.cell_centroid;
   Kokkos::parallel_for(
       GF_LABEL("gradient_least_squares"), Kokkos::RangePolicy<E>(exec, 0, m.n_owned),
       KOKKOS_LAMBDA(const Index c) {
-        // Symmetric normal matrix, assembled once per cell and shared by all classes.
-        Real a00 = 0, a01 = 0, a02 = 0, a11 = 0, a12 = 0, a22 = 0;
-        for (Index j = off(c); j < off(c + 1); ++j) {
-          const Index f = cf(j);
-          const Index n = other_cell(fc, f, c);
-          Real d[3];
-          for (int e = 0; e < 3; ++e) d[e] = (n >= 0 ? xc(n, e) : xf(f, e)) - xc(c, e);
-          const Real w = 1.0 / (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
-          a00 += w * d[0] * d[0];
-          a01 += w * d[0] * d[1];
-          a02 += w * d[0] * d[2];
-          a11 += w * d[1] * d[1];
-          a12 += w * d[1] * d[2];
-          a22 += w * d[2] * d[2];
-        }
-        const Real c00 = a11 * a22 - a12 * a12, c01 = a02 * a12 - a01 * a22, c02 = a01 * a12 - a02 * a11;
-        const Real c11 = a00 * a22 - a02 * a02, c12 = a01 * a02 - a00 * a12, c22 = a00 * a11 - a01 * a01;
-        const Real det = a00 * c00 + a01 * c01 + a02 * c02;
-        const Real inv = det != 0 ? 1.0 / det : 0.0;
+        Real g[7];
+        if (cached)
+          for (int i = 0; i < 7; ++i) g[i] = geo(c, i);
+        else
+          least_squares_matrix(m, c, g);
+        const Real c00 = g[0], c01 = g[1], c02 = g[2], c11 = g[3], c12 = g[4], c22 = g[5], inv = g[6];
         // Right-hand sides for a block of classes per pass over the faces (CSR read once per block).
-        constexpr Index kB = 8;
+        constexpr Index kB = NK > 0 ? NK : 8;
         for (Index k0 = 0; k0 < ncls; k0 += kB) {
-          const Index nb = ncls - k0 < kB ? ncls - k0 : kB;
-          Real b[kB][3] = {};
+          const Index nb = NK > 0 ? NK : (ncls - k0 < kB ? ncls - k0 : kB);
+          Real b[kB][3];
+          for (Index bk = 0; bk < nb; ++bk) b[bk][0] = b[bk][1] = b[bk][2] = 0;
           for (Index j = off(c); j < off(c + 1); ++j) {
             const Index f = cf(j);
             const Index n = other_cell(fc, f, c);
@@ -115,13 +153,30 @@ inline void least_squares_gradient(const E& exec, const MeshViewsIn<MemOf<E>>& m
       });
 }
 
+// geo: the cells' inverted matrices from least_squares_geometry, or empty to assemble them here
+// (the same numbers either way, so the same gradient bits).
+template <class E>
+inline void least_squares_gradient(const E& exec, const MeshViewsIn<MemOf<E>>& m, const ConstCellFieldIn<MemOf<E>>& q,
+                                   const GradFieldIn<MemOf<E>>& grad,
+                                   const LsqGeometryIn<MemOf<E>>& geo = LsqGeometryIn<MemOf<E>>()) {
+  switch (q.extent(1)) {
+    case 1: return least_squares_gradient_n<1>(exec, m, q, grad, geo);
+    case 2: return least_squares_gradient_n<2>(exec, m, q, grad, geo);
+    case 3: return least_squares_gradient_n<3>(exec, m, q, grad, geo);
+    case 4: return least_squares_gradient_n<4>(exec, m, q, grad, geo);
+    case 5: return least_squares_gradient_n<5>(exec, m, q, grad, geo);
+    default: return least_squares_gradient_n<0>(exec, m, q, grad, geo);
+  }
+}
+
+// lsq: least_squares_geometry's matrices (or empty) for the least-squares scheme.
 template <class E>
 inline void cell_gradient(const E& exec, GradientScheme s, const MeshViewsIn<MemOf<E>>& m, const ConstCellFieldIn<MemOf<E>>& q,
-                          const GradFieldIn<MemOf<E>>& grad) {
+                          const GradFieldIn<MemOf<E>>& grad, const LsqGeometryIn<MemOf<E>>& lsq = LsqGeometryIn<MemOf<E>>()) {
   if (s == GradientScheme::GreenGauss)
     green_gauss_gradient(exec, m, q, grad);
   else
-    least_squares_gradient(exec, m, q, grad);
+    least_squares_gradient(exec, m, q, grad, lsq);
 }
 
 }  // namespace granflow::kernels

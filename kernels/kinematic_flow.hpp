@@ -211,20 +211,28 @@ inline void column_height(const E& exec, const FlowThresholds th, const ConstInd
 // surface lets column k stand at: material above it avalanches towards the channel. Columns are
 // processed level by level from the roots (lvl_cols sorted by tree depth, level L in
 // lvl_off(L)..lvl_off(L+1)); e(k) = height(k), the column heights of column_height.
+// One launch for all levels: a single team walks the levels in order, its threads sharing each
+// level's columns, with a team barrier between levels (a level reads only the levels before it),
+// so every env(k) is the same expression of the same values as with one launch per level.
 template <class E>
-inline void repose_envelope(const E& exec, const ConstScalarFieldIn<MemOf<E>>& col_tan, const std::vector<Index>& lvl_off,
+inline void repose_envelope(const E& exec, const ConstScalarFieldIn<MemOf<E>>& col_tan, const ConstIndexViewIn<MemOf<E>>& lvl_off,
                             const ConstIndexViewIn<MemOf<E>>& lvl_cols, const ConstIndexViewIn<MemOf<E>>& col_parent,
                             const ConstScalarFieldIn<MemOf<E>>& col_dist, const ConstScalarFieldIn<MemOf<E>>& height, const ScalarFieldIn<MemOf<E>>& env) {
-  for (std::size_t L = 0; L + 1 < lvl_off.size(); ++L) {
-    Kokkos::parallel_for(
-        GF_LABEL("kinematic_repose_envelope"), Kokkos::RangePolicy<E>(exec, lvl_off[L], lvl_off[L + 1]),
-        KOKKOS_LAMBDA(const Index i) {
-          const Index k = lvl_cols(i);
-          const Real ek = height(k);
-          const Index p = col_parent(k);
-          env(k) = p < 0 ? ek : math::min(ek, env(p) + col_tan(k) * col_dist(k));
-        });
-  }
+  using Team = Kokkos::TeamPolicy<E>;
+  const Index n_levels = static_cast<Index>(lvl_off.extent(0)) - 1;
+  if (n_levels <= 0) return;
+  Kokkos::parallel_for(
+      GF_LABEL("kinematic_repose_envelope"), Team(exec, 1, Kokkos::AUTO), KOKKOS_LAMBDA(const typename Team::member_type& t) {
+        for (Index L = 0; L < n_levels; ++L) {
+          Kokkos::parallel_for(Kokkos::TeamThreadRange(t, lvl_off(L), lvl_off(L + 1)), [&](const Index i) {
+            const Index k = lvl_cols(i);
+            const Real ek = height(k);
+            const Index p = col_parent(k);
+            env(k) = p < 0 ? ek : math::min(ek, env(p) + col_tan(k) * col_dist(k));
+          });
+          t.team_barrier();
+        }
+      });
 }
 
 struct SurfaceParams {

@@ -3,13 +3,16 @@
 // on the paper wedge at three mesh sizes: cells/s and the scaling with cell count. `--tiny` runs
 // small meshes for a few steps (ctest). The ratio printed is cells/s against a plain copy of the
 // fraction field (the memory-bandwidth floor measured in the same run). `--cylinder N_CORE N_RING
-// NZ [STEPS]` runs one full 3D O-grid bin of that size instead (and prints its mesh build time).
+// NZ [STEPS]` runs one full 3D O-grid bin of that size instead (and prints its mesh build time);
+// `--kernels` adds the time and launches of each kernel per step. Launches per step are counted
+// through the Kokkos Tools callbacks (perf/bench_common.hpp).
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
 
+#include "bench_common.hpp"
 #include "core/bin_mesh.hpp"
 #include "models/bulk_flow/kinematic.hpp"
 #include "models/segregation/segregation.hpp"
@@ -18,6 +21,8 @@
 using namespace granflow;
 
 namespace {
+bool g_kernel_times = false;  // --kernels: the time of each kernel of the step
+
 double now() { return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count(); }
 
 void bench_mesh(const Mesh& m, Real sector, int steps);
@@ -63,24 +68,34 @@ void bench_mesh(const Mesh& m, Real sector, int steps) {
   CellField q("q", m.n_local, 2);
   Kokkos::deep_copy(q, 0.5 * phi);
   CellField copy("copy", m.n_local, 2);
-  Kokkos::fence();  // start the clock on an idle device
-  const double t0 = now();
-  for (int s = 0; s < steps; ++s) {
+  auto one_step = [&] {
     flow.update(q);
     seg.set_shear_rate(flow.shear_rate());
     const Real dt = std::min(0.5 / flow.bulk_rate(), seg.stable_dt(q, 0.25));
     flow.build_step_flux(dt, 0.7);
     tr.step(q, flow.transport_flux(), dt, seg.hook());
-  }
+  };
+  const auto launches = perf::launches_of(one_step);
+  Kokkos::fence();  // start the clock on an idle device
+  const double t0 = now();
+  for (int s = 0; s < steps; ++s) one_step();
   Kokkos::fence();  // all steps done before reading the clock
   const double t1 = now();
+  if (g_kernel_times) {
+    perf::KernelTimer timer;
+    for (int s = 0; s < steps; ++s) one_step();
+    Kokkos::fence();  // the last kernel ended
+    timer.print("the bin step", steps);
+  }
   for (int s = 0; s < 20; ++s) Kokkos::deep_copy(copy, q);
   Kokkos::fence();  // copies done
   const double t2 = now();
   const double rate = double(m.n_owned) * steps / (t1 - t0);
   const double copy_rate = double(m.n_owned) * 20 / (t2 - t1);
-  std::printf("bin step: %7d cells  %8.3f ms/step  %10.4g cells/s  (%.3g of a field copy; %d shear-band sweeps per step)\n",
-              m.n_owned, 1e3 * (t1 - t0) / steps, rate, rate / copy_rate, flow.stats().band_sweeps);
+  std::printf(
+      "bin step: %7d cells  %8.3f ms/step  %10.4g cells/s  (%.3g of a field copy; %d shear-band sweeps; %ld kernel launches "
+      "+ %ld deep copies per step)\n",
+      m.n_owned, 1e3 * (t1 - t0) / steps, rate, rate / copy_rate, flow.stats().band_sweeps, launches.first, launches.second);
 }
 }  // namespace
 
@@ -88,6 +103,7 @@ int main(int argc, char** argv) {
   Kokkos::initialize(argc, argv);
   {
     const bool tiny = argc > 1 && std::strcmp(argv[1], "--tiny") == 0;
+    g_kernel_times = perf::has_flag(argc, argv, "--kernels");
     if (argc > 1 && std::strcmp(argv[1], "--cylinder") == 0) {
       // --cylinder N_CORE N_RING NZ [STEPS]: one 3D O-grid of that size (2,022,400 cells: 32 64 200).
       if (argc < 5) {

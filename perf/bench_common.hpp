@@ -6,7 +6,11 @@
 #include <chrono>
 #include <cstdio>
 #include <cstring>
+#include <algorithm>
 #include <functional>
+#include <map>
+#include <utility>
+#include <vector>
 #include <string>
 
 #include "core/types.hpp"
@@ -78,6 +82,72 @@ class LaunchCounter {
     ++copies_;
   }
   static inline long kernels_ = 0, copies_ = 0;
+};
+
+// Wall time per kernel name (fenced at each kernel's end, so valid on asynchronous backends too)
+// through the Kokkos Tools callbacks while one object is alive; print() lists them, largest first.
+class KernelTimer {
+ public:
+  KernelTimer() {
+    names().clear();
+    start().clear();
+    totals().clear();
+    namespace kt = Kokkos::Tools::Experimental;
+    kt::set_begin_parallel_for_callback(&on_begin);
+    kt::set_begin_parallel_reduce_callback(&on_begin);
+    kt::set_begin_parallel_scan_callback(&on_begin);
+    kt::set_end_parallel_for_callback(&on_end);
+    kt::set_end_parallel_reduce_callback(&on_end);
+    kt::set_end_parallel_scan_callback(&on_end);
+  }
+  ~KernelTimer() {
+    namespace kt = Kokkos::Tools::Experimental;
+    kt::set_begin_parallel_for_callback(nullptr);
+    kt::set_begin_parallel_reduce_callback(nullptr);
+    kt::set_begin_parallel_scan_callback(nullptr);
+    kt::set_end_parallel_for_callback(nullptr);
+    kt::set_end_parallel_reduce_callback(nullptr);
+    kt::set_end_parallel_scan_callback(nullptr);
+  }
+  KernelTimer(const KernelTimer&) = delete;
+  KernelTimer& operator=(const KernelTimer&) = delete;
+  // Seconds and launches per name, per call of the timed work (`calls` of them were made).
+  void print(const char* title, long calls) const {
+    std::vector<std::pair<std::string, std::pair<double, long>>> v(totals().begin(), totals().end());
+    std::sort(v.begin(), v.end(), [](const auto& a, const auto& b) { return a.second.first > b.second.first; });
+    double sum = 0;
+    for (const auto& e : v) sum += e.second.first;
+    std::printf("  kernels of %s (per call): %.3f ms in all\n", title, 1e3 * sum / calls);
+    for (const auto& e : v)
+      std::printf("    %-46s %8.3f ms %5.1f %%  %4.1f launches\n", e.first.c_str(), 1e3 * e.second.first / calls,
+                  100 * e.second.first / sum, static_cast<double>(e.second.second) / calls);
+  }
+
+ private:
+  using Clock = std::chrono::steady_clock;
+  static std::vector<std::string>& names() {
+    static std::vector<std::string> v;
+    return v;
+  }
+  static std::vector<Clock::time_point>& start() {
+    static std::vector<Clock::time_point> v;
+    return v;
+  }
+  static std::map<std::string, std::pair<double, long>>& totals() {
+    static std::map<std::string, std::pair<double, long>> m;
+    return m;
+  }
+  static void on_begin(const char* name, uint32_t, uint64_t* id) {
+    *id = names().size();
+    names().emplace_back(name);
+    start().push_back(Clock::now());
+  }
+  static void on_end(uint64_t id) {
+    Kokkos::fence();
+    auto& t = totals()[names()[id]];
+    t.first += std::chrono::duration<double>(Clock::now() - start()[id]).count();
+    ++t.second;
+  }
 };
 
 // Launches of one call of f: {kernels, deep copies}.

@@ -79,6 +79,8 @@ struct Row {
   int sweeps = 1;
 };
 
+bool g_kernel_times = false;  // --kernels: time per kernel of each step variant
+
 std::vector<Row> measure(const Mesh& m, int nk, int reps) {
   const Sizes z(m, nk);
   std::vector<Row> rows;
@@ -116,6 +118,13 @@ std::vector<Row> measure(const Mesh& m, int nk, int reps) {
     r.what = std::string(muscl ? "step MUSCL/SSP-RK2" : "step upwind/Euler") + (fused ? "" : " (general)");
     r.launches = perf::launches_of([&] { tr.step(q, U, dt); });
     r.s = perf::time_best(reps, [&] { tr.step(q, U, dt); });
+    if (g_kernel_times) {
+      perf::KernelTimer timer;
+      for (int i = 0; i < reps; ++i) tr.step(q, U, dt);
+      Kokkos::fence();  // the last kernel ended
+      timer.print(muscl ? (fused ? "MUSCL/SSP-RK2 fused" : "MUSCL/SSP-RK2 general") : (fused ? "upwind/Euler fused" : "upwind/Euler general"),
+                  reps);
+    }
     r.sweeps = fused ? 1 : tr.last_limiter_sweeps();
     if (fused && tr.fused_fallbacks() > 0) std::printf("  (%ld stages left the fused pass)\n", tr.fused_fallbacks());
     r.bytes = z.step(muscl, o.rk_order);
@@ -147,11 +156,13 @@ int main(int argc, char** argv) {
   Kokkos::initialize(argc, argv);
   {
     const bool tiny = perf::has_flag(argc, argv, "--tiny");
-    // --n N: an N^3 box instead (100^3 = 1M cells); --natural: the natural order only.
+    // --n N: an N^3 box instead (100^3 = 1M cells); --natural: the natural order only;
+    // --kernels: the time of each kernel in each step variant.
     Index n = tiny ? 16 : 100;
     for (int i = 1; i + 1 < argc; ++i)
       if (std::strcmp(argv[i], "--n") == 0) n = std::max(2, std::atoi(argv[i + 1]));
     const bool natural_only = perf::has_flag(argc, argv, "--natural");
+    g_kernel_times = perf::has_flag(argc, argv, "--kernels");
     const int nk = 5;
     const int reps = tiny ? 2 : 5;
     const double stream = perf::stream_triad_bandwidth(tiny ? (1u << 20) : (1u << 25));

@@ -410,7 +410,7 @@ void KinematicFlowT<E>::setup(const ColumnTopology& topo, Real phi_flow) {
   col_of_cell_ = to_device("col_of_cell", col_of_i);
   col_parent_ = to_device("col_parent", topo.parent);
   lvl_cols_ = to_device("level_columns", topo.level_columns);
-  lvl_off_ = topo.level_offsets;
+  lvl_off_ = to_device("level_offsets", topo.level_offsets);
   col_rate_ = to_device("col_rate", qcol);
   col_dist_ = to_device("col_parent_distance", topo.parent_distance);
   col_tan_ = to_device("col_parent_slope", topo.parent_slope);
@@ -448,7 +448,7 @@ std::size_t KinematicFlowT<E>::device_bytes() const {
   return sizeof(Real) * (Js_.span() * 5 + phi_.span() * 11 + u_.span() * 2 + col_dist_.span() * 4 +
                          gdot_tmp_.span() + band_w_.span() + (parallel() ? own_height_.span() : 0)) +
          sizeof(Index) * (up_.span() * 4 + col_cells_.span() * 2 + col_of_cell_.span() + col_parent_.span() +
-                          lvl_cols_.span() + all_cells_.span() + col_gid_.span()) +
+                          lvl_cols_.span() + lvl_off_.span() + all_cells_.span() + col_gid_.span()) +
          sizeof(int) * (2 * state_.span() + chan_face_.span());
 }
 

@@ -172,8 +172,7 @@ class KinematicFlowT {
   ScalarFieldIn<M> phi_, gdot_, e_, z_bot_, z_top_, lambda_, mu_, jdown_, pass_, cell_rate_, col_rate_;
   IndexViewIn<M> up_, down_, ptr_, tmp_, col_off_, col_cells_, col_face_, all_off_, all_cells_;
   // Repose envelope on the tree of all columns (roots: the channel columns).
-  IndexViewIn<M> col_of_cell_, col_parent_, lvl_cols_, col_gid_;
-  std::vector<Index> lvl_off_;
+  IndexViewIn<M> col_of_cell_, col_parent_, lvl_cols_, lvl_off_, col_gid_;
   std::vector<Index> col_gid_host_, gather_order_;  // own columns' global ids; every rank's, in rank order
   ScalarFieldIn<M> col_dist_, col_tan_, env_, col_height_, own_height_;
   VecFieldIn<M> u_, u_next_;

@@ -159,8 +159,13 @@ TransportT<E>::TransportT(const Mesh& mesh, int n_classes, TransportOptions opt,
   const auto noinit = Kokkos::WithoutInitializing;
   F_ = FaceFieldIn<M>(Kokkos::view_alloc(GF_LABEL("face_flux"), noinit), mesh.n_faces, ncls_);
   if (with_exchange) G_ = FaceFieldIn<M>(GF_LABEL("exchange_flux"), mesh.n_faces, ncls_);
-  if (opt_.limiter != kernels::Limiter::Upwind)
+  if (opt_.limiter != kernels::Limiter::Upwind) {
     grad_ = GradFieldIn<M>(Kokkos::view_alloc(GF_LABEL("fraction_gradient"), noinit), mesh.n_local, ncls_);
+    if (opt_.gradient == kernels::GradientScheme::LeastSquares) {
+      lsq_ = kernels::LsqGeometryIn<M>(Kokkos::view_alloc(GF_LABEL("least_squares_geometry"), noinit), mesh.n_owned);
+      kernels::least_squares_geometry(exec_, mv_, lsq_);
+    }
+  }
   if (opt_.limiter != kernels::Limiter::Upwind && opt_.composition) {
     comp_ = CellFieldIn<M>(Kokkos::view_alloc(GF_LABEL("composition"), noinit), mesh.n_local, ncls_);
     theta_ = ScalarFieldIn<M>(Kokkos::view_alloc(GF_LABEL("outflow_share"), noinit), mesh.n_local);
@@ -215,7 +220,7 @@ void TransportT<E>::set_parallel(const Comm* comm, const Halo* halo, const Decom
 template <class E>
 std::size_t TransportT<E>::device_bytes() const {
   return sizeof(Real) * (F_.span() + G_.span() + grad_.span() + comp_.span() + theta_.span() + q1_.span() + q2_.span() +
-                         beta_.span() + alpha_a_.span() + alpha_b_.span() + patch_inflow_.span()) +
+                         beta_.span() + alpha_a_.span() + alpha_b_.span() + patch_inflow_.span() + lsq_.span()) +
          sizeof(Index) * patch_of_.span() + sizeof(int) * (patch_kind_.span() + patch_slot_.span());
 }
 
@@ -287,14 +292,14 @@ void TransportT<E>::stage(const ConstCellFieldIn<M>& q_base, const ConstCellFiel
     // Composition reconstruction: the gradients of c, each cell's outflow share (ghost donors'
     // from their owners), and fluxes whose solids part is the upwind one.
     kernels::composition_of(exec_, mesh_.n_local, q_in, phi_min, comp_);
-    kernels::cell_gradient(exec_, opt_.gradient, mv_, comp_, grad_);
+    kernels::cell_gradient(exec_, opt_.gradient, mv_, comp_, grad_, lsq_);
     kernels::outflow_share(exec_, mv_, U, dt, theta_);
     if (parallel()) {
       transport_detail::halo_exchange(halo_, grad_);
       transport_detail::halo_exchange(halo_, theta_);
     }
   } else if (opt_.limiter != kernels::Limiter::Upwind) {
-    kernels::cell_gradient(exec_, opt_.gradient, mv_, q_in, grad_);
+    kernels::cell_gradient(exec_, opt_.gradient, mv_, q_in, grad_, lsq_);
     if (parallel()) transport_detail::halo_exchange(halo_, grad_);
   }
   kernels::boundary_flux(exec_, mv_, patch_of_, patch_kind_, patch_inflow_, U, q_in, F_);

@@ -139,6 +139,7 @@ class TransportT {
   int n_slots_ = 0;
   FaceFieldIn<M> F_, G_;
   GradFieldIn<M> grad_;
+  kernels::LsqGeometryIn<M> lsq_;  // least-squares matrices of the cells (mesh-only, computed once)
   CellFieldIn<M> comp_;       // composition reconstruction: c = q / phi per cell
   ScalarFieldIn<M> theta_;    // and each cell's outflow share of the stage
   CellFieldIn<M> q1_, q2_, beta_;
