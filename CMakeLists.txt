@@ -65,6 +65,17 @@ target_compile_options(granflow_warnings INTERFACE $<$<CXX_COMPILER_ID:GNU,Clang
 add_library(granflow_kernels INTERFACE)
 target_include_directories(granflow_kernels INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/src ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(granflow_kernels INTERFACE granflow::kokkos)
+# The memory layout of the (cell, class) fields (src/core/types.hpp): auto = class-inner on host
+# backends and class-outer on GPUs, as measured (perf/README.md); inner or outer force one.
+set(GRANFLOW_CLASS_LAYOUT "auto" CACHE STRING "Layout of the (cell, class) fields: auto, inner or outer")
+set_property(CACHE GRANFLOW_CLASS_LAYOUT PROPERTY STRINGS auto inner outer)
+if(GRANFLOW_CLASS_LAYOUT STREQUAL "inner")
+  target_compile_definitions(granflow_kernels INTERFACE GRANFLOW_CLASS_LAYOUT_INNER=1)
+elseif(GRANFLOW_CLASS_LAYOUT STREQUAL "outer")
+  target_compile_definitions(granflow_kernels INTERFACE GRANFLOW_CLASS_LAYOUT_OUTER=1)
+elseif(NOT GRANFLOW_CLASS_LAYOUT STREQUAL "auto")
+  message(FATAL_ERROR "GRANFLOW_CLASS_LAYOUT must be auto, inner or outer, got '${GRANFLOW_CLASS_LAYOUT}'")
+endif()
 
 function(granflow_library name dir)
   file(GLOB_RECURSE _src CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/*.cpp)

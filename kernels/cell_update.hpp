@@ -29,8 +29,8 @@ constexpr Index kGatherBlock = 8;
 // q_out = a * q_base + b * (q_stage - dt/V * sum_faces sign * (F + G))   (one SSP-RK stage)
 template <class E>
 inline void gather_update(const E& exec, const MeshViewsIn<MemOf<E>>& m, const ConstCellFieldIn<MemOf<E>>& q_base,
-                          const ConstCellFieldIn<MemOf<E>>& q_stage, const Kokkos::View<const Real**, Layout, MemOf<E>>& F,
-                          const Kokkos::View<const Real**, Layout, MemOf<E>>& G, Real dt, Real a, Real b_coef,
+                          const ConstCellFieldIn<MemOf<E>>& q_stage, const Kokkos::View<const Real**, ClassLayout, MemOf<E>>& F,
+                          const Kokkos::View<const Real**, ClassLayout, MemOf<E>>& G, Real dt, Real a, Real b_coef,
                           const CellFieldIn<MemOf<E>>& q_out) {
   const Index ncls = static_cast<Index>(q_stage.extent(1));
   const bool has_g = G.extent(0) > 0;

@@ -58,7 +58,7 @@ struct FractionFaceFlux {
   ConstVecFieldIn<M> xc;
   ConstScalarFieldIn<M> U;
   ConstCellFieldIn<M> q;
-  Kokkos::View<const Real** [3], Layout, M> grad;
+  Kokkos::View<const Real** [3], ClassLayout, M> grad;
   Limiter lim;
   Index ncls;
   template <class Sink>
@@ -130,7 +130,7 @@ struct UpwindFaceFlux {
 // traffic (MUSCL: two divisions per face and class).
 template <class M>
 struct StoredFaceFlux {
-  Kokkos::View<const Real**, Layout, M> F;
+  Kokkos::View<const Real**, ClassLayout, M> F;
   template <class Sink>
   KOKKOS_INLINE_FUNCTION void operator()(const Index f, const Sink& out) const {
     run<0>(f, out);
@@ -149,14 +149,14 @@ UpwindFaceFlux<M> upwind_face_flux(const MeshViewsIn<M>& m, const ConstScalarFie
 
 template <class M>
 FractionFaceFlux<M> fraction_face_flux(const MeshViewsIn<M>& m, const ConstScalarFieldIn<M>& U, const ConstCellFieldIn<M>& q,
-                                       const Kokkos::View<const Real** [3], Layout, M>& grad, Limiter lim) {
+                                       const Kokkos::View<const Real** [3], ClassLayout, M>& grad, Limiter lim) {
   return FractionFaceFlux<M>{m.face_cells, m.cell_centroid, U, q, grad, lim, static_cast<Index>(q.extent(1))};
 }
 
 // F(f, k) = U(f) * q_face(f, k) on interior faces. `grad` may be empty for Limiter::Upwind.
 template <class E>
 inline void interior_flux(const E& exec, const MeshViewsIn<MemOf<E>>& m, const ConstScalarFieldIn<MemOf<E>>& U,
-                          const ConstCellFieldIn<MemOf<E>>& q, const Kokkos::View<const Real** [3], Layout, MemOf<E>>& grad,
+                          const ConstCellFieldIn<MemOf<E>>& q, const Kokkos::View<const Real** [3], ClassLayout, MemOf<E>>& grad,
                           Limiter lim, const FaceFieldIn<MemOf<E>>& F) {
   interior_flux_with(exec, GF_LABEL("face_flux_interior"), m.n_interior_faces, fraction_face_flux<MemOf<E>>(m, U, q, grad, lim), F);
 }
@@ -198,7 +198,7 @@ struct CompositionFaceFlux {
   ConstScalarFieldIn<M> U;
   ConstCellFieldIn<M> q;
   ConstCellFieldIn<M> c;
-  Kokkos::View<const Real** [3], Layout, M> grad;
+  Kokkos::View<const Real** [3], ClassLayout, M> grad;
   Limiter lim;
   ConstScalarFieldIn<M> theta;
   Real share, phi_min;
@@ -249,7 +249,7 @@ struct CompositionFaceFlux {
 
 template <class M>
 CompositionFaceFlux<M> composition_face_flux(const MeshViewsIn<M>& m, const ConstScalarFieldIn<M>& U, const ConstCellFieldIn<M>& q,
-                                             const ConstCellFieldIn<M>& c, const Kokkos::View<const Real** [3], Layout, M>& grad,
+                                             const ConstCellFieldIn<M>& c, const Kokkos::View<const Real** [3], ClassLayout, M>& grad,
                                              Limiter lim, const ConstScalarFieldIn<M>& theta, Real share, Real phi_min) {
   return CompositionFaceFlux<M>{m.face_cells, m.cell_centroid, U, q, c, grad, lim, theta, share, phi_min,
                                 static_cast<Index>(q.extent(1))};
@@ -258,7 +258,7 @@ CompositionFaceFlux<M> composition_face_flux(const MeshViewsIn<M>& m, const Cons
 template <class E>
 inline void interior_flux_composition(const E& exec, const MeshViewsIn<MemOf<E>>& m, const ConstScalarFieldIn<MemOf<E>>& U,
                                       const ConstCellFieldIn<MemOf<E>>& q, const ConstCellFieldIn<MemOf<E>>& c,
-                                      const Kokkos::View<const Real** [3], Layout, MemOf<E>>& grad, Limiter lim,
+                                      const Kokkos::View<const Real** [3], ClassLayout, MemOf<E>>& grad, Limiter lim,
                                       const ConstScalarFieldIn<MemOf<E>>& theta, Real share, Real phi_min,
                                       const FaceFieldIn<MemOf<E>>& F) {
   interior_flux_with(exec, GF_LABEL("face_flux_interior_composition"), m.n_interior_faces,
@@ -277,7 +277,7 @@ enum class BoundaryFlux : int { Zero = 0, Inflow = 1, Outflow = 2 };
 template <class E>
 inline void boundary_flux(const E& exec, const MeshViewsIn<MemOf<E>>& m, const ConstIndexViewIn<MemOf<E>>& patch_of,
                           const Kokkos::View<const int*, Layout, MemOf<E>>& kind,
-                          const Kokkos::View<const Real**, Layout, MemOf<E>>& q_in, const ConstScalarFieldIn<MemOf<E>>& U,
+                          const Kokkos::View<const Real**, ClassLayout, MemOf<E>>& q_in, const ConstScalarFieldIn<MemOf<E>>& U,
                           const ConstCellFieldIn<MemOf<E>>& q, const FaceFieldIn<MemOf<E>>& F) {
   const Index ncls = static_cast<Index>(q.extent(1));
   const Index nif = m.n_interior_faces;

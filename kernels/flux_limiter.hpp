@@ -28,8 +28,8 @@ KOKKOS_INLINE_FUNCTION FaceEnds face_ends(const FC& fc, const UV& U, Index f) {
 // Returns the smallest beta (1: no class is limited anywhere, the common case).
 template <class E>
 inline Real positivity_factors(const E& exec, const MeshViewsIn<MemOf<E>>& m, const ConstCellFieldIn<MemOf<E>>& q,
-                               const ConstScalarFieldIn<MemOf<E>>& U, const Kokkos::View<const Real**, Layout, MemOf<E>>& F,
-                               const Kokkos::View<const Real**, Layout, MemOf<E>>& G, Real dt,
+                               const ConstScalarFieldIn<MemOf<E>>& U, const Kokkos::View<const Real**, ClassLayout, MemOf<E>>& F,
+                               const Kokkos::View<const Real**, ClassLayout, MemOf<E>>& G, Real dt,
                                const CellFieldIn<MemOf<E>>& beta) {
   const Index ncls = static_cast<Index>(q.extent(1));
   const bool has_g = G.extent(0) > 0;
@@ -70,7 +70,7 @@ inline Real positivity_factors(const E& exec, const MeshViewsIn<MemOf<E>>& m, co
 // unit_beta: every beta is 1 (not read); first: alpha_old is taken as 1 everywhere (not read).
 template <class E>
 inline Real packing_sweep(const E& exec, const MeshViewsIn<MemOf<E>>& m, const ConstCellFieldIn<MemOf<E>>& q, const ConstScalarFieldIn<MemOf<E>>& U,
-                          const Kokkos::View<const Real**, Layout, MemOf<E>>& F, const ConstCellFieldIn<MemOf<E>>& beta,
+                          const Kokkos::View<const Real**, ClassLayout, MemOf<E>>& F, const ConstCellFieldIn<MemOf<E>>& beta,
                           const ConstScalarFieldIn<MemOf<E>>& alpha_old, const ScalarFieldIn<MemOf<E>>& alpha_new, Real phi_max, Real dt,
                           bool unit_beta, bool first) {
   const Index ncls = static_cast<Index>(q.extent(1));

@@ -30,8 +30,8 @@ namespace granflow::kernels {
 // registers); NK = 0: any count up to kMaxFaceClasses. HasG: an exchange flux G is given.
 template <int NK, bool HasG, class E, class Flux>
 inline Index fused_stage_n(const E& exec, const MeshViewsIn<MemOf<E>>& m, const Flux& flux, const ConstScalarFieldIn<MemOf<E>>& U,
-                           const Kokkos::View<const Real**, Layout, MemOf<E>>& F_boundary,
-                           const Kokkos::View<const Real**, Layout, MemOf<E>>& G, const ConstCellFieldIn<MemOf<E>>& q_base,
+                           const Kokkos::View<const Real**, ClassLayout, MemOf<E>>& F_boundary,
+                           const Kokkos::View<const Real**, ClassLayout, MemOf<E>>& G, const ConstCellFieldIn<MemOf<E>>& q_base,
                            const ConstCellFieldIn<MemOf<E>>& q_in, Real dt, Real a, Real b_coef, Real phi_max,
                            const CellFieldIn<MemOf<E>>& q_out) {
   constexpr int kN = NK > 0 ? NK : static_cast<int>(kMaxFaceClasses);
@@ -103,8 +103,8 @@ inline Index fused_stage_n(const E& exec, const MeshViewsIn<MemOf<E>>& m, const 
 // Needs at most kMaxFaceClasses classes.
 template <class E, class Flux>
 inline Index fused_stage(const E& exec, const MeshViewsIn<MemOf<E>>& m, const Flux& flux, const ConstScalarFieldIn<MemOf<E>>& U,
-                         const Kokkos::View<const Real**, Layout, MemOf<E>>& F_boundary,
-                         const Kokkos::View<const Real**, Layout, MemOf<E>>& G, const ConstCellFieldIn<MemOf<E>>& q_base,
+                         const Kokkos::View<const Real**, ClassLayout, MemOf<E>>& F_boundary,
+                         const Kokkos::View<const Real**, ClassLayout, MemOf<E>>& G, const ConstCellFieldIn<MemOf<E>>& q_base,
                          const ConstCellFieldIn<MemOf<E>>& q_in, Real dt, Real a, Real b_coef, Real phi_max,
                          const CellFieldIn<MemOf<E>>& q_out) {
   const bool g = G.extent(0) > 0;

@@ -21,7 +21,7 @@ struct FieldCheck {
 template <class M = MemSpace>
 struct FieldCheckFunctor {
   using value_type = FieldCheck;
-  Kokkos::View<const Real**, Layout, M> q;
+  Kokkos::View<const Real**, ClassLayout, M> q;
 
   KOKKOS_INLINE_FUNCTION void init(value_type& v) const {
     v.min_value = 1e300;
@@ -77,7 +77,7 @@ struct FieldCheckFunctor {
 };
 
 template <class E>
-inline FieldCheck check_fractions(const E& exec, const Kokkos::View<const Real**, Layout, MemOf<E>>& q,
+inline FieldCheck check_fractions(const E& exec, const Kokkos::View<const Real**, ClassLayout, MemOf<E>>& q,
                                   Index n_owned) {
   FieldCheck r;
   Kokkos::parallel_reduce(GF_LABEL("guard_fractions"), Kokkos::RangePolicy<E>(exec, 0, n_owned),

@@ -8,7 +8,7 @@
 namespace granflow::kernels {
 
 inline void scatter_update_atomic(const ExecSpace& exec, const MeshViews& m, const ConstCellField& q_stage,
-                                  const Kokkos::View<const Real**, Layout, MemSpace>& F, Real dt,
+                                  const Kokkos::View<const Real**, ClassLayout, MemSpace>& F, Real dt,
                                   const CellField& div_scratch, const CellField& q_out) {
   const Index ncls = static_cast<Index>(q_stage.extent(1));
   auto fc = m.face_cells;

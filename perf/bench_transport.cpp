@@ -14,6 +14,7 @@
 #include <random>
 
 #include "atomic_scatter.hpp"
+#include "gather_bound.hpp"
 #include "bench_common.hpp"
 #include "core/generators.hpp"
 #include "kernels/cell_update.hpp"
@@ -137,16 +138,21 @@ std::vector<Row> measure(const Mesh& m, int nk, int reps) {
   auto fused_pass = [&] { kernels::fused_stage(ExecSpace(), mv, upwind, U, F, FaceField(), q, q, dt, 0.0, 1.0, 0.64, out); };
   rows.insert(rows.begin(), Row{"fused flux+gather", perf::time_best(reps, fused_pass), z.fused_pass(false),
                                 perf::launches_of(fused_pass)});
+  if (nk == 5) {  // the ceiling: the same bytes without the bound test (perf/gather_bound.hpp)
+    auto bound = [&] { kernels::gather_bound_n<5>(ExecSpace(), mv, U, q, dt, out); };
+    rows.insert(rows.begin() + 1, Row{"gather bound (no test)", perf::time_best(reps, bound), z.fused_pass(false),
+                                      perf::launches_of(bound)});
+  }
   auto pair = [&] {
     kernels::interior_flux(ExecSpace(), mv, U, q, GradField(), kernels::Limiter::Upwind, F);
     kernels::gather_update(ExecSpace(), mv, q, q, F, FaceField(), dt, 0.0, 1.0, out);
   };
-  rows.insert(rows.begin() + 1, Row{"flux+gather, 2 kernels", perf::time_best(reps, pair), z.pair(), perf::launches_of(pair)});
+  rows.insert(rows.begin() + (nk == 5 ? 2 : 1), Row{"flux+gather, 2 kernels", perf::time_best(reps, pair), z.pair(), perf::launches_of(pair)});
   auto atomic = [&] {
     kernels::interior_flux(ExecSpace(), mv, U, q, GradField(), kernels::Limiter::Upwind, F);
     kernels::scatter_update_atomic(ExecSpace(), mv, q, F, dt, scratch, out);
   };
-  rows.insert(rows.begin() + 2, Row{"flux+atomic scatter", perf::time_best(reps, atomic), z.pair(), perf::launches_of(atomic)});
+  rows.insert(rows.begin() + (nk == 5 ? 3 : 2), Row{"flux+atomic scatter", perf::time_best(reps, atomic), z.pair(), perf::launches_of(atomic)});
   return rows;
 }
 

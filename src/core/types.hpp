@@ -12,9 +12,22 @@ using ExecSpace = Kokkos::DefaultExecutionSpace;
 using MemSpace = ExecSpace::memory_space;
 using HostExecSpace = Kokkos::DefaultHostExecutionSpace;
 using HostMemSpace = Kokkos::HostSpace;
-// LayoutLeft: for (cell, class) fields consecutive threads (cells) read consecutive addresses on
-// GPUs; on the host the per-class loops are inside the cell loop and stream one class at a time.
+// LayoutLeft for per-cell and per-face Views: consecutive threads (cells, faces) read consecutive
+// addresses on GPUs, and on the host a cell loop streams each array.
 using Layout = Kokkos::LayoutLeft;
+// The (cell, class), (face, class) and (cell, class, xyz) fields: class-outer (LayoutLeft, each
+// class a contiguous array: coalesced on GPUs) or class-inner (LayoutRight, a cell's classes
+// side by side: one cache line per cell on CPUs, whose kernels loop over the classes inside the
+// cell loop). Chosen per backend by measurement (perf/README.md, "Layout"): class-inner on host
+// backends, class-outer on GPUs; -DGRANFLOW_CLASS_LAYOUT=inner|outer (CMake) overrides it.
+#if defined(GRANFLOW_CLASS_LAYOUT_INNER)
+using ClassLayout = Kokkos::LayoutRight;
+#elif defined(GRANFLOW_CLASS_LAYOUT_OUTER) || defined(KOKKOS_ENABLE_CUDA) || defined(KOKKOS_ENABLE_HIP) || \
+    defined(KOKKOS_ENABLE_SYCL)
+using ClassLayout = Kokkos::LayoutLeft;
+#else
+using ClassLayout = Kokkos::LayoutRight;
+#endif
 
 using Real = double;
 using Index = int;  // cells/faces per rank: < 2^31
@@ -31,13 +44,13 @@ using MemOf = typename E::memory_space;
 template <class M>
 using ScalarFieldIn = Kokkos::View<Real*, Layout, M>;
 template <class M>
-using CellFieldIn = Kokkos::View<Real**, Layout, M>;
+using CellFieldIn = Kokkos::View<Real**, ClassLayout, M>;
 template <class M>
-using FaceFieldIn = Kokkos::View<Real**, Layout, M>;
+using FaceFieldIn = Kokkos::View<Real**, ClassLayout, M>;
 template <class M>
 using VecFieldIn = Kokkos::View<Real* [3], Layout, M>;
 template <class M>
-using GradFieldIn = Kokkos::View<Real** [3], Layout, M>;
+using GradFieldIn = Kokkos::View<Real** [3], ClassLayout, M>;
 template <class M>
 using IndexViewIn = Kokkos::View<Index*, Layout, M>;
 template <class M>
@@ -45,11 +58,11 @@ using FaceCellsViewIn = Kokkos::View<Index* [2], Layout, M>;
 template <class M>
 using ConstScalarFieldIn = Kokkos::View<const Real*, Layout, M>;
 template <class M>
-using ConstCellFieldIn = Kokkos::View<const Real**, Layout, M>;
+using ConstCellFieldIn = Kokkos::View<const Real**, ClassLayout, M>;
 template <class M>
-using ConstFaceFieldIn = Kokkos::View<const Real**, Layout, M>;
+using ConstFaceFieldIn = Kokkos::View<const Real**, ClassLayout, M>;
 template <class M>
-using ConstGradFieldIn = Kokkos::View<const Real** [3], Layout, M>;
+using ConstGradFieldIn = Kokkos::View<const Real** [3], ClassLayout, M>;
 template <class M>
 using ConstVecFieldIn = Kokkos::View<const Real* [3], Layout, M>;
 template <class M>

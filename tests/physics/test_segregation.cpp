@@ -22,7 +22,7 @@ using namespace granflow;
 
 namespace {
 
-using HostCell = Kokkos::View<Real**, Layout, HostMemSpace>;
+using HostCell = Kokkos::View<Real**, ClassLayout, HostMemSpace>;
 constexpr Real kDs = 2.6e-3, kDl = 5.2e-3, kPhi = 0.6, kL = 0.02;
 
 Mesh column(Index n) {

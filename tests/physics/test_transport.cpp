@@ -19,7 +19,7 @@ using namespace granflow;
 
 namespace {
 
-using HostCell = Kokkos::View<Real**, Layout, HostMemSpace>;
+using HostCell = Kokkos::View<Real**, ClassLayout, HostMemSpace>;
 
 std::vector<PatchBC> all_walls(const Mesh& m) { return std::vector<PatchBC>(m.patches.size()); }
 

@@ -158,7 +158,7 @@ TransportT<E>::TransportT(const Mesh& mesh, int n_classes, TransportOptions opt,
   if (bcs_.size() != mesh.patches.size()) throw Error("Transport: one boundary condition per patch is needed");
   const auto noinit = Kokkos::WithoutInitializing;
   F_ = FaceFieldIn<M>(Kokkos::view_alloc(GF_LABEL("face_flux"), noinit), mesh.n_faces, ncls_);
-  if (with_exchange) G_ = FaceFieldIn<M>(GF_LABEL("exchange_flux"), mesh.n_faces, ncls_);
+  if (with_exchange) G_ = FaceFieldIn<M>(Kokkos::view_alloc(GF_LABEL("exchange_flux"), noinit), mesh.n_faces, ncls_);  // zeroed per stage
   if (opt_.limiter != kernels::Limiter::Upwind) {
     grad_ = GradFieldIn<M>(Kokkos::view_alloc(GF_LABEL("fraction_gradient"), noinit), mesh.n_local, ncls_);
     if (opt_.gradient == kernels::GradientScheme::LeastSquares) {
@@ -181,7 +181,7 @@ TransportT<E>::TransportT(const Mesh& mesh, int n_classes, TransportOptions opt,
   const Index np = static_cast<Index>(bcs_.size());
   patch_of_ = IndexViewIn<M>(GF_LABEL("boundary_face_patch"), nb);
   patch_kind_ = Kokkos::View<int*, Layout, M>(GF_LABEL("patch_kind"), np);
-  patch_inflow_ = Kokkos::View<Real**, Layout, M>(GF_LABEL("patch_inflow_fractions"), np, ncls_);
+  patch_inflow_ = Kokkos::View<Real**, ClassLayout, M>(GF_LABEL("patch_inflow_fractions"), np, ncls_);
   patch_slot_ = Kokkos::View<int*, Layout, M>(GF_LABEL("patch_sum_slot"), np);
   auto h_of = Kokkos::create_mirror_view(patch_of_);
   auto h_kind = Kokkos::create_mirror_view(patch_kind_);

@@ -134,7 +134,7 @@ class TransportT {
   // the inflow fractions per patch, and the first outflow-sum slot of each patch (-1: walls).
   IndexViewIn<M> patch_of_;
   Kokkos::View<int*, Layout, M> patch_kind_;
-  Kokkos::View<Real**, Layout, M> patch_inflow_;
+  Kokkos::View<Real**, ClassLayout, M> patch_inflow_;
   Kokkos::View<int*, Layout, M> patch_slot_;
   int n_slots_ = 0;
   FaceFieldIn<M> F_, G_;
