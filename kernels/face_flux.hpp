@@ -61,17 +61,12 @@ struct FractionFaceFlux {
   Kokkos::View<const Real** [3], ClassLayout, M> grad;
   Limiter lim;
   Index ncls;
-  template <class Sink>
-  KOKKOS_INLINE_FUNCTION void operator()(const Index f, const Sink& out) const {
-    run<0>(f, out);
-  }
   // NK > 0: the class count known at compile time (== ncls), so the loops unroll into registers.
   template <int NK, class Sink>
   KOKKOS_INLINE_FUNCTION void run(const Index f, const Sink& out) const {
     const Index nk = NK > 0 ? NK : ncls;
     const Real u = U(f);
-    const Index C = u >= 0 ? fc(f, 0) : fc(f, 1);
-    const Index D = u >= 0 ? fc(f, 1) : fc(f, 0);
+    const auto [C, D] = upwind_cells(fc, u, f);
     for (Index k = 0; k < nk; ++k) {
       Real gd = 0;
       if (lim != Limiter::Upwind)
@@ -94,14 +89,7 @@ inline void interior_flux_n(const E& exec, const char* label, Index n_interior_f
 template <class E, class Flux>
 inline void interior_flux_with(const E& exec, const char* label, Index n_interior_faces, const Flux& flux,
                                const FaceFieldIn<MemOf<E>>& F) {
-  switch (F.extent(1)) {
-    case 1: return interior_flux_n<1>(exec, label, n_interior_faces, flux, F);
-    case 2: return interior_flux_n<2>(exec, label, n_interior_faces, flux, F);
-    case 3: return interior_flux_n<3>(exec, label, n_interior_faces, flux, F);
-    case 4: return interior_flux_n<4>(exec, label, n_interior_faces, flux, F);
-    case 5: return interior_flux_n<5>(exec, label, n_interior_faces, flux, F);
-    default: return interior_flux_n<0>(exec, label, n_interior_faces, flux, F);
-  }
+  with_class_count(F.extent(1), [&](auto nk) { interior_flux_n<decltype(nk)::value>(exec, label, n_interior_faces, flux, F); });
 }
 
 // First-order upwind: F = U q_C, the value FractionFaceFlux gives with Limiter::Upwind (bitwise:
@@ -112,15 +100,11 @@ struct UpwindFaceFlux {
   ConstScalarFieldIn<M> U;
   ConstCellFieldIn<M> q;
   Index ncls;
-  template <class Sink>
-  KOKKOS_INLINE_FUNCTION void operator()(const Index f, const Sink& out) const {
-    run<0>(f, out);
-  }
   template <int NK, class Sink>
   KOKKOS_INLINE_FUNCTION void run(const Index f, const Sink& out) const {
     const Index nk = NK > 0 ? NK : ncls;
     const Real u = U(f);
-    const Index C = u >= 0 ? fc(f, 0) : fc(f, 1);
+    const Index C = upwind_cells(fc, u, f).C;
     for (Index k = 0; k < nk; ++k) out(k, u * q(C, k));
   }
 };
@@ -131,10 +115,6 @@ struct UpwindFaceFlux {
 template <class M>
 struct StoredFaceFlux {
   Kokkos::View<const Real**, ClassLayout, M> F;
-  template <class Sink>
-  KOKKOS_INLINE_FUNCTION void operator()(const Index f, const Sink& out) const {
-    run<0>(f, out);
-  }
   template <int NK, class Sink>
   KOKKOS_INLINE_FUNCTION void run(const Index f, const Sink& out) const {
     const Index nk = NK > 0 ? NK : static_cast<Index>(F.extent(1));
@@ -203,17 +183,12 @@ struct CompositionFaceFlux {
   ConstScalarFieldIn<M> theta;
   Real share, phi_min;
   Index ncls;
-  template <class Sink>
-  KOKKOS_INLINE_FUNCTION void operator()(const Index f, const Sink& out) const {
-    run<0>(f, out);
-  }
   // NK > 0: the class count known at compile time (== ncls), so the loops unroll into registers.
   template <int NK, class Sink>
   KOKKOS_INLINE_FUNCTION void run(const Index f, const Sink& out) const {
     const Index nk = NK > 0 ? NK : ncls;
     const Real u = U(f);
-    const Index C = u >= 0 ? fc(f, 0) : fc(f, 1);
-    const Index D = u >= 0 ? fc(f, 1) : fc(f, 0);
+    const auto [C, D] = upwind_cells(fc, u, f);
     Real phiC = 0, phiD = 0;
     for (Index k = 0; k < nk; ++k) {
       phiC += q(C, k);

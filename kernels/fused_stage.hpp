@@ -107,19 +107,14 @@ inline Index fused_stage(const E& exec, const MeshViewsIn<MemOf<E>>& m, const Fl
                          const Kokkos::View<const Real**, ClassLayout, MemOf<E>>& G, const ConstCellFieldIn<MemOf<E>>& q_base,
                          const ConstCellFieldIn<MemOf<E>>& q_in, Real dt, Real a, Real b_coef, Real phi_max,
                          const CellFieldIn<MemOf<E>>& q_out) {
-  const bool g = G.extent(0) > 0;
-#define GRANFLOW_FUSED_CASE(N)                                                                                           \
-  return g ? fused_stage_n<N, true>(exec, m, flux, U, F_boundary, G, q_base, q_in, dt, a, b_coef, phi_max, q_out)     \
-           : fused_stage_n<N, false>(exec, m, flux, U, F_boundary, G, q_base, q_in, dt, a, b_coef, phi_max, q_out)
-  switch (q_in.extent(1)) {
-    case 1: GRANFLOW_FUSED_CASE(1);
-    case 2: GRANFLOW_FUSED_CASE(2);
-    case 3: GRANFLOW_FUSED_CASE(3);
-    case 4: GRANFLOW_FUSED_CASE(4);
-    case 5: GRANFLOW_FUSED_CASE(5);
-    default: GRANFLOW_FUSED_CASE(0);
-  }
-#undef GRANFLOW_FUSED_CASE
+  Index n_limited = 0;
+  with_class_count(q_in.extent(1), [&](auto nk) {
+    constexpr int N = decltype(nk)::value;
+    n_limited = G.extent(0) > 0
+                    ? fused_stage_n<N, true>(exec, m, flux, U, F_boundary, G, q_base, q_in, dt, a, b_coef, phi_max, q_out)
+                    : fused_stage_n<N, false>(exec, m, flux, U, F_boundary, G, q_base, q_in, dt, a, b_coef, phi_max, q_out);
+  });
+  return n_limited;
 }
 
 }  // namespace granflow::kernels

@@ -159,14 +159,7 @@ template <class E>
 inline void least_squares_gradient(const E& exec, const MeshViewsIn<MemOf<E>>& m, const ConstCellFieldIn<MemOf<E>>& q,
                                    const GradFieldIn<MemOf<E>>& grad,
                                    const LsqGeometryIn<MemOf<E>>& geo = LsqGeometryIn<MemOf<E>>()) {
-  switch (q.extent(1)) {
-    case 1: return least_squares_gradient_n<1>(exec, m, q, grad, geo);
-    case 2: return least_squares_gradient_n<2>(exec, m, q, grad, geo);
-    case 3: return least_squares_gradient_n<3>(exec, m, q, grad, geo);
-    case 4: return least_squares_gradient_n<4>(exec, m, q, grad, geo);
-    case 5: return least_squares_gradient_n<5>(exec, m, q, grad, geo);
-    default: return least_squares_gradient_n<0>(exec, m, q, grad, geo);
-  }
+  with_class_count(q.extent(1), [&](auto nk) { least_squares_gradient_n<decltype(nk)::value>(exec, m, q, grad, geo); });
 }
 
 // lsq: least_squares_geometry's matrices (or empty) for the least-squares scheme.

@@ -2,6 +2,9 @@
 // The read-only mesh Views a kernel needs, bundled so kernels do not depend on core/mesh.hpp.
 #pragma once
 
+#include <cstddef>
+#include <type_traits>
+
 #include "core/types.hpp"
 
 namespace granflow {
@@ -27,6 +30,29 @@ struct MeshViewsIn {
 using MeshViews = MeshViewsIn<MemSpace>;
 
 namespace kernels {
+// Calls f(std::integral_constant<int, N>) with N the class count n for n = 1..5 (kernels
+// instantiated for it unroll their class loops into registers), N = 0 (any count) otherwise.
+template <class F>
+inline void with_class_count(std::size_t n, F&& f) {
+  switch (n) {
+    case 1: f(std::integral_constant<int, 1>{}); break;
+    case 2: f(std::integral_constant<int, 2>{}); break;
+    case 3: f(std::integral_constant<int, 3>{}); break;
+    case 4: f(std::integral_constant<int, 4>{}); break;
+    case 5: f(std::integral_constant<int, 5>{}); break;
+    default: f(std::integral_constant<int, 0>{}); break;
+  }
+}
+
+// The upwind (C) and downwind (D) cells of interior face f for the face flux u.
+struct UpDown {
+  Index C, D;
+};
+template <class FC>
+KOKKOS_INLINE_FUNCTION UpDown upwind_cells(const FC& fc, const Real u, const Index f) {
+  return u >= 0 ? UpDown{fc(f, 0), fc(f, 1)} : UpDown{fc(f, 1), fc(f, 0)};
+}
+
 // Distance between the centroids of a face's cells a and b along its unit normal (> 0 on a
 // valid mesh; floored at 1e-300).
 template <class MV>

@@ -51,24 +51,30 @@ inline double stream_triad_bandwidth(std::size_t n, int reps = 5) {
   return 24.0 * static_cast<double>(n) / t;
 }
 
+// Installs (or, with nullptr, removes) the Kokkos Tools callbacks at the begin and end of every
+// parallel_for, parallel_reduce and parallel_scan.
+inline void set_kernel_callbacks(Kokkos_Profiling_beginFunction begin, Kokkos_Profiling_endFunction end) {
+  namespace kt = Kokkos::Tools::Experimental;
+  kt::set_begin_parallel_for_callback(begin);
+  kt::set_begin_parallel_reduce_callback(begin);
+  kt::set_begin_parallel_scan_callback(begin);
+  kt::set_end_parallel_for_callback(end);
+  kt::set_end_parallel_reduce_callback(end);
+  kt::set_end_parallel_scan_callback(end);
+}
+
 // Kernel launches (parallel_for / reduce / scan, Kokkos' own included) and deep copies counted
 // through the Kokkos Tools callbacks while one object is alive (one at a time).
 class LaunchCounter {
  public:
   LaunchCounter() {
     kernels_ = copies_ = 0;
-    namespace kt = Kokkos::Tools::Experimental;
-    kt::set_begin_parallel_for_callback(&on_kernel);
-    kt::set_begin_parallel_reduce_callback(&on_kernel);
-    kt::set_begin_parallel_scan_callback(&on_kernel);
-    kt::set_begin_deep_copy_callback(&on_copy);
+    set_kernel_callbacks(&on_kernel, nullptr);
+    Kokkos::Tools::Experimental::set_begin_deep_copy_callback(&on_copy);
   }
   ~LaunchCounter() {
-    namespace kt = Kokkos::Tools::Experimental;
-    kt::set_begin_parallel_for_callback(nullptr);
-    kt::set_begin_parallel_reduce_callback(nullptr);
-    kt::set_begin_parallel_scan_callback(nullptr);
-    kt::set_begin_deep_copy_callback(nullptr);
+    set_kernel_callbacks(nullptr, nullptr);
+    Kokkos::Tools::Experimental::set_begin_deep_copy_callback(nullptr);
   }
   LaunchCounter(const LaunchCounter&) = delete;
   LaunchCounter& operator=(const LaunchCounter&) = delete;
@@ -92,23 +98,9 @@ class KernelTimer {
     names().clear();
     start().clear();
     totals().clear();
-    namespace kt = Kokkos::Tools::Experimental;
-    kt::set_begin_parallel_for_callback(&on_begin);
-    kt::set_begin_parallel_reduce_callback(&on_begin);
-    kt::set_begin_parallel_scan_callback(&on_begin);
-    kt::set_end_parallel_for_callback(&on_end);
-    kt::set_end_parallel_reduce_callback(&on_end);
-    kt::set_end_parallel_scan_callback(&on_end);
+    set_kernel_callbacks(&on_begin, &on_end);
   }
-  ~KernelTimer() {
-    namespace kt = Kokkos::Tools::Experimental;
-    kt::set_begin_parallel_for_callback(nullptr);
-    kt::set_begin_parallel_reduce_callback(nullptr);
-    kt::set_begin_parallel_scan_callback(nullptr);
-    kt::set_end_parallel_for_callback(nullptr);
-    kt::set_end_parallel_reduce_callback(nullptr);
-    kt::set_end_parallel_scan_callback(nullptr);
-  }
+  ~KernelTimer() { set_kernel_callbacks(nullptr, nullptr); }
   KernelTimer(const KernelTimer&) = delete;
   KernelTimer& operator=(const KernelTimer&) = delete;
   // Seconds and launches per name, per call of the timed work (`calls` of them were made).

@@ -193,7 +193,7 @@ int main(int argc, char** argv) {
       orders.push_back({"random shuffle", shuffled(natural, 7)});
       orders.push_back({"shuffle + RCM", renumber_rcm(shuffled(natural, 7))});
     }
-    std::printf("%-22s %-26s %10s %9s %9s %8s %9s\n", "cell order", "kernel", "Mcell/s", "GB/s", "of STREAM", "B/upd",
+    std::printf("%-24s %-30s %10s %9s %9s %8s %9s\n", "cell order", "kernel", "Mcell/s", "GB/s", "of STREAM", "B/upd",
                 "launches");
     for (auto& o : orders) {
       const auto t0 = std::chrono::steady_clock::now();
@@ -203,11 +203,11 @@ int main(int argc, char** argv) {
       for (const Row& r : measure(m, nk, reps)) {
         // Mcell/s: cells (of nk classes each) advanced per second; B/upd: model bytes per
         // class-cell update; launches: kernels + deep copies per call.
-        std::printf("%-22s %-26s %10.2f %9.2f %9.3f %8.1f %5ld+%ld\n", o.name, r.what.c_str(), cells / r.s / 1e6,
+        std::printf("%-24s %-30s %10.2f %9.2f %9.3f %8.1f %5ld+%ld\n", o.name, r.what.c_str(), cells / r.s / 1e6,
                     r.bytes / r.s / 1e9, r.bytes / r.s / stream, r.bytes / (cells * nk), r.launches.first, r.launches.second);
         if (r.sweeps != 1) std::printf("  (packing limiter needed %d sweeps)\n", r.sweeps);
       }
-      std::printf("%-22s (mesh build %.2f s, %.0f device bytes/cell for the mesh)\n", o.name, build_s,
+      std::printf("%-24s (mesh build %.2f s, %.0f device bytes/cell for the mesh)\n", o.name, build_s,
                   static_cast<double>(m.device_bytes()) / m.n_owned);
     }
   }

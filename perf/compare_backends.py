@@ -12,7 +12,7 @@ DIR/perf/bench_transport and DIR/perf/bench_bin_step and reads their text output
 
   * transport: Mcell-upd/s, GB/s and the fraction of the STREAM triad bandwidth each run
     measures itself (so a ratio is always against its own machine's limit), per cell order and
-    kernel (flux+gather is the deterministic default, flux+atomic scatter the atomic variant),
+    kernel (the fused pass and the gather ceiling, flux+gather and flux+atomic scatter, the steps),
     and the mesh's device bytes per cell;
   * bin step: cells/s of one bin time step (bulk velocity + drift + transport) per mesh size.
 
@@ -43,8 +43,8 @@ def run(exe, threads, tiny):
     return p.stdout
 
 
-ROW = re.compile(r"^(?P<order>.{24}) (?P<kernel>flux\+gather|flux\+atomic scatter|step \S+)\s+"
-                 r"(?P<mcell>[\d.]+)\s+(?P<gbs>[\d.]+)\s+(?P<frac>[\d.]+)\s*$")
+ROW = re.compile(r"^(?P<order>.{24}) (?P<kernel>.{30}) +(?P<mcell>[\d.]+)\s+(?P<gbs>[\d.]+)\s+(?P<frac>[\d.]+)"
+                 r"\s+(?P<bupd>[\d.]+)\s+(?P<kernels>\d+)\+(?P<copies>\d+)\s*$")
 MEM = re.compile(r"^(?P<order>.{24}) \(mesh build [\d.]+ s, (?P<bytes>\d+) device bytes/cell")
 HEAD = re.compile(r"backend (?P<backend>\S+), (?P<threads>\d+) threads")
 STREAM = re.compile(r"STREAM triad \(same process\): (?P<gbs>[\d.]+) GB/s")
@@ -59,7 +59,7 @@ def parse_transport(text):
         elif m := STREAM.search(line):
             out["stream"] = float(m["gbs"])
         elif m := ROW.match(line):
-            out["rows"][(m["order"].strip(), m["kernel"])] = (float(m["mcell"]), float(m["gbs"]), float(m["frac"]))
+            out["rows"][(m["order"].strip(), m["kernel"].strip())] = (float(m["mcell"]), float(m["gbs"]), float(m["frac"]))
         elif m := MEM.match(line):
             out["mem"][m["order"].strip()] = int(m["bytes"])
     if not out["rows"]:
@@ -92,14 +92,14 @@ def main():
 
     print("\nTransport kernels: Mcell-upd/s | GB/s | fraction of the build's own STREAM")
     keys = list(results[0][1]["rows"].keys())
-    head = f"{'cell order':<24} {'kernel':<22}" + "".join(f" | {lab[:26]:>26}" for lab, _, _ in results)
+    head = f"{'cell order':<24} {'kernel':<30}" + "".join(f" | {lab[:26]:>26}" for lab, _, _ in results)
     print(head)
     for k in keys:
         cells = []
         for _, tr, _ in results:
             r = tr["rows"].get(k)
             cells.append(f"{r[0]:8.2f} {r[1]:7.2f} {r[2]:7.3f}" if r else f"{'-':>24}")
-        print(f"{k[0]:<24} {k[1]:<22}" + "".join(f" | {c:>26}" for c in cells))
+        print(f"{k[0]:<24} {k[1]:<30}" + "".join(f" | {c:>26}" for c in cells))
     print("\nMesh device memory (bytes/cell): " +
           ", ".join(f"{lab} {max(tr['mem'].values()) if tr['mem'] else '-'}" for lab, tr, _ in results))
 
