@@ -2,10 +2,11 @@
 // One SSP-RK stage of the fraction transport in a single pass over the cells, for the common case
 // in which the bound-preserving limiter (kernels/flux_limiter.hpp) has nothing to limit.
 //
-// Per owned cell c, over its faces in CSR order: the interior face fluxes are computed on the fly
-// by the face-flux functor (kernels/face_flux.hpp; each interior face is computed from both of its
-// cells, with the same arithmetic, so both see the same bits), the boundary ones read from F
-// (written by kernels::boundary_flux), and in the same loop the cell accumulates
+// Per owned cell c, over its faces in CSR order: the interior face fluxes come from a face-flux
+// functor (kernels/face_flux.hpp: upwind ones computed on the fly, each interior face from both of
+// its cells with the same arithmetic, so both see the same bits; MUSCL ones read from the face
+// array they were computed into, StoredFaceFlux), the boundary ones from F (written by
+// kernels::boundary_flux), and in the same loop the cell accumulates
 //  - the flux divergence of the gather (kernels::gather_update),
 //  - what each class sends out through bulk and exchange fluxes (kernels::positivity_factors),
 //  - what the bulk fluxes bring in and take out (the first sweep of kernels::packing_sweep).
@@ -17,8 +18,8 @@
 //
 // Memory traffic per stage (the byte model in perf/README.md): q_in and q_base read once, q_out
 // written once, U, face_cells, the CSR offsets and faces and the cell volumes read once (the
-// face signs come from face_cells); no face-sized class array is written or read except on the
-// boundary faces.
+// face signs come from face_cells); with upwind fluxes no face-sized class array is written or
+// read except on the boundary faces.
 #pragma once
 
 #include "kernels/face_flux.hpp"
