@@ -110,8 +110,8 @@ struct UpwindFaceFlux {
 };
 
 // Fluxes already in a face array (computed once per face by interior_flux_with): what the fused
-// stage reads when recomputing a face from both of its cells would cost more than the array's
-// traffic (MUSCL: two divisions per face and class).
+// stage reads where recomputing each face from both of its cells would cost more than the
+// array's traffic (MUSCL: two divisions per face and class).
 template <class M>
 struct StoredFaceFlux {
   Kokkos::View<const Real**, ClassLayout, M> F;
