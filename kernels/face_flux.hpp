@@ -230,16 +230,6 @@ CompositionFaceFlux<M> composition_face_flux(const MeshViewsIn<M>& m, const Cons
                                 static_cast<Index>(q.extent(1))};
 }
 
-template <class E>
-inline void interior_flux_composition(const E& exec, const MeshViewsIn<MemOf<E>>& m, const ConstScalarFieldIn<MemOf<E>>& U,
-                                      const ConstCellFieldIn<MemOf<E>>& q, const ConstCellFieldIn<MemOf<E>>& c,
-                                      const Kokkos::View<const Real** [3], ClassLayout, MemOf<E>>& grad, Limiter lim,
-                                      const ConstScalarFieldIn<MemOf<E>>& theta, Real share, Real phi_min,
-                                      const FaceFieldIn<MemOf<E>>& F) {
-  interior_flux_with(exec, GF_LABEL("face_flux_interior_composition"), m.n_interior_faces,
-                     composition_face_flux<MemOf<E>>(m, U, q, c, grad, lim, theta, share, phi_min), F);
-}
-
 // What a boundary patch does to the class fluxes (walls and symmetry planes: Zero).
 enum class BoundaryFlux : int { Zero = 0, Inflow = 1, Outflow = 2 };
 

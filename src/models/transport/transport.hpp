@@ -30,7 +30,7 @@ struct TransportOptions {
   Real phi_max = 0.64;    // random close packing of spheres (Scott & Kilgour 1969) [est for mixtures]
   int max_limiter_sweeps = 200;
   // What MUSCL reconstructs: each class's fraction (default), or only the composition, with the
-  // solids flux left upwind (kernels::interior_flux_composition): what a bulk-flow model whose
+  // solids flux left upwind (kernels::CompositionFaceFlux): what a bulk-flow model whose
   // budgets are made on the upwind phi needs (the bin). composition_share: the most of a class
   // a cell's advective outflow may take in one stage.
   bool composition = false;
