@@ -59,11 +59,10 @@ inline Index fused_stage_n(const E& exec, const MeshViewsIn<MemOf<E>>& m, const 
             flux.template run<NK>(f, RegisterSink{Fk});
           else
             for (Index k = 0; k < ncls; ++k) Fk[k] = F_boundary(f, k);
-          // face_ends(): the donor is the owner when U >= 0. A face with U = 0 has F = 0, so where
-          // its terms go changes no sum (all of them are sums of non-negative terms).
-          const Real uf = U(f);
-          const bool donor = (uf >= 0 ? fc(f, 0) : fc(f, 1)) == c;
-          const bool leaving = sj * uf > 0;  // positivity_factors' test (differs from donor only at U = 0)
+          // The packing sweep's donor/receiver split (face_ends). A face with U = 0 has F = 0, so
+          // where its terms go changes no sum (all of them are sums of non-negative terms).
+          const bool donor = face_ends(fc, U, f).donor == c;
+          const bool leaving = sj * U(f) > 0;  // positivity_factors' test (differs from donor only at U = 0)
           for (Index k = 0; k < ncls; ++k) div[k] += sj * (has_g ? Fk[k] + G(f, k) : Fk[k]);
           if (has_g)
             for (Index k = 0; k < ncls; ++k) out_ex[k] += math::max(sj * G(f, k), 0.0);
