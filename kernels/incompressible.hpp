@@ -327,27 +327,43 @@ inline void predicted_flux(const E& exec, const MeshViewsIn<MemOf<E>>& m, const 
                            const ConstIndexViewIn<MemOf<E>>& bkind, const ConstScalarFieldIn<MemOf<E>>& rho, const ConstScalarFieldIn<MemOf<E>>& ux,
                            const ConstScalarFieldIn<MemOf<E>>& uy, const ConstScalarFieldIn<MemOf<E>>& uz,
                            const ConstVecFieldIn<MemOf<E>>& G, const ConstScalarFieldIn<MemOf<E>>& acc, Real dt,
-                           const ScalarFieldIn<MemOf<E>>& phi) {
+                           const ConstScalarFieldIn<MemOf<E>>& beta, const ScalarFieldIn<MemOf<E>>& phi) {
+  const bool has_beta = beta.extent(0) > 0;
   Kokkos::parallel_for(
       GF_LABEL("incompressible::predicted_flux"), Kokkos::RangePolicy<E>(exec, 0, m.n_faces), KOKKOS_LAMBDA(Index f) {
         if (f >= m.n_interior_faces) {
           const Index c = m.face_cells(f, 0);
+          const Real tc = has_beta ? dt * beta(c) : dt;
           phi(f) = bkind(f - m.n_interior_faces) != 0
-                       ? ((ux(c) - dt * G(c, 0)) * m.face_normal(f, 0) + (uy(c) - dt * G(c, 1)) * m.face_normal(f, 1) +
-                          (uz(c) - dt * G(c, 2)) * m.face_normal(f, 2)) * m.face_area(f) + dt * acc(f)
+                       ? ((ux(c) - tc * G(c, 0)) * m.face_normal(f, 0) + (uy(c) - tc * G(c, 1)) * m.face_normal(f, 1) +
+                          (uz(c) - tc * G(c, 2)) * m.face_normal(f, 2)) * m.face_area(f) + tc * acc(f)
                        : Real(0);
           return;
         }
         const Index a = m.face_cells(f, 0), b = m.face_cells(f, 1);
         const Real ma = w(f) * rho(a), mb = (1 - w(f)) * rho(b);
         const Real wa = ma / (ma + mb), wb = mb / (ma + mb);
-        const Real u[3] = {wa * (ux(a) - dt * G(a, 0)) + wb * (ux(b) - dt * G(b, 0)),
-                           wa * (uy(a) - dt * G(a, 1)) + wb * (uy(b) - dt * G(b, 1)),
-                           wa * (uz(a) - dt * G(a, 2)) + wb * (uz(b) - dt * G(b, 2))};
+        const Real ta = has_beta ? dt * beta(a) : dt, tb = has_beta ? dt * beta(b) : dt;
+        const Real tf = has_beta ? dt * (w(f) * beta(a) + (1 - w(f)) * beta(b)) : dt;
+        const Real u[3] = {wa * (ux(a) - ta * G(a, 0)) + wb * (ux(b) - tb * G(b, 0)),
+                           wa * (uy(a) - ta * G(a, 1)) + wb * (uy(b) - tb * G(b, 1)),
+                           wa * (uz(a) - ta * G(a, 2)) + wb * (uz(b) - tb * G(b, 2))};
         Real un = 0;
         for (int d = 0; d < 3; ++d) un += u[d] * m.face_normal(f, d);
-        phi(f) = un * m.face_area(f) + dt * acc(f);
+        phi(f) = un * m.face_area(f) + tf * acc(f);
       });
+}
+
+// The momentum coupling's inertial share of each cell, beta = C (1/3) sum_d 1/a_d with C = rho V / dt
+// the capacity and a_d the diagonal of component d's assembled viscous system (C plus the
+// conductances): 1 where viscosity is negligible, C / a << 1 where it dominates.
+template <class E>
+inline void inertial_share(const E& exec, Index n, const ConstScalarFieldIn<MemOf<E>>& cap,
+                           const ConstScalarFieldIn<MemOf<E>>& inv0, const ConstScalarFieldIn<MemOf<E>>& inv1,
+                           const ConstScalarFieldIn<MemOf<E>>& inv2, const ScalarFieldIn<MemOf<E>>& beta) {
+  Kokkos::parallel_for(
+      GF_LABEL("incompressible::inertial_share"), Kokkos::RangePolicy<E>(exec, 0, n),
+      KOKKOS_LAMBDA(Index c) { beta(c) = cap(c) * (inv0(c) + inv1(c) + inv2(c)) / 3; });
 }
 
 // Net outflow of each cell, sum_f sign phi_f [m^3/s].

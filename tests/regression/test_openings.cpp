@@ -108,3 +108,38 @@ TEST(Openings, AnAxisymmetricSiloDischargeKeepsItsGranularVolumeBalanced) {
   // surface at the wall fell 4.4 mm by 0.14 s while the mean fell 0.5 mm.
   EXPECT_NEAR(s["probe_fill_height_m"].get<double>(), 0.15, 1e-3);
 }
+
+namespace {
+// The axisymmetric silo's heavy volume leaving per second between 0.1 s and 0.25 s (its wedge's).
+double silo_rate(const std::string& tag, const std::string& cells_r, const std::string& cells_z,
+                 const std::string& coupling) {
+  fs::path out;
+  const ProcessResult r = cli(tag, "silo_axisymmetric.yaml",
+                              {"mesh.nr=" + cells_r, "mesh.nz=" + cells_z, "time.end_s=0.25",
+                               "time.output_interval_s=0.05", "phases.heavy.mu_i.pressure_coupling=" + coupling},
+                              &out);
+  EXPECT_TRUE(r.ok()) << r.output;
+  const granflow_test::Csv m = granflow_test::read_csv(out / "monitors.csv");
+  return (granflow_test::value_at_time(m, "heavy_volume_m3", 0.1) - granflow_test::value_at_time(m, "heavy_volume_m3", 0.25)) /
+         0.15;
+}
+}  // namespace
+
+TEST(Openings, TheSilosDischargeIsNotTheRhieChowTermsOnceTheOrificeIsResolved) {
+  // mu_i.pressure_coupling: the face flux's pressure-smoothing coefficient dt (time_step) or
+  // rho V / a_P, the predictor's own (momentum; dt times the inertial share beta <= 1). Where the
+  // viscosity is large the former is far larger than the momentum equation's response to pressure.
+  // 3 cells across the orifice's radius (cases/silo_axisymmetric.yaml's 20 x 80): both couplings
+  // give the same rate (measured -2.4 %: 6.606e-7 against 6.772e-7 m^3/s in the wedge).
+  const double q_t = silo_rate("rc_time_step", "20", "80", "time_step");
+  const double q_m = silo_rate("rc_momentum", "20", "80", "momentum");
+  EXPECT_GT(q_t, 0.0);
+  EXPECT_NEAR(q_m / q_t, 1.0, 0.05) << q_m << " " << q_t;
+  // 1.5 cells across it (10 x 40): the cells over the orifice hold with the momentum coupling (they
+  // only creep: measured 4.0e-9 m^3/s), so what the time-step coupling lets out there (1.46e-7) is
+  // the smoothing term's, not the rheology's.
+  const double c_t = silo_rate("rc_coarse_time_step", "10", "40", "time_step");
+  const double c_m = silo_rate("rc_coarse_momentum", "10", "40", "momentum");
+  EXPECT_GT(c_t, 0.0);
+  EXPECT_LT(c_m, 0.1 * c_t) << c_m << " " << c_t;
+}

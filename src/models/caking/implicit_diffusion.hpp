@@ -77,6 +77,8 @@ class ImplicitDiffusion {
   Index rows() const { return n_cells_; }
   Index nnz() const { return static_cast<Index>(entries_.extent(0)); }
   const ScalarField& face_conductance() const { return cond_; }
+  // 1 / (capacity_i + sum a_f + sum b_f) per row, as the last solve assembled it.
+  const ScalarField& inverse_diagonal() const { return inv_diag_; }
 
  private:
   // " in cell i at (x, y, z) m" for the first non-finite entry of v, or "" when there is none.

@@ -40,6 +40,7 @@ MuIRheology read_mu_i(const CaseNode& c, double rho_solver, const MuIDefaults& d
   r.picard_tolerance = c.number("picard_tolerance", 1e-6, Range{0.0, 0.1, true, false});
   r.anderson_depth = static_cast<int>(c.integer("picard_anderson_depth", 5, 0, 20));
   r.inner_tolerance = c.number("picard_inner_tolerance", 1e-3, Range{0.0, 0.1, false, false});
+  r.momentum_coupling = c.choice("pressure_coupling", "time_step", {"time_step", "momentum"}) == "momentum";
   return r;
 }
 
@@ -85,6 +86,7 @@ IncompressibleFlow::IncompressibleFlow(const Mesh& mesh, IncompressibleOptions o
       }
     if (opt_.mu_i.picard_max_iterations > 0 && opt_.mu_i.anderson_depth > 0)
       anderson_ = AndersonMixer(n, opt_.mu_i.anderson_depth);
+    if (opt_.mu_i.momentum_coupling) beta_ = filled(GF_LABEL("inertial_share"), n, 1.0);
   }
   if (opt_.pressure_reference_patch >= static_cast<int>(mesh.patches.size()))
     throw Error("IncompressibleFlow: the pressure reference patch does not exist");
@@ -601,7 +603,13 @@ FlowStepStats IncompressibleFlow::step_on(const Exec& exec, Real dt) {
   // 2. The Rhie-Chow flux of u*, 3. the pressure increment (closed walls: the right-hand side
   // is made to sum to zero, the singular system's condition, and dp is taken to mean zero; with
   // an opening the system is regular and neither is done).
-  kernels::predicted_flux(exec, m, w_, bkind_, rho, u_[0], u_[1], u_[2], accel_, acc_, dt, phi_);
+  // mu(I) with the momentum coupling: the Rhie-Chow coefficient beta dt = rho V / a_P of the
+  // predictor's last assembled diagonals (the projection keeps dt: beta <= 1, so the pressure's
+  // checkerboard mode still decays, by 1 - beta per step).
+  if (beta_.extent(0) > 0)
+    kernels::inertial_share(exec, n, cap_, visc_[0].inverse_diagonal(), visc_[1].inverse_diagonal(),
+                            visc_[2].inverse_diagonal(), beta_);
+  kernels::predicted_flux(exec, m, w_, bkind_, rho, u_[0], u_[1], u_[2], accel_, acc_, dt, beta_, phi_);
   pressure_rhs(exec, phi_, dt);
   Kokkos::deep_copy(exec, dp_, 0.0);
   const caking::SolveStats sp = pres_.solve(exec, zero_, rhs_, dp_);

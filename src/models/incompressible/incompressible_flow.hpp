@@ -87,6 +87,10 @@ struct MuIRheology {
   // The velocity solves within those iterations reduce their residual (of the iterate before) by
   // this much, not by the solver's tolerance.
   Real inner_tolerance = 1e-3;
+  // The pressure-velocity coupling's coefficient: false, dt / rho (the projection's); true,
+  // V / a_P, a_P the predictor's diagonal (rho V / dt plus the viscous conductances), as SIMPLE's
+  // and PISO's momentum interpolation.
+  bool momentum_coupling = false;
 };
 
 struct IncompressibleOptions {
@@ -236,6 +240,7 @@ class IncompressibleFlow {
   Real delta_n_ = 0;  // |grad alpha| below which the interface normal is taken as zero [1/m]
   std::array<caking::ImplicitDiffusion, 3> visc_;
   caking::ImplicitDiffusion pres_;
+  ScalarField beta_;  // mu(I) with the momentum coupling only: the cells' inertial share
   Real wall_rate_ = 0;  // max wall speed x face area / cell volume [1/s]
   Real wall_speed_ = 0;
   Real proposed_dt_ = 0;
