@@ -19,7 +19,11 @@ mesh:
   height_m: 0.77
   orifice_diameter_m: 0.075
   wedge_angle_deg: 5.0
-  # The kinematic case's 22 x 60 cells (12.5 mm x 12.8 mm; 3 across the orifice's radius).
+  # The kinematic case's 22 x 60 cells (12.5 mm x 12.8 mm; 3 across the orifice's radius). Too few
+  # for the orifice: the rate here is set by the flux's Rhie-Chow term (with
+  # bulk_flow.mu_i.pressure_coupling=momentum the bin only creeps). --set mesh.nr=40 mesh.nz=80
+  # mesh.nr_orifice=12 mesh.radial_grading=5 mesh.vertical_grading=8 resolves it: 2.07e-3 m^3/s
+  # with the momentum coupling, not yet converged in mesh or step (cases/README.md).
   nr: 22
   nz: 60
 fill:
