@@ -312,6 +312,25 @@ inline void add_viscous_transpose(const E& exec, const MeshViewsIn<MemOf<E>>& m,
       });
 }
 
+// rhs += factor sum_f cond_f (u_N - u_P) over each cell's interior faces: the interior part of
+// a diffusion operator of conductances cond applied to u (the explicit half of the transpose
+// term's stabilisation, factor = -theta / (1 + theta) with cond already scaled by 1 + theta).
+template <class E>
+inline void add_interior_diffusion(const E& exec, const MeshViewsIn<MemOf<E>>& m, const ConstScalarFieldIn<MemOf<E>>& cond,
+                                   Real factor, const ConstScalarFieldIn<MemOf<E>>& u, const ScalarFieldIn<MemOf<E>>& rhs) {
+  Kokkos::parallel_for(
+      GF_LABEL("incompressible::interior_diffusion"), Kokkos::RangePolicy<E>(exec, 0, m.n_owned), KOKKOS_LAMBDA(Index c) {
+        Real s = 0;
+        for (Index j = m.cell_face_offsets(c); j < m.cell_face_offsets(c + 1); ++j) {
+          const Index f = m.cell_faces(j);
+          if (f >= m.n_interior_faces) continue;
+          const Index o = m.face_cells(f, 0) == c ? m.face_cells(f, 1) : m.face_cells(f, 0);
+          s += cond(f) * (u(o) - u(c));
+        }
+        rhs(c) += factor * s;
+      });
+}
+
 // The Rhie-Chow face flux of the predicted velocity: the interpolated velocity with the cells'
 // reconstructed acceleration taken out and the face's own put in,
 //   A n . (u* - dt G)_f + dt acc_f,

@@ -184,3 +184,18 @@ TEST(WallFriction, AboveTheStressRatioTheBedSticksAsNoSlipWould) {
   EXPECT_LT(max_diff(a, m), 1e-9);
   EXPECT_GT(a.summary["wall_slip_speed_max_m_s"].get<double>(), 0.4);
 }
+
+TEST(MuIRheology, TheTransposeStabilisationLeavesTheSteadyProfile) {
+  // mu_i.transpose_stabilisation theta: the interior viscous conductances (1 + theta) times
+  // eta's, theta times eta's operator on u^n taken back explicitly. At a steady state u* = u^n
+  // and the two cancel, so the profile is theta = 0's to the steady tolerance; a stabilisation
+  // whose explicit part did not match its implicit one (the walls' conductances scaled too, say)
+  // would change the wall's shear and the whole profile.
+  const Profile base = run_plane("theta0", 25.0, {});
+  const Profile one = run_plane("theta1", 25.0, {"fluid.mu_i.transpose_stabilisation=1"});
+  for (const Profile* p : {&base, &one}) EXPECT_TRUE(p->summary["steady"].get<bool>()) << p->summary.dump();
+  ASSERT_EQ(one.u.size(), base.u.size());
+  // Measured 3.8e-7 of the surface speed. (theta = 3 is not steady by the case's end: the damping
+  // slows the approach.)
+  EXPECT_LT(max_diff(base, one), 1e-5);
+}

@@ -81,6 +81,14 @@ void ImplicitDiffusion::set_diffusivity_linear(const Exec& exec, const ConstScal
 }
 
 template <class Exec>
+void ImplicitDiffusion::scale_interior_conductance(const Exec& exec, Real factor) {
+  const auto cond = cond_;
+  Kokkos::parallel_for(
+      GF_LABEL("diffusion::scale_interior_conductance"), Kokkos::RangePolicy<Exec>(exec, 0, n_interior_),
+      KOKKOS_LAMBDA(Index f) { cond(f) *= factor; });
+}
+
+template <class Exec>
 void ImplicitDiffusion::set_zero_flux(const Exec& exec, const Patch& p) {
   kernels::boundary_zero_flux(exec, p.face_begin, p.face_end, bc_coef_, bc_value_);
 }
@@ -212,6 +220,7 @@ Real ImplicitDiffusion::boundary_inflow(const Exec& exec, const ConstScalarField
 #define GF_DIFFUSION_INSTANTIATE(E)                                                                                 \
   template void ImplicitDiffusion::set_diffusivity<E>(const E&, const ConstScalarField&);                          \
   template void ImplicitDiffusion::set_diffusivity_linear<E>(const E&, const ConstScalarField&);                   \
+  template void ImplicitDiffusion::scale_interior_conductance<E>(const E&, Real);                                  \
   template void ImplicitDiffusion::set_zero_flux<E>(const E&, const Patch&);                                       \
   template void ImplicitDiffusion::set_fixed_value<E>(const E&, const Patch&, Real);                               \
   template void ImplicitDiffusion::set_film<E>(const E&, const Patch&, Real, Real);                                \

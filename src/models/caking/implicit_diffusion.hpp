@@ -36,6 +36,10 @@ class ImplicitDiffusion {
   // The same with G interpolated linearly to interior faces (kernels::face_conductance_linear).
   template <class Exec>
   void set_diffusivity_linear(const Exec& exec, const ConstScalarField& gamma);
+  // Multiplies the interior faces' conductances by `factor` (the boundary faces' half-cell terms,
+  // which the boundary conditions use, stay).
+  template <class Exec>
+  void scale_interior_conductance(const Exec& exec, Real factor);
   // Boundary conditions on one patch (call after set_diffusivity: they use the half-cell terms).
   void set_zero_flux(const Patch& p) { set_zero_flux(ExecSpace(), p); }
   void set_fixed_value(const Patch& p, Real value) { set_fixed_value(ExecSpace(), p, value); }

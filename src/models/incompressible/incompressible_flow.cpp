@@ -41,6 +41,7 @@ MuIRheology read_mu_i(const CaseNode& c, double rho_solver, const MuIDefaults& d
   r.anderson_depth = static_cast<int>(c.integer("picard_anderson_depth", 5, 0, 20));
   r.inner_tolerance = c.number("picard_inner_tolerance", 1e-3, Range{0.0, 0.1, false, false});
   r.momentum_coupling = c.choice("pressure_coupling", "time_step", {"time_step", "momentum"}) == "momentum";
+  r.transpose_stabilisation = c.number("transpose_stabilisation", 0.0, Range{0.0, 10.0, false, false});
   return r;
 }
 
@@ -247,6 +248,7 @@ void IncompressibleFlow::apply_velocity_conditions(const Exec& exec) {
       visc_[d].set_diffusivity_linear(exec, visc);
     else
       visc_[d].set_diffusivity(exec, visc);
+    if (stabilised()) visc_[d].scale_interior_conductance(exec, 1 + opt_.mu_i.transpose_stabilisation);
   }
   // Friction walls: the sticking share s from the velocity, the pressure and the conductances
   // (the same for every component).
@@ -396,6 +398,15 @@ template <class Exec>
 void IncompressibleFlow::slip_values(const Exec& exec) {
   if (slip_faces_.extent(0) == 0) return;
   kernels::slip_face_values(exec, mv_, slip_faces_, couple_, u_[0], u_[1], u_[2], ub_[0], ub_[1], ub_[2]);
+}
+
+template <class Exec>
+const ScalarField& IncompressibleFlow::stabilise(const Exec& exec, int d, const ScalarField& rhs) {
+  if (!stabilised()) return rhs;
+  const Real theta = opt_.mu_i.transpose_stabilisation;
+  if (&rhs != &rhs_) Kokkos::deep_copy(exec, rhs_, rhs);
+  kernels::add_interior_diffusion(exec, mv_, visc_[d].face_conductance(), -theta / (1 + theta), u_old_[d], rhs_);
+  return rhs_;
 }
 
 template <class Exec>
@@ -552,7 +563,7 @@ FlowStepStats IncompressibleFlow::step_on(const Exec& exec, Real dt) {
     if (opt_.convection == kernels::Convection::Tvd) kernels::cell_gradient(exec, m, w_, bkind_, u_[d], ub_[d], gradu_);
     kernels::momentum_rhs(exec, m, w_, bkind_, phi_, u_[d], ub_[d], gradu_, opt_.convection, rho, accel_, d, dt, rhs);
     if (transpose) kernels::add_viscous_transpose(exec, m, w_, visc, grad3_[0], grad3_[1], grad3_[2], d, rhs);
-    const caking::SolveStats s = visc_[d].solve(exec, cap_, with_slip_coupling(exec, d, rhs), u_[d]);
+    const caking::SolveStats s = visc_[d].solve(exec, cap_, with_slip_coupling(exec, d, stabilise(exec, d, rhs)), u_[d]);
     st.cg_momentum = std::max(st.cg_momentum, s.iterations);
     st.cg_momentum_total += s.iterations;
   }
@@ -575,7 +586,8 @@ FlowStepStats IncompressibleFlow::step_on(const Exec& exec, Real dt) {
       for (int d = 0; d < 3; ++d) Kokkos::deep_copy(exec, prev_[d], u_[d]);
       for (int d = 0; d < 3; ++d) {
         const caking::SolveStats s =
-            visc_[d].solve(exec, cap_, with_slip_coupling(exec, d, rhs3_[d]), u_[d], opt_.mu_i.inner_tolerance);
+            visc_[d].solve(exec, cap_, with_slip_coupling(exec, d, stabilise(exec, d, rhs3_[d])), u_[d],
+                           opt_.mu_i.inner_tolerance);
         st.cg_momentum_total += s.iterations;
         const auto u = u_[d], q = prev_[d];
         Real c = 0, z = 0;

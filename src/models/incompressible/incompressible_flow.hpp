@@ -91,6 +91,10 @@ struct MuIRheology {
   // V / a_P, a_P the predictor's diagonal (rho V / dt plus the viscous conductances), as SIMPLE's
   // and PISO's momentum interpolation.
   bool momentum_coupling = false;
+  // The transpose part of the stress, explicit in u^n, stabilised by theta: the interior faces'
+  // viscous conductances are (1 + theta) times eta's and theta times eta's operator on u^n is
+  // taken back explicitly, so a steady state is unchanged (0: none).
+  Real transpose_stabilisation = 0;
 };
 
 struct IncompressibleOptions {
@@ -204,6 +208,11 @@ class IncompressibleFlow {
   // other components where a slip face is not normal to an axis (rhs_slip_ then).
   template <class Exec>
   const ScalarField& with_slip_coupling(const Exec& exec, int d, const ScalarField& rhs);
+  // mu(I) with transpose_stabilisation > 0: rhs plus the explicit -theta L_eta u^n of component d
+  // (in rhs_), else rhs itself.
+  bool stabilised() const { return opt_.mu_i.on && opt_.mu_i.transpose_stabilisation > 0; }
+  template <class Exec>
+  const ScalarField& stabilise(const Exec& exec, int d, const ScalarField& rhs);
 
   const Mesh& mesh_;
   MeshViews mv_;
