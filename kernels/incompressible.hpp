@@ -334,6 +334,7 @@ inline void add_interior_diffusion(const E& exec, const MeshViewsIn<MemOf<E>>& m
 // The Rhie-Chow face flux of the predicted velocity: the interpolated velocity with the cells'
 // reconstructed acceleration taken out and the face's own put in,
 //   A n . (u* - dt G)_f + dt acc_f,
+// (with beta given, dt beta instead of dt: the momentum coupling's rho V / a_P per cell, linear at the face),
 // zero on closed boundary faces, the cell's own on invariant ones and openings. The interpolation is mass-weighted, weights
 // w rho_P and (1 - w) rho_N (the linear one for one density): at an interface the heavy side's
 // velocity sets the face's. With the linear weights the light cell's velocity, which the
