@@ -21,9 +21,10 @@ mesh:
   wedge_angle_deg: 5.0
   # The kinematic case's 22 x 60 cells (12.5 mm x 12.8 mm; 3 across the orifice's radius). Too few
   # for the orifice: the rate here is set by the flux's Rhie-Chow term (with
-  # bulk_flow.mu_i.pressure_coupling=momentum the bin only creeps). --set mesh.nr=40 mesh.nz=80
-  # mesh.nr_orifice=12 mesh.radial_grading=5 mesh.vertical_grading=8 resolves it better; neither
-  # mesh is converged, and the outflow oscillates with the stress's explicit transpose part unless
+  # bulk_flow.mu_i.pressure_coupling=momentum the bin only creeps). --set mesh.nr=40
+  # --set mesh.nz=80 --set mesh.nr_orifice=12 --set mesh.radial_grading=5
+  # --set mesh.vertical_grading=8 resolves it better; neither mesh is converged, and the outflow
+  # oscillates with the stress's explicit transpose part unless
   # bulk_flow.mu_i.transpose_stabilisation=1 (then it only creeps on this mesh: cases/README.md).
   nr: 22
   nz: 60
