@@ -312,12 +312,14 @@ inline void add_viscous_transpose(const E& exec, const MeshViewsIn<MemOf<E>>& m,
       });
 }
 
-// rhs += factor sum_f cond_f (u_N - u_P) over each cell's interior faces: the interior part of
-// a diffusion operator of conductances cond applied to u (the explicit half of the transpose
+// out = in + factor sum_f cond_f (u_N - u_P) over each cell's interior faces: the interior part
+// of a diffusion operator of conductances cond applied to u (the explicit half of the transpose
 // term's stabilisation, factor = -theta / (1 + theta) with cond already scaled by 1 + theta).
+// in and out may be the same field.
 template <class E>
 inline void add_interior_diffusion(const E& exec, const MeshViewsIn<MemOf<E>>& m, const ConstScalarFieldIn<MemOf<E>>& cond,
-                                   Real factor, const ConstScalarFieldIn<MemOf<E>>& u, const ScalarFieldIn<MemOf<E>>& rhs) {
+                                   Real factor, const ConstScalarFieldIn<MemOf<E>>& u,
+                                   const ConstScalarFieldIn<MemOf<E>>& in, const ScalarFieldIn<MemOf<E>>& out) {
   Kokkos::parallel_for(
       GF_LABEL("incompressible::interior_diffusion"), Kokkos::RangePolicy<E>(exec, 0, m.n_owned), KOKKOS_LAMBDA(Index c) {
         Real s = 0;
@@ -327,7 +329,7 @@ inline void add_interior_diffusion(const E& exec, const MeshViewsIn<MemOf<E>>& m
           const Index o = m.face_cells(f, 0) == c ? m.face_cells(f, 1) : m.face_cells(f, 0);
           s += cond(f) * (u(o) - u(c));
         }
-        rhs(c) += factor * s;
+        out(c) = in(c) + factor * s;
       });
 }
 

@@ -404,8 +404,7 @@ template <class Exec>
 const ScalarField& IncompressibleFlow::stabilise(const Exec& exec, int d, const ScalarField& rhs) {
   if (!stabilised()) return rhs;
   const Real theta = opt_.mu_i.transpose_stabilisation;
-  if (&rhs != &rhs_) Kokkos::deep_copy(exec, rhs_, rhs);
-  kernels::add_interior_diffusion(exec, mv_, visc_[d].face_conductance(), -theta / (1 + theta), u_old_[d], rhs_);
+  kernels::add_interior_diffusion(exec, mv_, visc_[d].face_conductance(), -theta / (1 + theta), u_old_[d], rhs, rhs_);
   return rhs_;
 }
 
