@@ -143,3 +143,46 @@ TEST(Openings, TheSilosDischargeIsNotTheRhieChowTermsOnceTheOrificeIsResolved) {
   EXPECT_GT(c_t, 0.0);
   EXPECT_LT(c_m, 0.1 * c_t) << c_m << " " << c_t;
 }
+
+namespace {
+// The axisymmetric silo of glass beads on one family of graded meshes: 3 x refinement cells across
+// the orifice's radius, uniform there, graded outside it (10 x refinement radial cells, the last 4
+// times the first) and up the silo (30 x refinement, the top cell 8 times the bottom one), so that
+// every refinement halves every cell. The consistent scheme (pressure_coupling: momentum,
+// transpose_stabilisation: 1). The whole silo's discharge rate over 0.2-0.4 s [m^3/s] (72.09 times
+// the wedge's).
+double graded_silo_rate(int refinement) {
+  fs::path out;
+  const std::string r = std::to_string(refinement);
+  const ProcessResult res =
+      cli("graded" + r, "silo_axisymmetric.yaml",
+          {"mesh.nr=10", "mesh.nr_orifice=3", "mesh.radial_grading=4", "mesh.nz=30", "mesh.vertical_grading=8",
+           "mesh.refinement=" + r, "phases.heavy.mu_i.pressure_coupling=momentum",
+           "phases.heavy.mu_i.transpose_stabilisation=1", "time.end_s=0.4", "time.output_interval_s=0.05"},
+          &out);
+  EXPECT_TRUE(res.ok()) << res.output;
+  const granflow_test::Csv m = granflow_test::read_csv(out / "monitors.csv");
+  const double wedge = 2 * 3.14159265358979323846 / std::sin(5.0 * 3.14159265358979323846 / 180.0);
+  return wedge *
+         (granflow_test::value_at_time(m, "heavy_volume_m3", 0.2) - granflow_test::value_at_time(m, "heavy_volume_m3", 0.4)) /
+         0.2;
+}
+}  // namespace
+
+TEST(Openings, TheGlassBeadSilosDischargeRateConvergesUnderMeshRefinement) {
+  // 3, 6 and 12 cells across the orifice's radius (300, 1200 and 4800 cells). Measured (cases/
+  // README.md): 4.936e-5, 5.591e-5 and 5.954e-5 m^3/s, differences 6.55e-6 and 3.63e-6, a ratio of
+  // 0.55 (first order: 0.5); 24 cells continue the sequence (the note). A rate that does not
+  // converge (the paper bin's on its coarse meshes) has a ratio near or above 1; 0.7 leaves room for
+  // the windows' few per mille of fluctuation.
+  const double w1 = graded_silo_rate(1), w2 = graded_silo_rate(2), w4 = graded_silo_rate(4);
+  EXPECT_GT(w2, w1) << w1 << " " << w2 << " " << w4;
+  EXPECT_GT(w4, w2) << w1 << " " << w2 << " " << w4;
+  EXPECT_LT(w4 - w2, 0.7 * (w2 - w1)) << w1 << " " << w2 << " " << w4;
+  // Beverloo's C of the finest rate, W = C sqrt(g) (D - k d)^{5/2} with k = 1.5 (D = 15 mm, d =
+  // 0.5 mm): 0.78 measured; the continuum's rate lies above the experiments' C = 0.58 (cases/
+  // README.md), and the bound only catches a silo that stopped or ran away.
+  const double c = w4 / (std::sqrt(9.81) * std::pow(0.015 - 1.5 * 0.5e-3, 2.5));
+  EXPECT_GT(c, 0.5) << c;
+  EXPECT_LT(c, 1.2) << c;
+}
