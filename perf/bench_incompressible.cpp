@@ -13,8 +13,10 @@
 // rheology with its viscosity iterated in the step) collapsing under air in a box (two phases,
 // volume of fluid), at 32², 64² and 128² after 40 steps of the collapse: the same figures plus the
 // Picard iterations per step (each one three velocity solves) and the steps whose iterations ran
-// out, each size twice: plain Picard with full inner solves (`plain`, the iterations before
-// 2026-12-22's third session) and the default Anderson-accelerated, inexact iterations (`anderson`).
+// out, each size three times: plain Picard with full inner solves (`plain`, the iterations before
+// 2026-12-22's third session), the default Anderson-accelerated, inexact iterations (`anderson`),
+// and those with the consistent scheme (`consistent`: mu_i.pressure_coupling momentum and
+// transpose_stabilisation 1, cases/README.md's silo convergence study).
 #include <chrono>
 #include <cstdio>
 #include <cstring>
@@ -72,7 +74,10 @@ void bench(Index n, int warm, int steps, double triad) {
 }
 
 // The collapse of a granular column (a quarter of the box wide, half of it high) under air.
-void bench_mu_i(Index n, int warm, int steps, double triad, bool plain) {
+enum class MuIVariant { Plain, Anderson, Consistent };
+
+void bench_mu_i(Index n, int warm, int steps, double triad, MuIVariant variant) {
+  const bool plain = variant == MuIVariant::Plain;
   BoxSpec b;
   b.n = {n, n, 1};
   const double L = 0.2;  // [m]
@@ -102,6 +107,10 @@ void bench_mu_i(Index n, int warm, int steps, double triad, bool plain) {
     o.mu_i.anderson_depth = 0;
     o.mu_i.inner_tolerance = 0;
   }
+  if (variant == MuIVariant::Consistent) {
+    o.mu_i.momentum_coupling = true;
+    o.mu_i.transpose_stabilisation = 1;
+  }
   if (g_team) o.serial_below_cells = 0;
   IncompressibleFlow flow(m, o, patches);
   {
@@ -126,9 +135,9 @@ void bench_mu_i(Index n, int warm, int steps, double triad, bool plain) {
   const double nnz_row = static_cast<double>(flow.pressure_nnz()) / flow.pressure_rows();
   const double bytes_iter = 4 + nnz_row * 12 + 8 + 8 + 16 + 48 + 8 + 24 + 16 + 24;
   const double gbs = bytes_iter * static_cast<double>(it_p + it_m) / steps * m.n_owned / t / 1e9;
-  std::printf("mu(I) %-8s %4d^2 %8d cells %-6s  %8.2f ms/step  %7.3f Mcell-steps/s  CG/step: pressure %6.1f, velocity %7.1f  "
+  std::printf("mu(I) %-10s %4d^2 %8d cells %-6s  %8.2f ms/step  %7.3f Mcell-steps/s  CG/step: pressure %6.1f, velocity %7.1f  "
               "Picard/step %5.1f (ran out in %ld of %d)  CG bytes %6.2f GB/s = %.2f of STREAM\n",
-              plain ? "plain" : "anderson", n, m.n_owned, flow.on_small_space() ? "small" : "team", 1e3 * t, m.n_owned / t / 1e6,
+              plain ? "plain" : (variant == MuIVariant::Anderson ? "anderson" : "consistent"), n, m.n_owned, flow.on_small_space() ? "small" : "team", 1e3 * t, m.n_owned / t / 1e6,
               static_cast<double>(it_p) / steps, static_cast<double>(it_m) / steps, static_cast<double>(picard) / steps,
               unconverged, steps, gbs, gbs * 1e9 / triad);
 }
@@ -147,10 +156,12 @@ int main(int argc, char** argv) {
     if (tiny) {
       bench(8, 5, 3, triad);
       bench(16, 5, 3, triad);
-      bench_mu_i(8, 3, 2, triad, false);
+      bench_mu_i(8, 3, 2, triad, MuIVariant::Anderson);
+      bench_mu_i(8, 3, 2, triad, MuIVariant::Consistent);
     } else if (mu_i) {
       for (Index n : {32, 64, 128})
-        for (const bool plain : {true, false}) bench_mu_i(n, 40, 10, triad, plain);
+        for (const MuIVariant v : {MuIVariant::Plain, MuIVariant::Anderson, MuIVariant::Consistent})
+          bench_mu_i(n, 40, 10, triad, v);
     } else {
       for (Index n : {32, 64, 128}) bench(n, 200, 20, triad);
     }
