@@ -159,6 +159,7 @@ void BinDischargeScene::write_fields_impl(FieldWriter& fw, const CellField& q, c
   }
   fields.push_back(to_host("gamma_dot", flow.shear_rate(), m.n_owned));
   fields.push_back(to_host("surface_height", flow.column_surface(), m.n_owned));
+  if (const ScalarField* p = flow.pressure()) fields.push_back(to_host("p_Pa", *p, m.n_owned));
   auto st = Kokkos::create_mirror_view_and_copy(HostMemSpace(), flow.state());
   HostField fl{"flowing", std::vector<double>(m.n_owned)}, sc{"flow_state", std::vector<double>(m.n_owned)};
   HostField cr{"cell_r", std::vector<double>(m.n_owned)}, cz{"cell_z", std::vector<double>(m.n_owned)};

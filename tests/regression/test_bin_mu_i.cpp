@@ -9,7 +9,9 @@
 //     (cases/silo_axisymmetric.yaml with the paper bin's geometry, mesh and rheology), whose
 //     granular phase is carried by its own volume-of-fluid transport instead.
 #include <gtest/gtest.h>
+#include <hdf5.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <nlohmann/json.hpp>
@@ -42,6 +44,24 @@ double rate(const fs::path& out, const std::string& column, double unit, double 
   return sign * (v1 - v0) / unit / (t1 - t0) / sector;
 }
 
+// A field of a field file (fields/<name>, doubles); empty if it is not there.
+std::vector<double> field(const fs::path& file, const std::string& name) {
+  std::vector<double> v;
+  H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+  const hid_t f = H5Fopen(file.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  if (f < 0) return v;
+  const hid_t d = H5Dopen2(f, ("fields/" + name).c_str(), H5P_DEFAULT);
+  if (d >= 0) {
+    const hid_t sp = H5Dget_space(d);
+    v.resize(static_cast<std::size_t>(H5Sget_simple_extent_npoints(sp)));
+    if (H5Dread(d, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data()) < 0) v.clear();
+    H5Sclose(sp);
+    H5Dclose(d);
+  }
+  H5Fclose(f);
+  return v;
+}
+
 }  // namespace
 
 TEST(BinMuI, TheClassesAreTheGranularPhaseAndBalance) {
@@ -62,6 +82,26 @@ TEST(BinMuI, TheClassesAreTheGranularPhaseAndBalance) {
   // The first 5 % out is the axis's fill, 62 % fines (the fill's mean is 60 %).
   EXPECT_NEAR(s["early_stage_outlet_mass_fraction_by_class"]["fine"].get<double>(), 0.62, 0.01) << s.dump();
   EXPECT_GT(s["outlet_rate_full_bin_m3_s"].get<double>(), 0.0);
+  // The field files carry the flow's pressure (p_Pa). At t = 0 it is the start's: the projection of
+  // gravity with the orifice and the open top at p = 0, which in the upper half of the full bin
+  // is a rigid column's accelerating downwards, p = rho_bulk (g - a)(H - z) with alpha = 1, so
+  // p / (rho_bulk g (H - z)) is the same there in every cell (measured 0.690-0.692: a = 0.31 g).
+  const fs::path f0 = out / "fields_000000.h5";
+  const std::vector<double> p = field(f0, "p_Pa"), z = field(f0, "cell_z"), phi = field(f0, "phi");
+  ASSERT_FALSE(p.empty());
+  ASSERT_EQ(p.size(), z.size());
+  double lo = 1e300, hi = -1e300;
+  for (std::size_t c = 0; c < p.size(); ++c) {
+    EXPECT_TRUE(std::isfinite(p[c])) << c;
+    if (z[c] < 0.5 * 0.77) continue;
+    EXPECT_NEAR(phi[c], 0.64, 1e-3) << c;  // the fill is packed
+    const double ratio = p[c] / (1000.0 * 9.81 * (0.77 - z[c]));
+    lo = std::min(lo, ratio);
+    hi = std::max(hi, ratio);
+  }
+  EXPECT_GT(lo, 0.5) << lo << " " << hi;
+  EXPECT_LT(hi, 1.0) << lo << " " << hi;
+  EXPECT_LT(hi - lo, 0.01) << lo << " " << hi;
 }
 
 TEST(BinMuI, DischargesAtTheRateOfTheIncompressibleSolversSilo) {

@@ -24,8 +24,8 @@ struct FlowStats {
 // Per step the scene calls update(q) (the fractions' ghosts current), takes its CFL step from
 // bulk_rate(), calls build_step_flux(dt, share) and advects the classes with transport_flux();
 // the segregation reads shear_rate(); the field files show phi(), cell_velocity(), shear_rate(),
-// column_surface() and state(); visit() carries the model's memory of the last step through a
-// checkpoint.
+// column_surface(), state() and, where the model has one, pressure(); visit() carries the model's
+// memory of the last step through a checkpoint.
 class BulkFlowModel {
  public:
   virtual ~BulkFlowModel() = default;
@@ -39,6 +39,8 @@ class BulkFlowModel {
   virtual const ScalarField& phi() const = 0;             // solids volume fraction
   virtual const Kokkos::View<int*, Layout, MemSpace>& state() const = 0;  // 0 at rest, > 0 moving
   virtual const ScalarField& column_surface() const = 0;  // free-surface height over each cell [m]
+  // The bulk's pressure [Pa] where the model solves for one (the mu(I) level), else nullptr.
+  virtual const ScalarField* pressure() const { return nullptr; }
   virtual Real bulk_rate() const = 0;    // largest outflow per content [1/s]: dt <= cfl / rate
   // How many equal sub-steps the transport needs over the step dt with transport_flux() (after
   // build_step_flux): 1 where the model budgets its fluxes on the content (the kinematic level);

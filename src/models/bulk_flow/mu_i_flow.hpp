@@ -56,6 +56,7 @@ class MuIBulkFlow final : public BulkFlowModel {
   const Kokkos::View<int*, Layout, MemSpace>& state() const override { return state_; }
   // Not a column model: zero (the free surface is where alpha falls through 1/2).
   const ScalarField& column_surface() const override { return surface_; }
+  const ScalarField* pressure() const override { return &flow_.pressure(); }
   Real bulk_rate() const override { return rate_; }
   // The step's fluxes come from the new velocity, whose outflow can exceed the CFL of the step
   // before (the step is chosen from it): sub-steps of the transport keep each within the cfl.
