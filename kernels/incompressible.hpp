@@ -336,7 +336,8 @@ inline void add_interior_diffusion(const E& exec, const MeshViewsIn<MemOf<E>>& m
 // The Rhie-Chow face flux of the predicted velocity: the interpolated velocity with the cells'
 // reconstructed acceleration taken out and the face's own put in,
 //   A n . (u* - dt G)_f + dt acc_f,
-// (with beta given, dt beta instead of dt: the momentum coupling's rho V / a_P per cell, linear at the face),
+// (with beta given, dt beta instead of dt: the momentum coupling's rho V / a_P per cell, at the
+// face the mean of its cells' with the interpolation's weights),
 // zero on closed boundary faces, the cell's own on invariant ones and openings. The interpolation is mass-weighted, weights
 // w rho_P and (1 - w) rho_N (the linear one for one density): at an interface the heavy side's
 // velocity sets the face's. With the linear weights the light cell's velocity, which the
@@ -366,7 +367,12 @@ inline void predicted_flux(const E& exec, const MeshViewsIn<MemOf<E>>& m, const 
         const Real ma = w(f) * rho(a), mb = (1 - w(f)) * rho(b);
         const Real wa = ma / (ma + mb), wb = mb / (ma + mb);
         const Real ta = has_beta ? dt * beta(a) : dt, tb = has_beta ? dt * beta(b) : dt;
-        const Real tf = has_beta ? dt * (w(f) * beta(a) + (1 - w(f)) * beta(b)) : dt;
+        // The face's coefficient is the cells' with the velocity's own (mass) weights, so that a
+        // uniform acceleration cancels: with the linear weights an interface face added half the
+        // light side's dt times acc_f while the heavy side's share took out almost none of it, and
+        // the planar silo's air above a draining surface ran up to 175 m/s (D = 4 mm on 40 x 80:
+        // the step fell to 1e-6 s; cases/README.md).
+        const Real tf = has_beta ? wa * ta + wb * tb : dt;
         const Real u[3] = {wa * (ux(a) - ta * G(a, 0)) + wb * (ux(b) - tb * G(b, 0)),
                            wa * (uy(a) - ta * G(a, 1)) + wb * (uy(b) - tb * G(b, 1)),
                            wa * (uz(a) - ta * G(a, 2)) + wb * (uz(b) - tb * G(b, 2))};

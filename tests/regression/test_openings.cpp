@@ -130,14 +130,15 @@ TEST(Openings, TheSilosDischargeIsNotTheRhieChowTermsOnceTheOrificeIsResolved) {
   // rho V / a_P, the predictor's own (momentum; dt times the inertial share beta <= 1). Where the
   // viscosity is large the former is far larger than the momentum equation's response to pressure.
   // 3 cells across the orifice's radius (cases/silo_axisymmetric.yaml's 20 x 80): both couplings
-  // give the same rate (measured -2.4 %: 6.606e-7 against 6.772e-7 m^3/s in the wedge).
+  // give the same rate (measured -0.04 %: 6.769e-7 against 6.772e-7 m^3/s in the wedge; -2.4 % before
+  // the interface faces' coefficient took the interpolation's weights).
   const double q_t = silo_rate("rc_time_step", "20", "80", "time_step");
   const double q_m = silo_rate("rc_momentum", "20", "80", "momentum");
   EXPECT_GT(q_t, 0.0);
   EXPECT_NEAR(q_m / q_t, 1.0, 0.05) << q_m << " " << q_t;
   // 1.5 cells across it (10 x 40): the cells over the orifice hold with the momentum coupling (they
-  // only creep: measured 4.0e-9 m^3/s), so what the time-step coupling lets out there (1.46e-7) is
-  // the smoothing term's, not the rheology's.
+  // only creep: measured 1.1e-8 m^3/s, 0.077 of the time-step coupling's 1.46e-7; 4.0e-9 before),
+  // so what the time-step coupling lets out there is the smoothing term's, not the rheology's.
   const double c_t = silo_rate("rc_coarse_time_step", "10", "40", "time_step");
   const double c_m = silo_rate("rc_coarse_momentum", "10", "40", "momentum");
   EXPECT_GT(c_t, 0.0);
@@ -171,16 +172,17 @@ double graded_silo_rate(int refinement) {
 
 TEST(Openings, TheGlassBeadSilosDischargeRateConvergesUnderMeshRefinement) {
   // 3, 6 and 12 cells across the orifice's radius (300, 1200 and 4800 cells). Measured (cases/
-  // README.md): 4.936e-5, 5.591e-5 and 5.954e-5 m^3/s, differences 6.55e-6 and 3.63e-6, a ratio of
-  // 0.55 (first order: 0.5); 24 cells continue the sequence (the note). A rate that does not
-  // converge (the paper bin's on its coarse meshes) has a ratio near or above 1; 0.7 leaves room for
-  // the windows' few per mille of fluctuation.
+  // README.md): 5.085e-5, 5.607e-5 and 5.960e-5 m^3/s, differences 5.22e-6 and 3.53e-6, a ratio of
+  // 0.68 (first order: 0.5; 0.55 before the momentum coupling's interface faces were made
+  // consistent, which moved the coarsest rate by 3 % and the others by 0.3 %); 24 cells continue
+  // the sequence. A rate that does not converge has a ratio near or above 1; 0.8 leaves room for
+  // the coarsest mesh's fluctuation of a few per cent between windows.
   const double w1 = graded_silo_rate(1), w2 = graded_silo_rate(2), w4 = graded_silo_rate(4);
   EXPECT_GT(w2, w1) << w1 << " " << w2 << " " << w4;
   EXPECT_GT(w4, w2) << w1 << " " << w2 << " " << w4;
-  EXPECT_LT(w4 - w2, 0.7 * (w2 - w1)) << w1 << " " << w2 << " " << w4;
+  EXPECT_LT(w4 - w2, 0.8 * (w2 - w1)) << w1 << " " << w2 << " " << w4;
   // Beverloo's C of the finest rate, W = C sqrt(g) (D - k d)^{5/2} with k = 1.5 (D = 15 mm, d =
-  // 0.5 mm): 0.78 measured; the continuum's rate lies above the experiments' C = 0.58 (cases/
+  // 0.5 mm): 0.79 measured; the continuum's rate lies above the experiments' C = 0.58 (cases/
   // README.md), and the bound only catches a silo that stopped or ran away.
   const double c = w4 / (std::sqrt(9.81) * std::pow(0.015 - 1.5 * 0.5e-3, 2.5));
   EXPECT_GT(c, 0.5) << c;
