@@ -135,9 +135,10 @@ void bench_mu_i(Index n, int warm, int steps, double triad, MuIVariant variant) 
   const double nnz_row = static_cast<double>(flow.pressure_nnz()) / flow.pressure_rows();
   const double bytes_iter = 4 + nnz_row * 12 + 8 + 8 + 16 + 48 + 8 + 24 + 16 + 24;
   const double gbs = bytes_iter * static_cast<double>(it_p + it_m) / steps * m.n_owned / t / 1e9;
+  const char* name = plain ? "plain" : (variant == MuIVariant::Anderson ? "anderson" : "consistent");
   std::printf("mu(I) %-10s %4d^2 %8d cells %-6s  %8.2f ms/step  %7.3f Mcell-steps/s  CG/step: pressure %6.1f, velocity %7.1f  "
               "Picard/step %5.1f (ran out in %ld of %d)  CG bytes %6.2f GB/s = %.2f of STREAM\n",
-              plain ? "plain" : (variant == MuIVariant::Anderson ? "anderson" : "consistent"), n, m.n_owned, flow.on_small_space() ? "small" : "team", 1e3 * t, m.n_owned / t / 1e6,
+              name, n, m.n_owned, flow.on_small_space() ? "small" : "team", 1e3 * t, m.n_owned / t / 1e6,
               static_cast<double>(it_p) / steps, static_cast<double>(it_m) / steps, static_cast<double>(picard) / steps,
               unconverged, steps, gbs, gbs * 1e9 / triad);
 }

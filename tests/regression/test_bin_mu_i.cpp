@@ -5,6 +5,7 @@
 //   - every class's volume balances against what left through the orifice to round-off, the
 //     fractions stay positive and below the packing limit, and nothing needs the limiter;
 //   - the first material out is the fill's on the axis (62 % fines);
+//   - the field files carry the flow's pressure, at the start a packed column's accelerating;
 //   - the discharge rate is the incompressible solver's for the same silo
 //     (cases/silo_axisymmetric.yaml with the paper bin's geometry, mesh and rheology), whose
 //     granular phase is carried by its own volume-of-fluid transport instead.

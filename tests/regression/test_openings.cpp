@@ -2,8 +2,9 @@
 // Openings of the incompressible solver (boundary type `opening`: a given pressure, flow in or
 // out), through the CLI on cases/gravity_channel.yaml: gravity-driven plane Poiseuille flow down a
 // vertical channel with p = 0 at both ends, against u_y(x) = -(g / (2 nu)) x (w - x), converging at
-// second order; and the granular volume of cases/silo_planar.yaml and cases/silo_axisymmetric.yaml
-// balanced against what left through the orifice.
+// second order; the granular volume of cases/silo_planar.yaml and cases/silo_axisymmetric.yaml
+// balanced against what left through the orifice; the axisymmetric silo's rate under the two
+// pressure couplings and its convergence under mesh refinement.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -130,8 +131,8 @@ TEST(Openings, TheSilosDischargeIsNotTheRhieChowTermsOnceTheOrificeIsResolved) {
   // rho V / a_P, the predictor's own (momentum; dt times the inertial share beta <= 1). Where the
   // viscosity is large the former is far larger than the momentum equation's response to pressure.
   // 3 cells across the orifice's radius (cases/silo_axisymmetric.yaml's 20 x 80): both couplings
-  // give the same rate (measured -0.04 %: 6.769e-7 against 6.772e-7 m^3/s in the wedge; -2.4 % before
-  // the interface faces' coefficient took the interpolation's weights).
+  // give the same rate (measured -0.04 %: 6.769e-7 against 6.772e-7 m^3/s in the wedge; -2.4 %
+  // before the interface faces' coefficient took the interpolation's weights).
   const double q_t = silo_rate("rc_time_step", "20", "80", "time_step");
   const double q_m = silo_rate("rc_momentum", "20", "80", "momentum");
   EXPECT_GT(q_t, 0.0);

@@ -163,7 +163,12 @@ class IncompressibleFlow {
   // granular phase): the projection of gravity's face accelerations alone, with the openings'
   // pressure and the pressure reference, so that the first step's mu(I) viscosity and wall
   // friction see the weight above them (from p = 0 the first step would be one of free fall for
-  // them). Call after alpha is set, before the first step. Returns the solver's iterations.
+  // them). With an opening it is the pressure of the instant the opening opens, of a fill that
+  // starts to accelerate as an inviscid fluid would, not the static one: in the paper bin's
+  // packed column (cases/paper_bin_mu_i.yaml) p = 0.69 rho g (H - z) away from the orifice, a
+  // column accelerating at 0.31 g (BinMuI.TheClassesAreTheGranularPhaseAndBalance), falling
+  // steeply to 0 at the orifice. Call after alpha is set, before the first step. Returns the
+  // solver's iterations.
   int initialise_pressure();
   bool on_small_space() const { return small_; }
 
