@@ -10,7 +10,6 @@
 //     (cases/silo_axisymmetric.yaml with the paper bin's geometry, mesh and rheology), whose
 //     granular phase is carried by its own volume-of-fluid transport instead.
 #include <gtest/gtest.h>
-#include <hdf5.h>
 
 #include <algorithm>
 #include <cmath>
@@ -20,6 +19,7 @@
 #include <vector>
 
 #include "cli_case.hpp"
+#include "mpi/mpi_outputs.hpp"
 #include "scratch.hpp"
 
 namespace fs = std::filesystem;
@@ -47,20 +47,8 @@ double rate(const fs::path& out, const std::string& column, double unit, double 
 
 // A field of a field file (fields/<name>, doubles); empty if it is not there.
 std::vector<double> field(const fs::path& file, const std::string& name) {
-  std::vector<double> v;
   H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
-  const hid_t f = H5Fopen(file.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
-  if (f < 0) return v;
-  const hid_t d = H5Dopen2(f, ("fields/" + name).c_str(), H5P_DEFAULT);
-  if (d >= 0) {
-    const hid_t sp = H5Dget_space(d);
-    v.resize(static_cast<std::size_t>(H5Sget_simple_extent_npoints(sp)));
-    if (H5Dread(d, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data()) < 0) v.clear();
-    H5Sclose(sp);
-    H5Dclose(d);
-  }
-  H5Fclose(f);
-  return v;
+  return mpitest::read_values<double>(file, "fields/" + name, H5T_NATIVE_DOUBLE);
 }
 
 }  // namespace
