@@ -75,6 +75,7 @@ class IncompressibleScene : public Scene {
     if (conv == "central" && opt_.mu_i.on)
       nm.fail("convection", "central convection is stable only below 2 nu / |u|^2, which the mu(I) viscosity (zero "
                             "where the pressure is) does not bound: use tvd or upwind");
+    opt_.speed_limit = nm.number("max_speed_m_s", 0.0, Range::non_negative());  // 0: none
     opt_.convection = conv == "central" ? kernels::Convection::Central
                       : conv == "upwind" ? kernels::Convection::Upwind
                                          : kernels::Convection::Tvd;
@@ -398,6 +399,7 @@ class IncompressibleScene : public Scene {
       if (flow.central_limited()) ++central_steps;
       dt = balanced_step(dt, t, stop);
       last = flow.step(dt);
+      flow.check_speed(t + dt);
       max_div = std::max(max_div, last.max_divergence);
       max_cg_m = std::max(max_cg_m, static_cast<long>(last.cg_momentum));
       max_cg_p = std::max(max_cg_p, static_cast<long>(last.cg_pressure));

@@ -139,3 +139,26 @@ TEST(DamBreak, TheSurgeFrontConvergesAndRunsAtMartinAndMoyceSpeed) {
   // The column's height at the wall falls monotonically (within the probe's half-cell jitter).
   for (std::size_t i = 1; i < r4.H.size(); ++i) EXPECT_LT(r4.H[i], r4.H[i - 1] + 0.02) << "at T = " << r4.T[i];
 }
+
+TEST(DamBreak, AFlowPastTheSpeedLimitIsANumericalFailure) {
+  // numerics.max_speed_m_s (default none; 100 m/s is the incompressible model's limit for air)
+  // refuses a step after which a cell moves faster: exit 3, the fastest cell named, the failing
+  // state dumped.
+  // With a limit of 0.5 m/s the collapsing column's air passes it within 0.02 s (measured on the
+  // case's 100 x 50 cells: 0.514 m/s at t = 0.019 s; here its 50 x 25 at refinement 0.5).
+  const fs::path out = granflow_test::scratch_path("granflow_dam", "speed_limit");
+  const ProcessResult r =
+      granflow_test::run_case(out, "dam_break.yaml", {"mesh.refinement=0.5", "numerics.max_speed_m_s=0.5"});
+  EXPECT_EQ(r.exit_code, 3) << r.output;
+  EXPECT_NE(r.output.find("numerics.max_speed_m_s = 0.5"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("m/s in cell "), std::string::npos) << r.output;
+  bool dumped = false;
+  for (const auto& e : fs::directory_iterator(out))
+    dumped = dumped || e.path().filename().string().rfind("diagnostic_step", 0) == 0;
+  EXPECT_TRUE(dumped) << r.output;
+  // A limit of 100 m/s does not bind on the case: the same coarse run to 0.05 s succeeds.
+  const fs::path ok = granflow_test::scratch_path("granflow_dam", "speed_default");
+  const ProcessResult d = granflow_test::run_case(
+      ok, "dam_break.yaml", {"mesh.refinement=0.5", "time.end_s=0.05", "numerics.max_speed_m_s=100"});
+  EXPECT_TRUE(d.ok()) << d.output;
+}

@@ -287,6 +287,35 @@ Real IncompressibleFlow::max_speed() const {
   return max_speed_on(ExecSpace());
 }
 
+void IncompressibleFlow::check_speed(Real t) const {
+  if (!(opt_.speed_limit > 0)) return;
+  const Real umax = max_speed();
+  if (umax <= opt_.speed_limit && std::isfinite(umax)) return;
+  std::array<Kokkos::View<Real*, Layout, HostMemSpace>, 3> h;
+  for (int d = 0; d < 3; ++d) h[d] = Kokkos::create_mirror_view_and_copy(HostMemSpace(), u_[d]);
+  Index worst = 0;
+  Real w2 = -1;
+  for (Index c = 0; c < mesh_.n_owned; ++c) {
+    const Real s2 = h[0](c) * h[0](c) + h[1](c) * h[1](c) + h[2](c) * h[2](c);
+    if (!std::isfinite(s2) || s2 > w2) {
+      worst = c;
+      w2 = std::isfinite(s2) ? s2 : 1e300;
+      if (!std::isfinite(s2)) break;
+    }
+  }
+  std::ostringstream os;
+  os << "incompressible flow: the velocity's magnitude is " << std::sqrt(w2) << " m/s in cell " << worst << " at ("
+     << mesh_.cell_centroid_host(worst, 0) << ", " << mesh_.cell_centroid_host(worst, 1) << ", "
+     << mesh_.cell_centroid_host(worst, 2) << ") m";
+  if (opt_.phases.on) {
+    auto a = Kokkos::create_mirror_view_and_copy(HostMemSpace(), alpha_);
+    os << " (heavy fraction alpha " << a(worst) << ")";
+  }
+  os << " at t = " << t << " s, above numerics.max_speed_m_s = " << opt_.speed_limit
+     << " m/s: the flow has gone unstable (or the limit is too low for it)";
+  throw NumericalError(os.str());
+}
+
 Real IncompressibleFlow::stable_dt() {
 #if GRANFLOW_HAS_SMALL_EXEC_SPACE
   const Real flux_rate = small_ ? kernels::max_outflow_rate(SmallExecSpace(), mv_, phi_)

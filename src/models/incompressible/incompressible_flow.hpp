@@ -109,6 +109,14 @@ struct IncompressibleOptions {
   kernels::Convection convection = kernels::Convection::Central;
   std::array<Real, 3> gravity{0, 0, 0};    // [m/s^2]
   Real cfl = 0.5;                          // on the face fluxes and the wall speeds
+  // The fastest a cell may move [m/s]; 0: no limit. Past it the step is refused as a numerical
+  // failure (check_speed, called by the owner): an incompressible model of air is valid only well
+  // below its sound speed (Mach 0.3 at 20 C is 103 m/s), and a flow that runs past that has gone
+  // unstable (the planar silo's air at 175 m/s, cases/README.md), its CFL step collapsing. No
+  // limit by default: the silos' air over the granular surface passes 100 m/s too (124 m/s on the
+  // graded 4800-cell silo at 0.04 s, 419 m/s on 10 x 40 at 0.18 s) while their granular rates
+  // converge; that is a defect of its own, not fixed yet.
+  Real speed_limit = 0;
   caking::SolverSettings solver{1e-10, 5000};
   // Meshes below this many cells step on SmallExecSpace (Kokkos::Serial in an OpenMP build; the
   // same host memory): a CG iteration is ~8 launches of a few microseconds of work each, which a
@@ -182,6 +190,9 @@ class IncompressibleFlow {
   // gamma_dot = sqrt(2 D:D) of the current velocity into out (two phases or mu(I) only).
   void strain_rate(const ScalarField& out);
   Real max_speed() const;  // max |u| over the cells [m/s]
+  // NumericalError if a cell's speed exceeds opt.speed_limit (> 0): the fastest cell, its
+  // position, speed and (two phases) alpha, at time t [s] of the caller's clock.
+  void check_speed(Real t) const;
   // Matrix rows and nonzeros of the pressure operator (the byte model of perf/bench_incompressible).
   Index pressure_rows() const { return pres_.rows(); }
   Index pressure_nnz() const { return pres_.nnz(); }
