@@ -288,19 +288,17 @@ Real IncompressibleFlow::max_speed() const {
 }
 
 void IncompressibleFlow::check_speed(Real t) const {
-  if (!(opt_.speed_limit > 0)) return;
-  const Real umax = max_speed();
-  if (umax <= opt_.speed_limit && std::isfinite(umax)) return;
+  // A velocity that is not finite has stopped the step already (step_on's change check).
+  if (!(opt_.speed_limit > 0) || max_speed() <= opt_.speed_limit) return;
   std::array<Kokkos::View<Real*, Layout, HostMemSpace>, 3> h;
   for (int d = 0; d < 3; ++d) h[d] = Kokkos::create_mirror_view_and_copy(HostMemSpace(), u_[d]);
   Index worst = 0;
   Real w2 = -1;
   for (Index c = 0; c < mesh_.n_owned; ++c) {
     const Real s2 = h[0](c) * h[0](c) + h[1](c) * h[1](c) + h[2](c) * h[2](c);
-    if (!std::isfinite(s2) || s2 > w2) {
+    if (s2 > w2) {
       worst = c;
-      w2 = std::isfinite(s2) ? s2 : 1e300;
-      if (!std::isfinite(s2)) break;
+      w2 = s2;
     }
   }
   std::ostringstream os;
